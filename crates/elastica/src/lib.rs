@@ -1,0 +1,17 @@
+//! Planar Kirchhoff elastica (being written).
+#![allow(missing_docs)]
+pub mod cheb;
+pub mod continuation;
+mod dense;
+pub mod error;
+pub mod stats;
+pub mod steady;
+
+pub mod beam;
+
+pub use continuation::{sweep, Continuation};
+pub use error::ElasticaError;
+pub use stats::SolverStats;
+pub use steady::{onset_force, solve_steady, solve_steady_from, SteadyConfig, SteadyProblem, SteadyState};
+
+pub use beam::BeamSpec;
