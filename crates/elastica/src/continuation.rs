@@ -55,7 +55,7 @@ impl Continuation {
             (Some(last), _) if last.q.is_finite() => Some(last.q),
             _ => None,
         };
-        let result = with_solver(&self.config, |solver| match (&self.last, predicted) {
+        let result = with_solver(&self.config, self.mode, |solver| match (&self.last, predicted) {
             (Some(last), Some(q)) => match solver.solve_from(&problem, last, q) {
                 Ok(state) => Ok((state, false)),
                 Err(_) => solver.solve(&problem).map(|s| (s, true)),

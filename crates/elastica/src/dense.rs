@@ -41,20 +41,10 @@ impl DenseLu {
         }
     }
 
-    /// System size.
-    pub fn size(&self) -> usize {
-        self.n
-    }
-
     /// The matrix to fill before [`DenseLu::factor`], column-major (`a[i + j n] = A_ij`);
     /// overwritten by the factors.
     pub fn data_mut(&mut self) -> &mut [f64] {
         &mut self.data
-    }
-
-    /// The matrix as a faer view (column-major; overwritten by the factors).
-    pub fn matrix_mut(&mut self) -> MatMut<'_, f64> {
-        MatMut::from_column_major_slice_mut(&mut self.data, self.n, self.n)
     }
 
     /// Factorizes the matrix in place. Returns `false` if a pivot is zero or not finite.
@@ -99,13 +89,10 @@ mod tests {
     #[test]
     fn solves_a_small_system_and_flags_a_singular_one() {
         let mut lu = DenseLu::new(3);
-        {
-            let mut m = lu.matrix_mut();
-            let a = [[0.0, 2.0, 1.0], [1.0, 1.0, 0.0], [3.0, 0.0, 1.0]];
-            for i in 0..3 {
-                for j in 0..3 {
-                    m[(i, j)] = a[i][j];
-                }
+        let a = [[0.0, 2.0, 1.0], [1.0, 1.0, 0.0], [3.0, 0.0, 1.0]];
+        for i in 0..3 {
+            for j in 0..3 {
+                lu.data_mut()[i + 3 * j] = a[i][j];
             }
         }
         assert!(lu.factor());
@@ -114,12 +101,9 @@ mod tests {
         for v in b {
             assert!((v - 1.0).abs() < 1e-14);
         }
-        {
-            let mut m = lu.matrix_mut();
-            for i in 0..3 {
-                for j in 0..3 {
-                    m[(i, j)] = (i + j) as f64;
-                }
+        for i in 0..3 {
+            for j in 0..3 {
+                lu.data_mut()[i + 3 * j] = (i + j) as f64;
             }
         }
         assert!(!lu.factor());

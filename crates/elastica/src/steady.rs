@@ -27,6 +27,7 @@
 use crate::cheb::Cheb;
 use crate::dense::DenseLu;
 use crate::error::{finite, non_negative, ElasticaError};
+use crate::newton::{newton, NewtonScratch, NewtonSystem};
 use crate::stats::SolverStats;
 use bucklebot_analytic::{onset, pinned};
 use serde::Serialize;
@@ -36,8 +37,10 @@ use std::f64::consts::PI;
 /// Tuning knobs of the steady solver, with documented defaults.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SteadyConfig {
-    /// Chebyshev degree `N` on the half beam (`N + 1` nodes). Default 24: the error against the
-    /// exact λ = 0 solution is below 1e-12 for 𝓕 ≤ 2000 (see `docs/NUMERICS.md`).
+    /// Chebyshev degree `N` on the half beam (`N + 1` nodes) for mode 1; mode j uses
+    /// `degree · (2j − 1)` (capped at 512), as it has 2j − 1 times as many half-waves. Default 20:
+    /// see `docs/NUMERICS.md` for the measured error (`cargo test -p bucklebot-elastica --test
+    /// accuracy -- --nocapture` prints it).
     pub degree: usize,
     /// Newton stops when the max-norm of the update is below `tol`. Default 1e-12.
     pub tol: f64,
@@ -47,11 +50,16 @@ pub struct SteadyConfig {
 
 impl Default for SteadyConfig {
     fn default() -> Self {
-        Self { degree: 24, tol: 1e-12, max_iter: 40 }
+        Self { degree: 20, tol: 1e-12, max_iter: 40 }
     }
 }
 
 impl SteadyConfig {
+    /// The collocation degree used for `mode`.
+    pub fn degree_for_mode(&self, mode: usize) -> usize {
+        (self.degree * (2 * mode.max(1) - 1)).min(512)
+    }
+
     /// Checks the knobs before any work.
     pub fn validate(&self) -> Result<(), ElasticaError> {
         if !(4..=512).contains(&self.degree) {
@@ -377,9 +385,35 @@ pub struct SteadySolver {
     template: Vec<f64>,
     lu: DenseLu,
     x: Vec<f64>,
-    r: Vec<f64>,
-    trial: Vec<f64>,
-    r_trial: Vec<f64>,
+    scratch: NewtonScratch,
+}
+
+/// The half arch with its Jacobian storage, as a Newton system.
+struct ArchSystem<'a> {
+    arch: HalfArch<'a>,
+    template: &'a [f64],
+    lu: &'a mut DenseLu,
+}
+
+impl NewtonSystem for ArchSystem<'_> {
+    fn size(&self) -> usize {
+        self.arch.size()
+    }
+
+    fn residual(&mut self, x: &[f64], r: &mut [f64]) {
+        self.arch.eval(x, r, None);
+    }
+
+    fn residual_and_factor(&mut self, x: &[f64], r: &mut [f64]) -> bool {
+        let jac = self.lu.data_mut();
+        jac.copy_from_slice(self.template);
+        self.arch.eval(x, r, Some(jac));
+        self.lu.factor()
+    }
+
+    fn solve(&mut self, rhs: &mut [f64]) -> bool {
+        self.lu.solve(rhs)
+    }
 }
 
 impl SteadySolver {
@@ -396,9 +430,7 @@ impl SteadySolver {
             cheb,
             lu: DenseLu::new(m),
             x: vec![0.0; m],
-            r: vec![0.0; m],
-            trial: vec![0.0; m],
-            r_trial: vec![0.0; m],
+            scratch: NewtonScratch::default(),
         })
     }
 
@@ -526,56 +558,14 @@ impl SteadySolver {
         }
     }
 
-    /// Newton with backtracking on the residual max-norm, from `self.x`.
+    /// Newton from `self.x` (large steps checked by backtracking, see [`crate::newton`]).
     fn newton(&mut self, lambda: f64, unknown: Unknown) -> Result<SolverStats, ElasticaError> {
-        let m = self.cheb.degree;
-        let arch = HalfArch { cheb: &self.cheb, lambda, unknown };
-        let mut stats = SolverStats::default();
-        for iteration in 0..self.config.max_iter {
-            let jac = self.lu.data_mut();
-            jac.copy_from_slice(&self.template);
-            arch.eval(&self.x, &mut self.r, Some(jac));
-            let norm = max_norm(&self.r);
-            if !norm.is_finite() {
-                return Err(ElasticaError::NewtonDiverged { iterations: iteration, residual: norm });
-            }
-            stats.factorizations += 1;
-            if !self.lu.factor() {
-                return Err(ElasticaError::SingularJacobian { iteration });
-            }
-            let dx = &mut self.r_trial;
-            dx.copy_from_slice(&self.r);
-            if !self.lu.solve(dx) {
-                return Err(ElasticaError::SingularJacobian { iteration });
-            }
-            stats.iterations += 1;
-            let step = max_norm(dx);
-            // Backtracking: accept the full step unless it makes the residual grow by far.
-            let mut alpha = 1.0;
-            loop {
-                for i in 0..m {
-                    self.trial[i] = self.x[i] - alpha * self.r_trial[i];
-                }
-                // Small steps are in Newton's quadratic basin: no residual check needed.
-                if alpha < 1.0 / 64.0 || step * alpha < 1e-2 {
-                    break;
-                }
-                arch.eval(&self.trial, &mut self.r, None);
-                let trial_norm = max_norm(&self.r);
-                if trial_norm.is_finite() && trial_norm < norm.max(1e-300) * 1.5 {
-                    break;
-                }
-                alpha *= 0.5;
-            }
-            self.x.copy_from_slice(&self.trial);
-            if step < self.config.tol {
-                arch.eval(&self.x, &mut self.r, None);
-                stats.residual = max_norm(&self.r);
-                return Ok(stats);
-            }
-        }
-        arch.eval(&self.x, &mut self.r, None);
-        Err(ElasticaError::NewtonDiverged { iterations: self.config.max_iter, residual: max_norm(&self.r) })
+        let mut system = ArchSystem {
+            arch: HalfArch { cheb: &self.cheb, lambda, unknown },
+            template: &self.template,
+            lu: &mut self.lu,
+        };
+        newton(&mut system, &mut self.x, self.config.tol, self.config.max_iter, 1e-2, &mut self.scratch)
     }
 
     /// The discrete onset force of `mode` at `lambda`: q = 0, 𝓕 unknown.
@@ -621,28 +611,32 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-fn max_norm(v: &[f64]) -> f64 {
-    v.iter().fold(0.0f64, |a, b| if b.is_nan() { f64::NAN } else { a.max(b.abs()) })
-}
-
 thread_local! {
-    static SOLVER: RefCell<Option<SteadySolver>> = const { RefCell::new(None) };
+    static SOLVERS: RefCell<Vec<SteadySolver>> = const { RefCell::new(Vec::new()) };
 }
 
-/// Runs `f` with this thread's cached solver for `config` (built on first use).
+/// Runs `f` with this thread's cached solver for `config` and `mode` (built on first use; the
+/// collocation degree grows with the mode, see [`SteadyConfig::degree_for_mode`]).
 pub(crate) fn with_solver<T>(
     config: &SteadyConfig,
+    mode: usize,
     f: impl FnOnce(&mut SteadySolver) -> Result<T, ElasticaError>,
 ) -> Result<T, ElasticaError> {
-    SOLVER.with(|cell| {
-        let mut slot = cell.borrow_mut();
-        if slot.as_ref().map(|s| s.config != *config).unwrap_or(true) {
-            *slot = Some(SteadySolver::new(*config)?);
-        }
-        match slot.as_mut() {
-            Some(solver) => f(solver),
-            None => unreachable!("solver was just built"),
-        }
+    config.validate()?;
+    let effective = SteadyConfig { degree: config.degree_for_mode(mode), ..*config };
+    SOLVERS.with(|cell| {
+        let mut solvers = cell.borrow_mut();
+        let index = match solvers.iter().position(|s| s.config == effective) {
+            Some(index) => index,
+            None => {
+                if solvers.len() >= 8 {
+                    solvers.remove(0);
+                }
+                solvers.push(SteadySolver::new(effective)?);
+                solvers.len() - 1
+            }
+        };
+        f(&mut solvers[index])
     })
 }
 
@@ -655,7 +649,7 @@ pub(crate) fn with_solver<T>(
 /// assert!((state.v_over_vf - state.psi.sin()).abs() < 1e-15);
 /// ```
 pub fn solve_steady(problem: &SteadyProblem, config: &SteadyConfig) -> Result<SteadyState, ElasticaError> {
-    with_solver(config, |solver| solver.solve(problem))
+    with_solver(config, problem.mode, |solver| solver.solve(problem))
 }
 
 /// Solves the steady problem warm-started from `guess` (same configuration), following its branch.
@@ -664,12 +658,12 @@ pub fn solve_steady_from(
     guess: &SteadyState,
     config: &SteadyConfig,
 ) -> Result<SteadyState, ElasticaError> {
-    with_solver(config, |solver| solver.solve_from(problem, guess, guess.q))
+    with_solver(config, problem.mode, |solver| solver.solve_from(problem, guess, guess.q))
 }
 
 /// The discrete onset force of `mode` at λ (the force where the branch leaves the straight beam).
 pub fn onset_force(lambda: f64, mode: usize, config: &SteadyConfig) -> Result<f64, ElasticaError> {
-    with_solver(config, |solver| solver.onset_force(lambda, mode).map(|(f, _)| f))
+    with_solver(config, mode, |solver| solver.onset_force(lambda, mode).map(|(f, _)| f))
 }
 
 #[cfg(test)]

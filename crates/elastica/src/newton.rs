@@ -1,0 +1,87 @@
+//! Newton's method with backtracking, shared by the solvers of this crate.
+
+use crate::error::ElasticaError;
+use crate::stats::SolverStats;
+
+/// A square nonlinear system with a factorizable Jacobian.
+pub(crate) trait NewtonSystem {
+    /// Number of unknowns (= equations).
+    fn size(&self) -> usize;
+    /// Residual `r(x)`.
+    fn residual(&mut self, x: &[f64], r: &mut [f64]);
+    /// Residual `r(x)` and the Jacobian at `x`, factorized; `false` if the factorization failed.
+    fn residual_and_factor(&mut self, x: &[f64], r: &mut [f64]) -> bool;
+    /// Solves `J dx = rhs` in place with the last factorization; `false` if not finite.
+    fn solve(&mut self, rhs: &mut [f64]) -> bool;
+}
+
+/// Scratch vectors for [`newton`].
+#[derive(Debug, Clone, Default)]
+pub(crate) struct NewtonScratch {
+    r: Vec<f64>,
+    dx: Vec<f64>,
+    trial: Vec<f64>,
+}
+
+fn max_norm(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |a, b| if b.is_nan() { f64::NAN } else { a.max(b.abs()) })
+}
+
+/// Newton from `x` (updated in place) until the max-norm of the update is below `tol`.
+///
+/// Large steps (max-norm above `trust`) are checked: if the residual would grow by more than
+/// half, the step is halved (at most six times). Small steps are taken as they are.
+pub(crate) fn newton<S: NewtonSystem>(
+    system: &mut S,
+    x: &mut [f64],
+    tol: f64,
+    max_iter: usize,
+    trust: f64,
+    scratch: &mut NewtonScratch,
+) -> Result<SolverStats, ElasticaError> {
+    let m = system.size();
+    scratch.r.resize(m, 0.0);
+    scratch.dx.resize(m, 0.0);
+    scratch.trial.resize(m, 0.0);
+    let mut stats = SolverStats::default();
+    for iteration in 0..max_iter {
+        stats.factorizations += 1;
+        let factored = system.residual_and_factor(x, &mut scratch.r);
+        let norm = max_norm(&scratch.r);
+        if !norm.is_finite() {
+            return Err(ElasticaError::NewtonDiverged { iterations: iteration, residual: norm });
+        }
+        if !factored {
+            return Err(ElasticaError::SingularJacobian { iteration });
+        }
+        scratch.dx.copy_from_slice(&scratch.r);
+        if !system.solve(&mut scratch.dx) {
+            return Err(ElasticaError::SingularJacobian { iteration });
+        }
+        stats.iterations += 1;
+        let step = max_norm(&scratch.dx);
+        let mut alpha = 1.0;
+        loop {
+            for i in 0..m {
+                scratch.trial[i] = x[i] - alpha * scratch.dx[i];
+            }
+            if alpha < 1.0 / 64.0 || step * alpha < trust {
+                break;
+            }
+            system.residual(&scratch.trial, &mut scratch.r);
+            let trial_norm = max_norm(&scratch.r);
+            if trial_norm.is_finite() && trial_norm < 1.5 * norm {
+                break;
+            }
+            alpha *= 0.5;
+        }
+        x.copy_from_slice(&scratch.trial);
+        if step < tol {
+            system.residual(x, &mut scratch.r);
+            stats.residual = max_norm(&scratch.r);
+            return Ok(stats);
+        }
+    }
+    system.residual(x, &mut scratch.r);
+    Err(ElasticaError::NewtonDiverged { iterations: max_iter, residual: max_norm(&scratch.r) })
+}
