@@ -184,8 +184,10 @@ pub struct ClampedSolution {
     pub stats: SolverStats,
 }
 
-/// The discrete operators of one discretization.
+/// The discrete operators of one discretization (one per solver, so the size gap between
+/// variants does not matter).
 #[derive(Debug)]
+#[allow(clippy::large_enum_variant)]
 enum Grid {
     Spectral {
         cheb: Cheb,

@@ -85,8 +85,8 @@ fn below_onset_is_straight_and_just_above_is_a_small_arch() {
         let fc = onset::critical_force(lambda).expect("f_c");
         let below = solve_steady(&SteadyProblem::new(fc * (1.0 - 1e-6), lambda), &config).expect("solves");
         assert!(!below.buckled);
-        assert_eq!(below.psi, 0.0);
-        assert_eq!(below.width, 1.0);
+        assert!(below.psi.to_bits() == 0.0f64.to_bits(), "exactly straight");
+        assert!(below.width.to_bits() == 1.0f64.to_bits());
         let far_below = solve_steady(&SteadyProblem::new(0.5 * fc, lambda), &config).expect("solves");
         assert!(!far_below.buckled);
         for eps in [1e-6, 1e-4, 1e-2] {
