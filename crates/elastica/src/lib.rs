@@ -16,6 +16,7 @@
 //! | [`sweep`], [`Continuation`] | continuation in 𝓕 along one branch, across the onset |
 //! | [`ClampedSolver`], [`ClampedProblem`] → [`ClampedSolution`] | both ends clamped (positions and angles given), optional [`NodalLoad`]s: θ(s), r(s), n, m(0), m(1) |
 //! | [`BeamSpec`] | SI beam data (E, b, t, ℓ) → B and 𝓕 = Fℓ²/B |
+//! | [`cheb`], [`dense`], [`newton`] | the building blocks, public for coupled solvers built on this crate: Chebyshev collocation, a reusable dense LU on faer, Newton with backtracking |
 //!
 //! Errors are values ([`ElasticaError`]); each result carries [`SolverStats`]. The numerical
 //! methods and their measured accuracy are described in `docs/NUMERICS.md`.
@@ -43,9 +44,9 @@ pub mod beam;
 pub mod cheb;
 pub mod clamped;
 pub mod continuation;
-mod dense;
+pub mod dense;
 pub mod error;
-mod newton;
+pub mod newton;
 mod sparse;
 pub mod stats;
 pub mod steady;

@@ -4,7 +4,7 @@ use crate::error::ElasticaError;
 use crate::stats::SolverStats;
 
 /// A square nonlinear system with a factorizable Jacobian.
-pub(crate) trait NewtonSystem {
+pub trait NewtonSystem {
     /// Number of unknowns (= equations).
     fn size(&self) -> usize;
     /// Residual `r(x)`.
@@ -17,7 +17,7 @@ pub(crate) trait NewtonSystem {
 
 /// Scratch vectors for [`newton`].
 #[derive(Debug, Clone, Default)]
-pub(crate) struct NewtonScratch {
+pub struct NewtonScratch {
     r: Vec<f64>,
     dx: Vec<f64>,
     trial: Vec<f64>,
@@ -27,11 +27,25 @@ fn max_norm(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |a, b| if b.is_nan() { f64::NAN } else { a.max(b.abs()) })
 }
 
+/// Options of [`newton_with`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NewtonOptions {
+    /// Stop when the max-norm of the update is below `tol`.
+    pub tol: f64,
+    /// Iteration limit.
+    pub max_iter: usize,
+    /// Updates with max-norm above `trust` are checked by backtracking on the residual.
+    pub trust: f64,
+    /// Modified Newton: keep the Jacobian factorized at the first iterate and refactorize only
+    /// when an update fails to shrink by half (cheaper per iteration, linear convergence).
+    pub reuse_jacobian: bool,
+}
+
 /// Newton from `x` (updated in place) until the max-norm of the update is below `tol`.
 ///
 /// Large steps (max-norm above `trust`) are checked: if the residual would grow by more than
 /// half, the step is halved (at most six times). Small steps are taken as they are.
-pub(crate) fn newton<S: NewtonSystem>(
+pub fn newton<S: NewtonSystem>(
     system: &mut S,
     x: &mut [f64],
     tol: f64,
@@ -39,20 +53,38 @@ pub(crate) fn newton<S: NewtonSystem>(
     trust: f64,
     scratch: &mut NewtonScratch,
 ) -> Result<SolverStats, ElasticaError> {
+    newton_with(system, x, &NewtonOptions { tol, max_iter, trust, reuse_jacobian: false }, scratch)
+}
+
+/// Newton's method with [`NewtonOptions`].
+pub fn newton_with<S: NewtonSystem>(
+    system: &mut S,
+    x: &mut [f64],
+    options: &NewtonOptions,
+    scratch: &mut NewtonScratch,
+) -> Result<SolverStats, ElasticaError> {
     let m = system.size();
     scratch.r.resize(m, 0.0);
     scratch.dx.resize(m, 0.0);
     scratch.trial.resize(m, 0.0);
     let mut stats = SolverStats::default();
-    for iteration in 0..max_iter {
-        stats.factorizations += 1;
-        let factored = system.residual_and_factor(x, &mut scratch.r);
-        let norm = max_norm(&scratch.r);
+    let mut refactor = true;
+    let mut last_step = f64::INFINITY;
+    for iteration in 0..options.max_iter {
+        let norm = if refactor {
+            stats.factorizations += 1;
+            let factored = system.residual_and_factor(x, &mut scratch.r);
+            let norm = max_norm(&scratch.r);
+            if norm.is_finite() && !factored {
+                return Err(ElasticaError::SingularJacobian { iteration });
+            }
+            norm
+        } else {
+            system.residual(x, &mut scratch.r);
+            max_norm(&scratch.r)
+        };
         if !norm.is_finite() {
             return Err(ElasticaError::NewtonDiverged { iterations: iteration, residual: norm });
-        }
-        if !factored {
-            return Err(ElasticaError::SingularJacobian { iteration });
         }
         scratch.dx.copy_from_slice(&scratch.r);
         if !system.solve(&mut scratch.dx) {
@@ -65,7 +97,7 @@ pub(crate) fn newton<S: NewtonSystem>(
             for i in 0..m {
                 scratch.trial[i] = x[i] - alpha * scratch.dx[i];
             }
-            if alpha < 1.0 / 64.0 || step * alpha < trust {
+            if alpha < 1.0 / 64.0 || step * alpha < options.trust {
                 break;
             }
             system.residual(&scratch.trial, &mut scratch.r);
@@ -76,12 +108,14 @@ pub(crate) fn newton<S: NewtonSystem>(
             alpha *= 0.5;
         }
         x.copy_from_slice(&scratch.trial);
-        if step < tol {
+        if step < options.tol {
             system.residual(x, &mut scratch.r);
             stats.residual = max_norm(&scratch.r);
             return Ok(stats);
         }
+        refactor = !options.reuse_jacobian || step > 0.5 * last_step || alpha < 1.0;
+        last_step = step;
     }
     system.residual(x, &mut scratch.r);
-    Err(ElasticaError::NewtonDiverged { iterations: max_iter, residual: max_norm(&scratch.r) })
+    Err(ElasticaError::NewtonDiverged { iterations: options.max_iter, residual: max_norm(&scratch.r) })
 }

@@ -1,0 +1,219 @@
+//! End-to-end tests of `xtask reproduce`: runs the built binary.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic on failure
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+fn xtask(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_xtask")).args(args).output().expect("run xtask")
+}
+
+/// One quick run of every figure, shared by the tests of this file.
+fn quick_run() -> &'static (PathBuf, Output) {
+    static RUN: OnceLock<(PathBuf, Output)> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("xtask-reproduce-quick");
+        let _ = std::fs::remove_dir_all(&out);
+        let output = xtask(&["reproduce", "--quick", "--out", out.to_str().unwrap()]);
+        assert!(
+            output.status.success(),
+            "quick run failed: {}\n{}",
+            output.status,
+            String::from_utf8_lossy(&output.stderr)
+        );
+        (out, output)
+    })
+}
+
+/// Reads a CSV file: its header and rows.
+fn read_csv(path: &Path) -> (Vec<String>, Vec<csv::StringRecord>) {
+    let mut reader = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let header = reader.headers().unwrap().iter().map(str::to_string).collect();
+    let rows = reader.records().collect::<Result<Vec<_>, _>>().unwrap();
+    (header, rows)
+}
+
+fn meta(figure: &str) -> Value {
+    let path = quick_run().0.join(figure).join("meta.json");
+    serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap()
+}
+
+#[test]
+fn list_names_every_figure() {
+    let output = xtask(&["reproduce", "--list"]);
+    assert!(output.status.success());
+    let stdout = String::from_utf8(output.stdout).unwrap();
+    for id in ["fig2bc", "figS"] {
+        let line = stdout.lines().find(|l| l.split_whitespace().next() == Some(id));
+        let line = line.unwrap_or_else(|| panic!("{id} missing from --list:\n{stdout}"));
+        assert!(line.len() > id.len() + 10, "no description: {line:?}");
+    }
+}
+
+#[test]
+fn unknown_figure_exits_2_with_one_line() {
+    let output = xtask(&["reproduce", "fig2bc", "fig99"]);
+    assert_eq!(output.status.code(), Some(2));
+    let stderr = String::from_utf8(output.stderr).unwrap();
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("fig99") && stderr.contains("unknown figure"), "{stderr}");
+    assert!(output.stdout.is_empty());
+}
+
+#[test]
+fn quick_run_writes_csv_svg_and_meta_for_each_figure() {
+    let (out, output) = quick_run();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    for id in ["fig2bc", "figS"] {
+        assert!(stderr.contains(&format!("[{id}] start")) && stderr.contains(&format!("[{id}] done")));
+        let dir = out.join(id);
+        let names: Vec<String> =
+            std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+        assert!(names.iter().any(|n| n.ends_with(".csv")), "{id}: {names:?}");
+        assert!(names.iter().any(|n| n == "plot.svg"), "{id}: {names:?}");
+        assert!(names.iter().any(|n| n == "meta.json"), "{id}: {names:?}");
+        assert!(names.iter().all(|n| !n.starts_with('.')), "temporary file left: {names:?}");
+        for svg in names.iter().filter(|n| n.ends_with(".svg")) {
+            let text = std::fs::read_to_string(dir.join(svg)).unwrap();
+            assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>"), "{id}/{svg}");
+            assert!(text.contains("<text"), "{id}/{svg}: no text elements");
+        }
+    }
+}
+
+#[test]
+fn csv_files_have_the_documented_headers() {
+    let out = &quick_run().0;
+    let expect: [(&str, &[&str], usize); 5] = [
+        (
+            "fig2bc/main.csv",
+            &[
+                "lambda",
+                "force",
+                "psi",
+                "v_over_vf",
+                "width",
+                "buckled",
+                "newton_iterations",
+                "psi_exact",
+                "v_over_vf_exact",
+                "width_exact",
+            ],
+            2 * 60,
+        ),
+        (
+            "fig2bc/onset.csv",
+            &["lambda", "critical_force_analytic", "critical_force_discrete", "relative_difference"],
+            2,
+        ),
+        (
+            "fig2bc/inset.csv",
+            &[
+                "thickness_mm",
+                "length_mm",
+                "bending_stiffness_n_m2",
+                "force",
+                "lambda",
+                "psi",
+                "v_over_vf",
+                "speed_mm_s",
+                "width",
+                "buckled",
+                "method",
+            ],
+            3 * 30,
+        ),
+        ("figS/state_diagram.csv", &["force", "lambda", "psi", "v_over_vf", "width"], 40 * 10),
+        (
+            "figS/onset.csv",
+            &["lambda", "critical_force_analytic", "critical_force_discrete", "relative_difference"],
+            10,
+        ),
+    ];
+    for (file, header, count) in expect {
+        let (found, rows) = read_csv(&out.join(file));
+        assert_eq!(found, header, "{file}");
+        assert_eq!(rows.len(), count, "{file}");
+    }
+    // Every state-diagram value parses and is physical.
+    let (_, rows) = read_csv(&out.join("figS/state_diagram.csv"));
+    for row in rows {
+        let v: Vec<f64> = row.iter().map(|x| x.parse().unwrap()).collect();
+        assert!(v[2] >= 0.0 && v[2] < std::f64::consts::FRAC_PI_2, "ψ = {}", v[2]);
+        assert!((v[3] - v[2].sin()).abs() < 1e-14);
+    }
+}
+
+#[test]
+fn meta_json_has_the_shared_fields() {
+    for id in ["fig2bc", "figS"] {
+        let meta = meta(id);
+        assert_eq!(meta["figure"], id);
+        assert!(meta["description"].as_str().is_some_and(|d| !d.is_empty()));
+        assert_eq!(meta["quick"], true);
+        assert!(meta["parameters"].is_object(), "{id}");
+        assert!(meta["solver"]["steady_config"]["degree"].is_u64(), "{id}");
+        assert!(meta["run_time_s"].as_f64().is_some_and(|t| t >= 0.0), "{id}");
+        let commit = meta["git"]["commit"].as_str().unwrap();
+        assert!(commit == "unknown" || commit.len() == 40, "{commit}");
+        assert!(meta["git"].get("dirty").is_some());
+        let comparison = meta["comparison"].as_array().unwrap();
+        assert!(!comparison.is_empty(), "{id}");
+        for entry in comparison {
+            for key in ["quantity", "paper", "note"] {
+                assert!(entry[key].as_str().is_some_and(|s| !s.is_empty()), "{id}: {entry}");
+            }
+            assert!(entry["ours"].is_f64(), "{id}: {entry}");
+            assert!(entry.get("paper_value").is_some(), "{id}: {entry}");
+        }
+        let files: Vec<&str> = meta["files"].as_array().unwrap().iter().filter_map(Value::as_str).collect();
+        assert!(files.contains(&"plot.svg") && files.contains(&"meta.json"), "{files:?}");
+    }
+}
+
+#[test]
+fn fig2bc_matches_the_exact_solution_at_lambda_zero() {
+    let results = &meta("fig2bc")["results"];
+    let psi = results["lambda0_max_abs_psi_error"].as_f64().unwrap();
+    let width = results["lambda0_max_abs_width_error"].as_f64().unwrap();
+    assert!(psi < 1e-8 && width < 1e-8, "ψ error {psi:e}, w error {width:e}");
+    for sweep in results["sweeps"].as_array().unwrap() {
+        assert_eq!(sweep["brackets_analytic_onset"], true, "{sweep}");
+    }
+    // The CSV's own λ = 0 columns agree too.
+    let (header, rows) = read_csv(&quick_run().0.join("fig2bc/main.csv"));
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (force, psi, exact) = (col("force"), col("psi"), col("psi_exact"));
+    let mut checked = 0;
+    for row in rows.iter().filter(|r| &r[col("lambda")] == "0.0") {
+        let f: f64 = row[force].parse().unwrap();
+        if f >= 11.0 {
+            let d = row[psi].parse::<f64>().unwrap() - row[exact].parse::<f64>().unwrap();
+            assert!(d.abs() < 1e-8, "𝓕 = {f}: {d:e}");
+            checked += 1;
+        }
+    }
+    assert!(checked > 20);
+}
+
+#[test]
+fn fig_s_reports_its_grid_solve_time_and_onset() {
+    let results = &meta("figS")["results"];
+    assert!(results["grid_solve_time_s"].as_f64().is_some_and(|t| t > 0.0));
+    assert_eq!(results["grid_points"], 400);
+    assert_eq!(results["grid_failures"], 0);
+    assert_eq!(results["grid_points_disagreeing_with_analytic_onset"], 0);
+    assert!(results["max_onset_relative_difference"].as_f64().unwrap() < 1e-8);
+}
+
+#[test]
+fn a_single_figure_runs_alone() {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("xtask-reproduce-single");
+    let _ = std::fs::remove_dir_all(&out);
+    let output = xtask(&["reproduce", "figS", "--quick", &format!("--out={}", out.display())]);
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    assert!(out.join("figS/meta.json").is_file());
+    assert!(!out.join("fig2bc").exists());
+}
