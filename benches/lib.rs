@@ -1,1 +1,147 @@
-//! Benchmarks live in `benches/benches/`.
+//! Shared definitions of the bucklebot benchmarks: the catalogue of cases that the criterion
+//! binary (`benches/solvers.rs`) and the peer-timing program (`peers/peer_timing.rs`) both use,
+//! paired with their exact answers where one exists (λ = 0: the pinned elastica).
+//!
+//! | item | what |
+//! |---|---|
+//! | [`STEADY_CASES`] | single steady solves (𝓕, λ) for `steady/cold` |
+//! | [`SWEEP_CASES`] | 1000-point continuation sweeps for `steady/sweep_1000` |
+//! | [`ONSET_LAMBDAS`] | λ values for `steady/onset` |
+//! | [`PEER_FORCES`], [`PEER_LAMBDAS`] | the single solves compared with scipy |
+//! | [`log_space`], [`median_seconds`], [`exact`] | helpers |
+//!
+//! All quantities are dimensionless: 𝓕 = Fℓ²/B, λ = L/ℓ.
+
+use bucklebot_analytic::pinned::{self, PinnedSteady};
+use std::time::Instant;
+
+/// One steady solve: force 𝓕, length ratio λ, first mode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SteadyCase {
+    /// Benchmark id (ASCII, used as criterion's directory name).
+    pub name: &'static str,
+    /// 𝓕 = Fℓ²/B.
+    pub force: f64,
+    /// λ = L/ℓ.
+    pub lambda: f64,
+}
+
+/// The single solves of `steady/cold`: near onset, the paper's plateau and its high-force end.
+pub const STEADY_CASES: &[SteadyCase] = &[
+    SteadyCase { name: "F20_lambda0", force: 20.0, lambda: 0.0 },
+    SteadyCase { name: "F100_lambda0.3", force: 100.0, lambda: 0.3 },
+    SteadyCase { name: "F1000_lambda1", force: 1000.0, lambda: 1.0 },
+];
+
+/// A continuation sweep over log-spaced forces.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweepCase {
+    /// Benchmark id.
+    pub name: &'static str,
+    /// λ = L/ℓ.
+    pub lambda: f64,
+    /// First force 𝓕.
+    pub from: f64,
+    /// Last force 𝓕.
+    pub to: f64,
+    /// Number of forces.
+    pub points: usize,
+}
+
+impl SweepCase {
+    /// The forces of the sweep, in order.
+    pub fn forces(&self) -> Vec<f64> {
+        log_space(self.from, self.to, self.points)
+    }
+}
+
+/// The sweeps of `steady/sweep_1000`: 1000 forces log-spaced from 10 to 1000.
+pub const SWEEP_CASES: &[SweepCase] = &[
+    SweepCase { name: "lambda0", lambda: 0.0, from: 10.0, to: 1000.0, points: 1000 },
+    SweepCase { name: "lambda0.3", lambda: 0.3, from: 10.0, to: 1000.0, points: 1000 },
+];
+
+/// λ values of `steady/onset` (discrete onset force).
+pub const ONSET_LAMBDAS: &[f64] = &[0.0, 0.3, 1.0];
+
+/// Forces of the single solves compared with scipy (each at every λ of [`PEER_LAMBDAS`]).
+pub const PEER_FORCES: &[f64] = &[12.0, 20.0, 50.0, 100.0, 300.0, 1000.0];
+
+/// λ values of the scipy comparison (λ = 0 has the exact elliptic solution).
+pub const PEER_LAMBDAS: &[f64] = &[0.0, 0.3];
+
+/// `n` values from `a` to `b` (both > 0) equally spaced in log, endpoints exact; `[a]` if `n < 2`.
+pub fn log_space(a: f64, b: f64, n: usize) -> Vec<f64> {
+    if n < 2 {
+        return vec![a];
+    }
+    let (la, lb) = (a.ln(), b.ln());
+    (0..n)
+        .map(|i| match i {
+            0 => a,
+            i if i + 1 == n => b,
+            i => (la + (lb - la) * i as f64 / (n - 1) as f64).exp(),
+        })
+        .collect()
+}
+
+/// The exact first-mode steady state at λ = 0 (`None` for λ ≠ 0, where no closed form exists,
+/// or below onset, where the beam is straight and [`pinned::steady`] gives ψ = 0).
+pub fn exact(force: f64, lambda: f64) -> Option<PinnedSteady> {
+    if lambda == 0.0 {
+        pinned::steady(force, 1).ok()
+    } else {
+        None
+    }
+}
+
+/// Median wall time in seconds of one call of `f`, over `batches` batches of `per_batch`
+/// calls each (the time of a batch divided by `per_batch`). One untimed call warms caches.
+pub fn median_seconds<T>(batches: usize, per_batch: usize, mut f: impl FnMut() -> T) -> f64 {
+    let per_batch = per_batch.max(1);
+    std::hint::black_box(f());
+    let mut times: Vec<f64> = (0..batches.max(1))
+        .map(|_| {
+            let start = Instant::now();
+            for _ in 0..per_batch {
+                std::hint::black_box(f());
+            }
+            start.elapsed().as_secs_f64() / per_batch as f64
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    let n = times.len();
+    if n % 2 == 1 {
+        times[n / 2]
+    } else {
+        0.5 * (times[n / 2 - 1] + times[n / 2])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sweeps_have_1000_log_spaced_forces() {
+        for case in SWEEP_CASES {
+            let f = case.forces();
+            assert_eq!(f.len(), 1000);
+            assert!((f[0] - 10.0).abs() <= 0.0 && (f[999] - 1000.0).abs() <= 0.0);
+            let ratio = f[1] / f[0];
+            assert!(f.windows(2).all(|w| (w[1] / w[0] - ratio).abs() < 1e-12));
+        }
+    }
+
+    #[test]
+    fn exact_exists_only_at_zero_lambda() {
+        assert!(exact(100.0, 0.0).is_some_and(|e| e.psi > 1.0));
+        assert!(exact(100.0, 0.3).is_none());
+    }
+
+    #[test]
+    fn median_of_constant_work_is_positive() {
+        let t = median_seconds(5, 10, || (0..100).map(f64::from).sum::<f64>());
+        assert!(t > 0.0 && t < 1e-3);
+    }
+}

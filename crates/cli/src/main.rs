@@ -1,1 +1,43 @@
-fn main() {}
+//! `bucklebot`: steady states, onset forces and force sweeps of the bucklebot model from the
+//! command line (MODEL.md section 5). All quantities are dimensionless: 𝓕 = Fℓ²/B, λ = L/ℓ.
+//!
+//! ```text
+//! bucklebot steady   --force F --lambda L [--mode K] [--json]
+//! bucklebot critical --lambda L [--mode K] [--json]
+//! bucklebot sweep    --lambda L --from A --to B --points N [--mode K]
+//! ```
+//!
+//! Exit status: 0 on success, 2 on bad input (one line on stderr), 1 when a solver fails.
+
+mod args;
+mod run;
+
+use std::io::Write;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let command = match args::parse(std::env::args_os()) {
+        Ok(command) => command,
+        Err(args::Parsed::Exit(code)) => return code,
+        Err(args::Parsed::Usage(message)) => return fail(&message, run::Failure::Usage),
+    };
+    match run::run(&command) {
+        Ok(text) => {
+            let mut stdout = std::io::stdout().lock();
+            match stdout.write_all(text.as_bytes()).and_then(|()| stdout.flush()) {
+                Ok(()) => ExitCode::SUCCESS,
+                // A closed pipe (`bucklebot sweep ... | head`) is not an error of ours.
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
+                Err(e) => fail(&format!("cannot write output: {e}"), run::Failure::Solver),
+            }
+        }
+        Err((message, kind)) => fail(&message, kind),
+    }
+}
+
+/// Prints one line `bucklebot: error: ...` on stderr and returns the exit status of `kind`.
+fn fail(message: &str, kind: run::Failure) -> ExitCode {
+    let line = message.lines().next().unwrap_or("").trim();
+    eprintln!("bucklebot: error: {line}");
+    ExitCode::from(kind.status())
+}

@@ -1,6 +1,6 @@
 //! The registry of reproducible figures.
 //!
-//! Each figure is one module exporting `pub const FIGURE: Figure`; [`registry!`] declares the
+//! Each figure is one module exporting `pub const FIGURE: Figure`; `registry!` declares the
 //! modules and lists them in [`FIGURES`], in the order of the default run. Adding a figure is one
 //! new file and its module name in the `registry!` line below.
 //!

@@ -1,0 +1,153 @@
+//! Command-line syntax (clap derive) and the one-line rendering of clap's errors.
+
+use clap::error::ErrorKind;
+use clap::{Args, Parser, Subcommand};
+use std::ffi::OsString;
+use std::process::ExitCode;
+
+/// Steady states, onset forces and force sweeps of the bucklebot (two microbots joined by an
+/// elastic beam). Dimensionless: force 𝓕 = Fℓ²/B, lambda λ = L/ℓ.
+#[derive(Debug, Parser)]
+#[command(name = "bucklebot", version)]
+pub struct Cli {
+    /// What to compute.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// One steady, translating state: tilt ψ, speed V/V_f = sin ψ, width w.
+    Steady(SteadyArgs),
+    /// The onset force f_c(λ) (analytic, and the solver's discrete value).
+    Critical(CriticalArgs),
+    /// CSV `force,psi,v_over_vf,width` over log-spaced forces, solved by continuation.
+    Sweep(SweepArgs),
+}
+
+/// Arguments of `bucklebot steady`.
+#[derive(Debug, Args)]
+pub struct SteadyArgs {
+    /// Elasto-active number 𝓕 = Fℓ²/B (>= 0).
+    #[arg(long, value_name = "F", allow_negative_numbers = true)]
+    pub force: f64,
+    /// Microbot-to-beam length ratio λ = L/ℓ (>= 0).
+    #[arg(long, value_name = "L", allow_negative_numbers = true)]
+    pub lambda: f64,
+    /// Mode of the symmetric family (1: single arch).
+    #[arg(long, value_name = "K", default_value_t = 1, allow_negative_numbers = true)]
+    pub mode: i64,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Arguments of `bucklebot critical`.
+#[derive(Debug, Args)]
+pub struct CriticalArgs {
+    /// Microbot-to-beam length ratio λ = L/ℓ (>= 0).
+    #[arg(long, value_name = "L", allow_negative_numbers = true)]
+    pub lambda: f64,
+    /// Mode of the symmetric family (1: single arch).
+    #[arg(long, value_name = "K", default_value_t = 1, allow_negative_numbers = true)]
+    pub mode: i64,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Arguments of `bucklebot sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// Microbot-to-beam length ratio λ = L/ℓ (>= 0).
+    #[arg(long, value_name = "L", allow_negative_numbers = true)]
+    pub lambda: f64,
+    /// First force 𝓕 (> 0).
+    #[arg(long, value_name = "A", allow_negative_numbers = true)]
+    pub from: f64,
+    /// Last force 𝓕 (> 0).
+    #[arg(long, value_name = "B", allow_negative_numbers = true)]
+    pub to: f64,
+    /// Number of log-spaced forces (>= 2).
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    pub points: i64,
+    /// Mode of the symmetric family (1: single arch).
+    #[arg(long, value_name = "K", default_value_t = 1, allow_negative_numbers = true)]
+    pub mode: i64,
+}
+
+/// Why parsing did not give a command.
+#[derive(Debug)]
+pub enum Parsed {
+    /// `--help` or `--version` was printed: exit with this status.
+    Exit(ExitCode),
+    /// A usage error, already rendered as one line (without the `error: ` prefix).
+    Usage(String),
+}
+
+/// Parses the process arguments; clap's usage errors come back as one line.
+pub fn parse<I, T>(args: I) -> Result<Command, Parsed>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    match Cli::try_parse_from(args) {
+        Ok(cli) => Ok(cli.command),
+        Err(err) => match err.kind() {
+            ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
+                // Help and version go to stdout with status 0.
+                let code = if err.print().is_ok() { ExitCode::SUCCESS } else { ExitCode::FAILURE };
+                Err(Parsed::Exit(code))
+            }
+            ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand | ErrorKind::MissingSubcommand => {
+                Err(Parsed::Usage(
+                    "a subcommand is required: steady, critical or sweep (see bucklebot --help)".into(),
+                ))
+            }
+            _ => Err(Parsed::Usage(one_line(&err.to_string()))),
+        },
+    }
+}
+
+/// Clap's first paragraph (the error itself, without the tips and usage that follow a blank
+/// line) joined into one line, without its `error: ` prefix.
+fn one_line(message: &str) -> String {
+    let paragraph: Vec<&str> =
+        message.lines().map(str::trim).skip_while(|l| l.is_empty()).take_while(|l| !l.is_empty()).collect();
+    let line = paragraph.join(" ");
+    let line = line.strip_prefix("error:").map(str::trim).unwrap_or(&line);
+    if line.is_empty() {
+        "invalid arguments (see bucklebot --help)".to_string()
+    } else {
+        format!("{line} (see bucklebot --help)")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn clap_definition_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn negative_numbers_are_values() {
+        let parsed = parse(["bucklebot", "steady", "--force", "-1", "--lambda", "0"]);
+        assert!(matches!(parsed, Ok(Command::Steady(SteadyArgs { force, .. })) if force < 0.0));
+    }
+
+    #[test]
+    fn usage_errors_are_one_line() {
+        match parse(["bucklebot", "steady", "--force", "1", "--lambda", "0", "--bogus"]) {
+            Err(Parsed::Usage(line)) => {
+                assert!(!line.contains('\n') && line.contains("--bogus"), "{line}");
+                assert!(!line.starts_with("error"), "{line}");
+            }
+            other => panic!("expected a usage error, got {other:?}"),
+        }
+    }
+}

@@ -1,0 +1,247 @@
+//! The subcommands: validate the input, call the solvers, format the output as text.
+
+use crate::args::{Command, CriticalArgs, SteadyArgs, SweepArgs};
+use bucklebot_analytic::{onset, AnalyticError};
+use bucklebot_elastica::{
+    onset_force, solve_steady, sweep, ElasticaError, SteadyConfig, SteadyProblem, SteadyState,
+};
+use serde::Serialize;
+use std::fmt::Write;
+
+/// How a command failed, which fixes the exit status.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Failure {
+    /// Bad input: exit status 2.
+    Usage,
+    /// A solver (or the output) failed: exit status 1.
+    Solver,
+}
+
+impl Failure {
+    /// The process exit status.
+    pub fn status(self) -> u8 {
+        match self {
+            Failure::Usage => 2,
+            Failure::Solver => 1,
+        }
+    }
+}
+
+/// A failure message (one line) and its kind.
+pub type Error = (String, Failure);
+
+/// The largest `--points` accepted by `sweep`.
+const MAX_POINTS: i64 = 10_000_000;
+
+/// Runs `command` and returns what to print on stdout.
+pub fn run(command: &Command) -> Result<String, Error> {
+    match command {
+        Command::Steady(args) => steady(args),
+        Command::Critical(args) => critical(args),
+        Command::Sweep(args) => sweep_csv(args),
+    }
+}
+
+/// `bucklebot steady` as JSON: the state and the solver's work.
+#[derive(Debug, Serialize)]
+struct SteadyOutput {
+    force: f64,
+    lambda: f64,
+    mode: usize,
+    psi: f64,
+    v_over_vf: f64,
+    width: f64,
+    buckled: bool,
+    end_moment: f64,
+    axial_force: f64,
+    iterations: usize,
+    residual: f64,
+}
+
+impl From<&SteadyState> for SteadyOutput {
+    fn from(s: &SteadyState) -> Self {
+        Self {
+            force: s.force,
+            lambda: s.lambda,
+            mode: s.mode,
+            psi: s.psi,
+            v_over_vf: s.v_over_vf,
+            width: s.width,
+            buckled: s.buckled,
+            end_moment: s.end_moment,
+            axial_force: s.axial_force,
+            iterations: s.stats.iterations,
+            residual: s.stats.residual,
+        }
+    }
+}
+
+fn steady(args: &SteadyArgs) -> Result<String, Error> {
+    let force = non_negative("force", args.force)?;
+    let lambda = non_negative("lambda", args.lambda)?;
+    let mode = mode(args.mode)?;
+    let problem = SteadyProblem::new(force, lambda).with_mode(mode);
+    let state = solve_steady(&problem, &SteadyConfig::default()).map_err(elastica)?;
+    let out = SteadyOutput::from(&state);
+    if args.json {
+        return json(&out);
+    }
+    let mut text = String::new();
+    let _ = writeln!(text, "force      𝓕 = {}", out.force);
+    let _ = writeln!(text, "lambda     λ = {}", out.lambda);
+    let _ =
+        writeln!(text, "mode         = {}{}", out.mode, if out.buckled { "" } else { " (straight beam)" });
+    let _ = writeln!(text, "tilt       ψ = {:.12} rad ({:.6}°)", out.psi, out.psi.to_degrees());
+    let _ = writeln!(text, "speed  V/V_f = {:.12}", out.v_over_vf);
+    let _ = writeln!(text, "width    w/ℓ = {:.12}", out.width);
+    let _ = writeln!(text, "Newton: {} iterations, residual {:.1e}", out.iterations, out.residual);
+    Ok(text)
+}
+
+/// `bucklebot critical` as JSON.
+#[derive(Debug, Serialize)]
+struct CriticalOutput {
+    lambda: f64,
+    mode: usize,
+    /// Analytic onset force f_c(λ) of the mode.
+    critical_force: f64,
+    /// The steady solver's discrete onset force.
+    critical_force_discrete: f64,
+}
+
+fn critical(args: &CriticalArgs) -> Result<String, Error> {
+    let lambda = non_negative("lambda", args.lambda)?;
+    let mode = mode(args.mode)?;
+    let analytic = onset::critical_force_mode(lambda, mode).map_err(analytic)?;
+    let discrete = onset_force(lambda, mode, &SteadyConfig::default()).map_err(elastica)?;
+    let out = CriticalOutput { lambda, mode, critical_force: analytic, critical_force_discrete: discrete };
+    if args.json {
+        return json(&out);
+    }
+    let mut text = String::new();
+    let _ = writeln!(text, "lambda λ = {lambda}, mode {mode}");
+    let _ = writeln!(text, "critical force f_c = {analytic:.12} (analytic)");
+    let _ = writeln!(text, "critical force f_c = {discrete:.12} (discrete solver)");
+    Ok(text)
+}
+
+fn sweep_csv(args: &SweepArgs) -> Result<String, Error> {
+    let lambda = non_negative("lambda", args.lambda)?;
+    let from = positive("from", args.from)?;
+    let to = positive("to", args.to)?;
+    if !(2..=MAX_POINTS).contains(&args.points) {
+        return Err(usage(format!("points must be in 2..={MAX_POINTS} (got {})", args.points)));
+    }
+    let mode = mode(args.mode)?;
+    let forces = log_space(from, to, usize::try_from(args.points).unwrap_or(2));
+    let states = sweep(lambda, &forces, mode, &SteadyConfig::default()).map_err(elastica)?;
+    let mut text = String::from("force,psi,v_over_vf,width\n");
+    for s in &states {
+        let _ = writeln!(
+            text,
+            "{},{},{},{}",
+            number(s.force),
+            number(s.psi),
+            number(s.v_over_vf),
+            number(s.width)
+        );
+    }
+    Ok(text)
+}
+
+/// `n >= 2` values from `a` to `b` (both > 0), equally spaced in log 𝓕, endpoints exact.
+fn log_space(a: f64, b: f64, n: usize) -> Vec<f64> {
+    let (la, lb) = (a.ln(), b.ln());
+    (0..n)
+        .map(|i| match i {
+            0 => a,
+            i if i + 1 == n => b,
+            i => (la + (lb - la) * i as f64 / (n - 1) as f64).exp(),
+        })
+        .collect()
+}
+
+/// Shortest round-trip decimal, in exponent form when it would be very long.
+fn number(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 || (1e-4..1e15).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+fn json<T: Serialize>(value: &T) -> Result<String, Error> {
+    serde_json::to_string(value)
+        .map(|s| s + "\n")
+        .map_err(|e| (format!("cannot format JSON: {e}"), Failure::Solver))
+}
+
+fn usage(message: String) -> Error {
+    (message, Failure::Usage)
+}
+
+fn non_negative(name: &str, value: f64) -> Result<f64, Error> {
+    if !value.is_finite() {
+        Err(usage(format!("{name} must be finite (got {value})")))
+    } else if value < 0.0 {
+        Err(usage(format!("{name} must be >= 0 (got {value})")))
+    } else {
+        Ok(value)
+    }
+}
+
+fn positive(name: &str, value: f64) -> Result<f64, Error> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(usage(format!("{name} must be finite and > 0 (got {value})")))
+    }
+}
+
+fn mode(value: i64) -> Result<usize, Error> {
+    match usize::try_from(value) {
+        Ok(m) if (1..=1000).contains(&m) => Ok(m),
+        _ => Err(usage(format!("mode must be in 1..=1000 (got {value})"))),
+    }
+}
+
+/// Parameter errors are the user's (status 2); the others are the solver's (status 1).
+fn elastica(e: ElasticaError) -> Error {
+    let kind = match e {
+        ElasticaError::InvalidParameter { .. } => Failure::Usage,
+        _ => Failure::Solver,
+    };
+    (format!("solver failed: {e}"), kind)
+}
+
+fn analytic(e: AnalyticError) -> Error {
+    let kind = match e {
+        AnalyticError::InvalidParameter { .. } => Failure::Usage,
+        _ => Failure::Solver,
+    };
+    (format!("onset force: {e}"), kind)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn log_space_has_exact_endpoints_and_equal_ratios() {
+        let f = log_space(10.0, 1000.0, 5);
+        assert_eq!(f.len(), 5);
+        assert!((f[0] - 10.0).abs() == 0.0 && (f[4] - 1000.0).abs() == 0.0);
+        for w in f.windows(2) {
+            assert!((w[1] / w[0] - 10f64.sqrt()).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn numbers_round_trip() {
+        for x in [0.0, 1.5, 1e-7, 123456.789, 3e20, -2.5e-9] {
+            let parsed: f64 = number(x).parse().unwrap_or(f64::NAN);
+            assert!((parsed - x).abs() <= 0.0, "{x} -> {}", number(x));
+        }
+    }
+}

@@ -1,0 +1,36 @@
+//! Errors of the simulation crate.
+
+use bucklebot_elastica::ElasticaError;
+use bucklebot_microbot::MicrobotError;
+
+/// What can go wrong in a simulation.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SimError {
+    /// A parameter is outside its domain.
+    #[error("invalid parameter {name} = {value}: {reason}")]
+    InvalidParameter {
+        /// Parameter name.
+        name: &'static str,
+        /// Offending value.
+        value: f64,
+        /// Why.
+        reason: &'static str,
+    },
+    /// The implicit step did not converge even at the smallest step allowed.
+    #[error("time step failed at t = {time} with dt = {dt:e}: {source}")]
+    StepFailed {
+        /// Time of the failed step (T_o).
+        time: f64,
+        /// Smallest step tried.
+        dt: f64,
+        /// The Newton failure.
+        source: ElasticaError,
+    },
+    /// An error of the elastica solver.
+    #[error(transparent)]
+    Elastica(#[from] ElasticaError),
+    /// An error of the microbot crate.
+    #[error(transparent)]
+    Microbot(#[from] MicrobotError),
+}

@@ -1,0 +1,37 @@
+//! Coupled systems of self-propelled microbots and elastic beams, advanced in time by an
+//! implicit step, with noise and observables.
+//!
+//! Dimensionless throughout (MODEL.md §1, §3): lengths in the beam length ℓ, forces in B/ℓ²,
+//! time in the overdamped unit $T_o = \gamma\ell^3/B$, in which a free microbot moves at speed
+//! 𝓕. The overdamped microbot equations are
+//! $$\dot x = \mathcal F e_\parallel + R,\qquad \tfrac{\lambda^2}{12}\dot\psi = \tfrac\lambda2\,e_\parallel\times R + Q,$$
+//! with R, Q the force and moment of the beam (MODEL.md §4); the beam is quasi-static up to a
+//! small documented drag (see [`stepper`]).
+//!
+//! | item | what |
+//! |---|---|
+//! | [`System`], [`BodyParams`], [`BeamLink`], [`Anchor`] | single microbot, bucklebot, tail, chains |
+//! | [`State`], [`BeamState`] | poses, velocities, beam shapes |
+//! | [`Stepper`], [`StepperConfig`] | backward-Euler step (monolithic Newton, dense faer LU), adaptive advance |
+//! | [`observables`] | center of mass, orientation, speed, bending angle, beam shape |
+//! | [`release`] | the noise-free release of a bucklebot from a straight beam (Fig. 2a) |
+//! | [`tail`] | the single tail: time for ψ to go from α to π, onset and period of self-oscillation |
+//!
+//! # Example
+//! ```
+//! use bucklebot_sim::release::{release, ReleaseOptions};
+//! let run = release(40.0, 0.3, &ReleaseOptions::default())?;
+//! assert!((run.psi - run.psi_steady).abs() < 1e-4);
+//! # Ok::<(), bucklebot_sim::SimError>(())
+//! ```
+
+pub mod error;
+pub mod observables;
+pub mod release;
+pub mod stepper;
+pub mod system;
+pub mod tail;
+
+pub use error::SimError;
+pub use stepper::{Kick, Stepper, StepperConfig};
+pub use system::{Anchor, BeamLink, BeamState, BodyParams, State, System};

@@ -1,0 +1,556 @@
+//! The implicit (backward Euler) time step of a coupled system, overdamped form.
+//!
+//! Unknowns at the new time: for each beam θ on the Chebyshev nodes and n; for each body its
+//! position x and angle ψ. One monolithic Newton solve per step (dense LU from faer) of
+//!
+//! ```text
+//! x − x_old            = Δt (𝓕 e_∥ + Σ R) + Δξ
+//! (λ²/12)(ψ − ψ_old)   = Δt Σ ((λ/2) e_∥ × R + Q) + (λ²/12) Δψ_noise
+//! θ'' − n_x sin θ + n_y cos θ = η (θ − θ_old) / Δt        (interior nodes)
+//! ```
+//!
+//! with the clamps of MODEL.md §4 (R = n(0), Q = m(0) on the body at a beam start;
+//! R = −n(1), Q = −m(1) on the body at a beam end) and the closure ∫e_t ds = r(1) − r(0).
+//!
+//! * **Small λ.** The rotational equation is implicit in ψ; at λ = 0 it becomes the constraint
+//!   Q = 0 (pinned end) and the step stays well posed.
+//! * **Snap-through.** η is a small, documented beam drag on the tangent angle (default 1e-4 in
+//!   units of B·T_o/ℓ). It leaves steady states unchanged (θ̇ = 0 there) and makes the beam's
+//!   shape a dynamic unknown, so that where the quasi-static branch folds the beam snaps over a
+//!   time of order η instead of the solve failing.
+//! * **Noise.** The random torque (λ²/12)Δψ_noise with Δψ_noise = ω_b Δt + √(2 D_r Δt) ξ gives a
+//!   free microbot exactly the rotational diffusion D_r; translational kicks √(2 D_t Δt) ξ.
+
+use crate::error::SimError;
+use crate::system::{Anchor, State, System};
+use bucklebot_elastica::cheb::Cheb;
+use bucklebot_elastica::dense::DenseLu;
+use bucklebot_elastica::newton::{newton_with, NewtonOptions, NewtonScratch, NewtonSystem};
+use bucklebot_elastica::SolverStats;
+use bucklebot_microbot::noise::NoiseStream;
+use bucklebot_microbot::Pose;
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// Tuning knobs of the stepper.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StepperConfig {
+    /// Chebyshev degree of each beam. Default 16.
+    pub degree: usize,
+    /// Beam drag η on θ (units B·T_o/ℓ). Default 1e-4.
+    pub beam_drag: f64,
+    /// Newton tolerance on the update (max-norm). Default 1e-10.
+    pub tol: f64,
+    /// Newton iteration limit per step. Default 30.
+    pub max_iter: usize,
+    /// Modified Newton (keep the Jacobian within a step). Default true.
+    pub reuse_jacobian: bool,
+}
+
+impl Default for StepperConfig {
+    fn default() -> Self {
+        Self { degree: 16, beam_drag: 1e-4, tol: 1e-10, max_iter: 30, reuse_jacobian: true }
+    }
+}
+
+impl StepperConfig {
+    /// Checks the knobs.
+    pub fn validate(&self) -> Result<(), SimError> {
+        if !(4..=256).contains(&self.degree) {
+            return Err(SimError::InvalidParameter {
+                name: "degree",
+                value: self.degree as f64,
+                reason: "must be in 4..=256",
+            });
+        }
+        if !(self.beam_drag.is_finite() && self.beam_drag >= 0.0) {
+            return Err(SimError::InvalidParameter {
+                name: "beam_drag",
+                value: self.beam_drag,
+                reason: "must be >= 0",
+            });
+        }
+        if !(self.tol.is_finite() && self.tol > 0.0) {
+            return Err(SimError::InvalidParameter { name: "tol", value: self.tol, reason: "must be > 0" });
+        }
+        if self.max_iter == 0 {
+            return Err(SimError::InvalidParameter { name: "max_iter", value: 0.0, reason: "must be >= 1" });
+        }
+        Ok(())
+    }
+}
+
+/// Random increments of one body over one step.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Kick {
+    /// Translational kick Δξ (ℓ).
+    pub dx: Vector2<f64>,
+    /// Angle increment of the random torque and bias, Δψ_noise (rad).
+    pub dpsi: f64,
+}
+
+/// Advances a [`System`] in time.
+#[derive(Debug)]
+pub struct Stepper {
+    system: System,
+    config: StepperConfig,
+    cheb: Cheb,
+    lu: DenseLu,
+    scratch: NewtonScratch,
+    x: Vec<f64>,
+    noise: Option<Vec<NoiseStream>>,
+    kicks: Vec<Kick>,
+    /// Statistics summed over all steps.
+    pub stats: SolverStats,
+    /// Steps taken (accepted).
+    pub steps: usize,
+}
+
+impl Stepper {
+    /// A stepper for `system`; with `noise = Some((seed, run))` each body `i` draws from the
+    /// stream `(seed, run, i)`, so a run is reproducible whatever the thread it runs on.
+    pub fn new(system: System, config: StepperConfig, noise: Option<(u64, u64)>) -> Result<Self, SimError> {
+        system.validate()?;
+        config.validate()?;
+        let cheb = Cheb::new(config.degree, 0.0, 1.0);
+        let m = system.beams.len() * (config.degree + 3) + 3 * system.bodies.len();
+        let noise = noise.map(|(seed, run)| {
+            (0..system.bodies.len()).map(|i| NoiseStream::new(seed, run, i as u64)).collect()
+        });
+        let k = system.bodies.len();
+        Ok(Self {
+            system,
+            config,
+            cheb,
+            lu: DenseLu::new(m),
+            scratch: NewtonScratch::default(),
+            x: vec![0.0; m],
+            noise,
+            kicks: vec![Kick::default(); k],
+            stats: SolverStats::default(),
+            steps: 0,
+        })
+    }
+
+    /// The system.
+    pub fn system(&self) -> &System {
+        &self.system
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &StepperConfig {
+        &self.config
+    }
+
+    /// Arc lengths of the beam nodes.
+    pub fn nodes(&self) -> &[f64] {
+        &self.cheb.nodes
+    }
+
+    /// Chebyshev data of the beams (nodes, differentiation, quadrature).
+    pub fn cheb(&self) -> &Cheb {
+        &self.cheb
+    }
+
+    /// A state with the given poses and straight (linearly interpolated) beams, then relaxed:
+    /// each beam is solved for equilibrium with the bodies held fixed.
+    pub fn initial_state(&mut self, poses: Vec<Pose>) -> Result<State, SimError> {
+        State::with_poses(&self.system, poses, &self.cheb.nodes)
+    }
+
+    /// Draws this step's kicks (zero without noise).
+    fn draw_kicks(&mut self, dt: f64) {
+        for (i, kick) in self.kicks.iter_mut().enumerate() {
+            let body = &self.system.bodies[i];
+            *kick = match self.noise.as_mut() {
+                Some(streams) => {
+                    let s = &mut streams[i];
+                    let dpsi =
+                        body.bias_rate * dt + (2.0 * body.rot_diffusion * dt).sqrt() * s.standard_normal();
+                    let (a, b) = s.normal_pair();
+                    let dx = (2.0 * body.trans_diffusion * dt).sqrt() * Vector2::new(a, b);
+                    Kick { dx, dpsi }
+                }
+                None => Kick { dx: Vector2::zeros(), dpsi: body.bias_rate * dt },
+            };
+        }
+    }
+
+    /// One backward-Euler step of size `dt` (T_o), drawing fresh noise.
+    pub fn step(&mut self, state: &mut State, dt: f64) -> Result<SolverStats, SimError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(SimError::InvalidParameter {
+                name: "dt",
+                value: dt,
+                reason: "must be finite and > 0",
+            });
+        }
+        self.draw_kicks(dt);
+        self.solve_step(state, dt).map_err(|source| SimError::StepFailed { time: state.time, dt, source })
+    }
+
+    /// Advances a noise-free system to `t_end` with steps of at most `dt_max`, halving a step
+    /// whose Newton solve fails (down to `dt_max · 2⁻²⁰`) and growing it back by 1.5× after easy
+    /// steps. With noise the step is fixed at `dt_max` (the kicks are drawn per step).
+    pub fn advance(&mut self, state: &mut State, t_end: f64, dt_max: f64) -> Result<(), SimError> {
+        if !(dt_max.is_finite() && dt_max > 0.0) {
+            return Err(SimError::InvalidParameter {
+                name: "dt_max",
+                value: dt_max,
+                reason: "must be finite and > 0",
+            });
+        }
+        let mut dt = dt_max;
+        while state.time < t_end - 1e-12 * t_end.abs() {
+            let h = dt.min(t_end - state.time);
+            if self.noise.is_some() {
+                self.step(state, h)?;
+                continue;
+            }
+            self.draw_kicks(h);
+            match self.solve_step(state, h) {
+                Ok(stats) => {
+                    if stats.iterations <= 4 {
+                        dt = (dt * 1.5).min(dt_max);
+                    }
+                }
+                Err(source) => {
+                    dt = h * 0.5;
+                    if dt < dt_max * 2f64.powi(-20) {
+                        return Err(SimError::StepFailed { time: state.time, dt, source });
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Loads the unknowns from `state`; with `predict`, bodies are moved by their last velocity.
+    fn load_guess(&mut self, state: &State, dt: f64, predict: bool) {
+        let np = self.cheb.degree + 1;
+        let nb = self.system.beams.len();
+        for (b, beam) in state.beams.iter().enumerate() {
+            let o = b * (np + 2);
+            self.x[o..o + np].copy_from_slice(&beam.theta);
+            self.x[o + np] = beam.n.x;
+            self.x[o + np + 1] = beam.n.y;
+        }
+        let h = if predict { dt } else { 0.0 };
+        for (i, pose) in state.poses.iter().enumerate() {
+            let o = nb * (np + 2) + 3 * i;
+            let guess = pose.position + h * state.velocities[i];
+            self.x[o] = guess.x;
+            self.x[o + 1] = guess.y;
+            self.x[o + 2] = pose.angle + h * state.angular_velocities[i];
+        }
+    }
+
+    fn run_newton(
+        &mut self,
+        state: &State,
+        dt: f64,
+        options: &NewtonOptions,
+    ) -> Result<SolverStats, bucklebot_elastica::ElasticaError> {
+        let mut sys = StepSystem {
+            ctx: StepContext {
+                system: &self.system,
+                cheb: &self.cheb,
+                old: state,
+                dt,
+                drag: self.config.beam_drag,
+                kicks: &self.kicks,
+            },
+            lu: &mut self.lu,
+        };
+        newton_with(&mut sys, &mut self.x, options, &mut self.scratch)
+    }
+
+    fn solve_step(
+        &mut self,
+        state: &mut State,
+        dt: f64,
+    ) -> Result<SolverStats, bucklebot_elastica::ElasticaError> {
+        let options = NewtonOptions {
+            tol: self.config.tol,
+            max_iter: self.config.max_iter,
+            trust: 0.1,
+            reuse_jacobian: self.config.reuse_jacobian,
+        };
+        self.load_guess(state, dt, true);
+        let stats = match self.run_newton(state, dt, &options) {
+            Ok(stats) => stats,
+            Err(_) if self.config.reuse_jacobian => {
+                // Retry with full Newton from the unpredicted state.
+                self.load_guess(state, dt, false);
+                self.run_newton(state, dt, &NewtonOptions { reuse_jacobian: false, ..options })?
+            }
+            Err(e) => return Err(e),
+        };
+        let np = self.cheb.degree + 1;
+        let nb = self.system.beams.len();
+        for (b, beam) in state.beams.iter_mut().enumerate() {
+            let o = b * (np + 2);
+            beam.theta.copy_from_slice(&self.x[o..o + np]);
+            beam.n = Vector2::new(self.x[o + np], self.x[o + np + 1]);
+        }
+        for (i, pose) in state.poses.iter_mut().enumerate() {
+            let o = nb * (np + 2) + 3 * i;
+            let new_position = Vector2::new(self.x[o], self.x[o + 1]);
+            state.velocities[i] = (new_position - pose.position) / dt;
+            state.angular_velocities[i] = (self.x[o + 2] - pose.angle) / dt;
+            pose.position = new_position;
+            pose.angle = self.x[o + 2];
+        }
+        state.time += dt;
+        self.steps += 1;
+        self.stats.accumulate(&stats);
+        Ok(stats)
+    }
+
+    /// End moments and forces of beam `b` in `state`: (n, m(0), m(1)).
+    pub fn beam_loads(&self, state: &State, b: usize) -> (Vector2<f64>, f64, f64) {
+        let theta = &state.beams[b].theta;
+        let n = self.cheb.degree;
+        (state.beams[b].n, dot(self.cheb.d1_row(0), theta), dot(self.cheb.d1_row(n), theta))
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// What the step's residual reads.
+struct StepContext<'a> {
+    system: &'a System,
+    cheb: &'a Cheb,
+    old: &'a State,
+    dt: f64,
+    drag: f64,
+    kicks: &'a [Kick],
+}
+
+/// The step's nonlinear system: the context and the Jacobian storage.
+struct StepSystem<'a> {
+    ctx: StepContext<'a>,
+    lu: &'a mut DenseLu,
+}
+
+/// Column-major accumulator that ignores writes when no Jacobian is wanted.
+struct Jac<'a> {
+    a: Option<&'a mut [f64]>,
+    m: usize,
+}
+
+impl Jac<'_> {
+    #[inline]
+    fn add(&mut self, row: usize, col: usize, v: f64) {
+        if let Some(a) = self.a.as_deref_mut() {
+            a[row + col * self.m] += v;
+        }
+    }
+}
+
+impl StepContext<'_> {
+    fn body_offset(&self, i: usize) -> usize {
+        self.system.beams.len() * (self.cheb.degree + 3) + 3 * i
+    }
+
+    fn eval(&self, x: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) {
+        let m = r.len();
+        let mut j = Jac { a: jac, m };
+        if let Some(a) = j.a.as_deref_mut() {
+            a.fill(0.0);
+        }
+        let dt = self.dt;
+        let n_deg = self.cheb.degree;
+        let np = n_deg + 1;
+        // Body rows: drive, drag and noise.
+        for (i, body) in self.system.bodies.iter().enumerate() {
+            let o = self.body_offset(i);
+            let (s, c) = x[o + 2].sin_cos();
+            let old = &self.old.poses[i];
+            let kick = self.kicks[i];
+            let rot = body.lambda * body.lambda / 12.0;
+            r[o] = x[o] - old.position.x - dt * body.force * c - kick.dx.x;
+            r[o + 1] = x[o + 1] - old.position.y - dt * body.force * s - kick.dx.y;
+            r[o + 2] = rot * (x[o + 2] - old.angle - kick.dpsi);
+            j.add(o, o, 1.0);
+            j.add(o, o + 2, dt * body.force * s);
+            j.add(o + 1, o + 1, 1.0);
+            j.add(o + 1, o + 2, -dt * body.force * c);
+            j.add(o + 2, o + 2, rot);
+        }
+        let poses_angle = |i: usize| x[self.body_offset(i) + 2];
+        for (b, beam) in self.system.beams.iter().enumerate() {
+            let ob = b * (np + 2);
+            let theta = &x[ob..ob + np];
+            let (nx, ny) = (x[ob + np], x[ob + np + 1]);
+            let theta_old = &self.old.beams[b].theta;
+            // Clamp angles.
+            match beam.start {
+                Anchor::Body(a) => {
+                    r[ob] = theta[0] - poses_angle(a);
+                    j.add(ob, self.body_offset(a) + 2, -1.0);
+                }
+                Anchor::Fixed { angle, .. } => r[ob] = theta[0] - angle,
+            }
+            j.add(ob, ob, 1.0);
+            match beam.end {
+                Anchor::Body(e) => {
+                    r[ob + n_deg] = theta[n_deg] - (poses_angle(e) - PI);
+                    j.add(ob + n_deg, self.body_offset(e) + 2, -1.0);
+                }
+                Anchor::Fixed { angle, .. } => r[ob + n_deg] = theta[n_deg] - angle,
+            }
+            j.add(ob + n_deg, ob + n_deg, 1.0);
+            // Interior collocation with beam drag.
+            let drag = self.drag / dt;
+            for i in 1..n_deg {
+                let row = self.cheb.d2_row(i);
+                let (s, c) = theta[i].sin_cos();
+                r[ob + i] = dot(row, theta) - nx * s + ny * c - drag * (theta[i] - theta_old[i]);
+                for (k, d) in row.iter().enumerate() {
+                    j.add(ob + i, ob + k, *d);
+                }
+                j.add(ob + i, ob + i, -nx * c - ny * s - drag);
+                j.add(ob + i, ob + np, -s);
+                j.add(ob + i, ob + np + 1, c);
+            }
+            // Closure ∫ e_t ds = r(1) − r(0).
+            let (cx_row, cy_row) = (ob + np, ob + np + 1);
+            let (mut cx, mut cy) = (0.0, 0.0);
+            for k in 0..np {
+                let (s, c) = theta[k].sin_cos();
+                let w = self.cheb.weights[k];
+                cx += w * c;
+                cy += w * s;
+                j.add(cx_row, ob + k, -w * s);
+                j.add(cy_row, ob + k, w * c);
+            }
+            for (anchor, sign) in [(beam.end, -1.0), (beam.start, 1.0)] {
+                match anchor {
+                    Anchor::Body(i) => {
+                        let o = self.body_offset(i);
+                        let half = 0.5 * self.system.bodies[i].lambda;
+                        let (s, c) = x[o + 2].sin_cos();
+                        cx += sign * (x[o] + half * c);
+                        cy += sign * (x[o + 1] + half * s);
+                        j.add(cx_row, o, sign);
+                        j.add(cx_row, o + 2, -sign * half * s);
+                        j.add(cy_row, o + 1, sign);
+                        j.add(cy_row, o + 2, sign * half * c);
+                    }
+                    Anchor::Fixed { position, .. } => {
+                        cx += sign * position.x;
+                        cy += sign * position.y;
+                    }
+                }
+            }
+            r[cx_row] = cx;
+            r[cy_row] = cy;
+            // Loads on the bodies: R = n, Q = m(0) at a start; R = −n, Q = −m(1) at an end.
+            for (anchor, sign, node) in [(beam.start, 1.0, 0usize), (beam.end, -1.0, n_deg)] {
+                let Anchor::Body(i) = anchor else { continue };
+                let o = self.body_offset(i);
+                let half = 0.5 * self.system.bodies[i].lambda;
+                let (s, c) = x[o + 2].sin_cos();
+                let (rx, ry) = (sign * nx, sign * ny);
+                let d1 = self.cheb.d1_row(node);
+                let q = sign * dot(d1, theta);
+                r[o] -= dt * rx;
+                r[o + 1] -= dt * ry;
+                j.add(o, ob + np, -dt * sign);
+                j.add(o + 1, ob + np + 1, -dt * sign);
+                let torque = half * (c * ry - s * rx) + q;
+                r[o + 2] -= dt * torque;
+                j.add(o + 2, o + 2, -dt * half * (-s * ry - c * rx));
+                j.add(o + 2, ob + np, -dt * half * (-s) * sign);
+                j.add(o + 2, ob + np + 1, -dt * half * c * sign);
+                for (k, d) in d1.iter().enumerate() {
+                    j.add(o + 2, ob + k, -dt * sign * d);
+                }
+            }
+        }
+    }
+}
+
+impl NewtonSystem for StepSystem<'_> {
+    fn size(&self) -> usize {
+        self.ctx.system.beams.len() * (self.ctx.cheb.degree + 3) + 3 * self.ctx.system.bodies.len()
+    }
+
+    fn residual(&mut self, x: &[f64], r: &mut [f64]) {
+        self.ctx.eval(x, r, None);
+    }
+
+    fn residual_and_factor(&mut self, x: &[f64], r: &mut [f64]) -> bool {
+        self.ctx.eval(x, r, Some(self.lu.data_mut()));
+        self.lu.factor()
+    }
+
+    fn solve(&mut self, rhs: &mut [f64]) -> bool {
+        self.lu.solve(rhs)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::system::{BeamLink, BodyParams};
+
+    /// The analytic Jacobian of the step against central differences, for a bucklebot and a tail
+    /// at a generic (non-equilibrium) point.
+    #[test]
+    fn jacobian_matches_central_differences() {
+        let bucklebot = System::bucklebot(BodyParams::new(40.0, 0.3));
+        let tail = System::tail(BodyParams::new(25.0, 0.2));
+        let chain = System {
+            bodies: vec![BodyParams::new(10.0, 0.4); 3],
+            beams: vec![
+                BeamLink { start: Anchor::Body(0), end: Anchor::Body(1) },
+                BeamLink { start: Anchor::Body(1), end: Anchor::Body(2) },
+            ],
+        };
+        for system in [bucklebot, tail, chain] {
+            let config = StepperConfig { degree: 8, beam_drag: 1e-2, ..Default::default() };
+            let mut stepper = Stepper::new(system.clone(), config, None).expect("stepper");
+            let poses: Vec<Pose> = (0..system.bodies.len())
+                .map(|i| Pose {
+                    position: Vector2::new(0.9 * i as f64, 0.1 * i as f64),
+                    angle: 0.3 + 2.5 * i as f64,
+                })
+                .collect();
+            let state = stepper.initial_state(poses).expect("state");
+            let m = stepper.x.len();
+            let x: Vec<f64> = (0..m).map(|k| 0.2 * ((k as f64) * 1.7).sin() + 0.05 * k as f64).collect();
+            let kicks = vec![Kick { dx: Vector2::new(0.01, -0.02), dpsi: 0.03 }; system.bodies.len()];
+            let ctx = StepContext {
+                system: &system,
+                cheb: &stepper.cheb,
+                old: &state,
+                dt: 0.01,
+                drag: 1e-2,
+                kicks: &kicks,
+            };
+            let mut jac = vec![0.0; m * m];
+            let mut r = vec![0.0; m];
+            ctx.eval(&x, &mut r, Some(&mut jac));
+            for k in 0..m {
+                let h = 1e-6;
+                let (mut xp, mut xm) = (x.clone(), x.clone());
+                xp[k] += h;
+                xm[k] -= h;
+                let (mut rp, mut rm) = (vec![0.0; m], vec![0.0; m]);
+                ctx.eval(&xp, &mut rp, None);
+                ctx.eval(&xm, &mut rm, None);
+                for i in 0..m {
+                    let fd = (rp[i] - rm[i]) / (2.0 * h);
+                    let exact = jac[i + k * m];
+                    assert!((fd - exact).abs() < 1e-5 * (1.0 + exact.abs()), "J[{i},{k}] = {exact} vs {fd}");
+                }
+            }
+            let _ = &mut stepper;
+        }
+    }
+}

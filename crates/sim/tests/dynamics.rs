@@ -1,0 +1,156 @@
+//! Dynamics checks: release to the steady state, time-step convergence order, determinism,
+//! free-microbot diffusion, stiff limits and snap-through.
+
+use bucklebot_microbot::Pose;
+use bucklebot_sim::observables::{bending_angle, center_of_mass};
+use bucklebot_sim::release::{release, ReleaseOptions};
+use bucklebot_sim::{BodyParams, Stepper, StepperConfig, System};
+use nalgebra::Vector2;
+
+#[test]
+fn released_bucklebot_converges_to_the_elastica_steady_state() {
+    for (force, lambda) in [(15.0, 0.0), (40.0, 0.3), (200.0, 1.0), (1000.0, 0.1)] {
+        let run = release(force, lambda, &ReleaseOptions::default()).expect("release");
+        println!(
+            "𝓕 = {force}, λ = {lambda}: ψ = {:.8} (steady {:.8}), V/V_f = {:.8} (steady {:.8}), time to steady {:?} T_o, {} steps",
+            run.psi, run.psi_steady, run.v_over_vf, run.v_over_vf_steady, run.time_to_steady, run.steps
+        );
+        assert!((run.psi - run.psi_steady).abs() < 1e-4, "ψ");
+        assert!((run.v_over_vf - run.v_over_vf_steady).abs() < 1e-4, "V/V_f");
+        assert!(run.time_to_steady.is_some());
+    }
+}
+
+#[test]
+fn below_onset_the_release_relaxes_to_the_straight_beam() {
+    let run = release(5.0, 0.3, &ReleaseOptions { duration: 20.0, ..Default::default() }).expect("release");
+    assert!(run.psi_steady.abs() < 1e-15);
+    assert!(run.psi.abs() < 1e-4, "ψ = {}", run.psi);
+    assert!(run.v_over_vf < 1e-4);
+}
+
+/// Backward Euler is first order: the error of ψ at a fixed time halves with the step.
+#[test]
+fn trajectories_converge_at_first_order_in_the_step() {
+    let psi_at = |dt: f64| {
+        let options = ReleaseOptions { duration: 3.0, dt, ..Default::default() };
+        release(40.0, 0.3, &options).expect("release").psi
+    };
+    let reference = psi_at(0.02 / 64.0);
+    let errors: Vec<f64> =
+        [0.04, 0.02, 0.01, 0.005].iter().map(|&dt| (psi_at(dt) - reference).abs()).collect();
+    let orders: Vec<f64> = errors.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
+    println!("errors {errors:?}, observed orders {orders:?}");
+    for order in orders {
+        assert!((order - 1.0).abs() < 0.25, "order {order}");
+    }
+}
+
+fn noisy_bucklebot_run(seed: u64, run: u64) -> Vec<(f64, f64)> {
+    let body = BodyParams { rot_diffusion: 0.5, trans_diffusion: 1e-4, ..BodyParams::new(40.0, 0.3) };
+    let mut stepper =
+        Stepper::new(System::bucklebot(body), StepperConfig::default(), Some((seed, run))).expect("stepper");
+    let mut state = bucklebot_sim::release::release_state(&mut stepper, 0.05).expect("state");
+    let mut out = Vec::new();
+    for _ in 0..200 {
+        stepper.step(&mut state, 1e-3).expect("step");
+        let c = center_of_mass(&state);
+        out.push((c.x, c.y));
+    }
+    out
+}
+
+#[test]
+fn same_seed_same_trajectory_bit_for_bit_whatever_the_threads() {
+    let serial: Vec<Vec<(f64, f64)>> = (0..6).map(|run| noisy_bucklebot_run(7, run)).collect();
+    let parallel: Vec<Vec<(f64, f64)>> = std::thread::scope(|scope| {
+        let handles: Vec<_> =
+            (0..6).rev().map(|run| scope.spawn(move || (run, noisy_bucklebot_run(7, run)))).collect();
+        let mut results: Vec<(u64, Vec<(f64, f64)>)> =
+            handles.into_iter().map(|h| h.join().expect("thread")).collect();
+        results.sort_by_key(|(run, _)| *run);
+        results.into_iter().map(|(_, r)| r).collect()
+    });
+    for (a, b) in serial.iter().zip(&parallel) {
+        assert!(a
+            .iter()
+            .zip(b)
+            .all(|(p, q)| p.0.to_bits() == q.0.to_bits() && p.1.to_bits() == q.1.to_bits()));
+    }
+    assert_ne!(serial[0], serial[1], "runs draw from different streams");
+    assert_ne!(noisy_bucklebot_run(8, 0), serial[0], "seeds differ");
+}
+
+#[test]
+fn a_free_microbot_diffuses_with_the_active_brownian_msd() {
+    // v = 1, D_r = 1 (λ = 1 so that the rotational drag is 1/12): MSD at t = 2 against the
+    // closed form 2v²/D_r² (D_r t − 1 + e^{−D_r t}), within 4 standard errors over 300 runs.
+    let body = BodyParams { rot_diffusion: 1.0, ..BodyParams::new(1.0, 1.0) };
+    let (t, dt, runs) = (2.0, 0.01, 300);
+    let mut sq = Vec::new();
+    for run in 0..runs {
+        let mut stepper =
+            Stepper::new(System::single(body), StepperConfig::default(), Some((3, run))).expect("stepper");
+        let mut state =
+            stepper.initial_state(vec![Pose { position: Vector2::zeros(), angle: 0.0 }]).expect("state");
+        for _ in 0..(t / dt) as usize {
+            stepper.step(&mut state, dt).expect("step");
+        }
+        sq.push(state.poses[0].position.norm_squared());
+    }
+    let mean = sq.iter().sum::<f64>() / runs as f64;
+    let var = sq.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (runs as f64 - 1.0);
+    let stderr = (var / runs as f64).sqrt();
+    let exact = 2.0 * (t - 1.0 + (-t).exp());
+    println!("MSD({t}) = {mean:.4} ± {stderr:.4}, closed form {exact:.4}");
+    // Backward Euler moves along the end-of-step heading: O(dt) bias, far below the error bar here.
+    assert!((mean - exact).abs() < 4.0 * stderr, "{mean} vs {exact} ± {stderr}");
+}
+
+#[test]
+fn vanishing_lambda_and_huge_force_stay_stable() {
+    for (force, lambda) in [(40.0, 0.0), (40.0, 1e-4), (5000.0, 0.3)] {
+        let run = release(force, lambda, &ReleaseOptions { duration: 40.0, dt: 0.05, ..Default::default() })
+            .expect("release");
+        assert!(
+            run.psi.is_finite() && (run.psi - run.psi_steady).abs() < 1e-3,
+            "𝓕 {force} λ {lambda}: {} vs {}",
+            run.psi,
+            run.psi_steady
+        );
+    }
+}
+
+/// Snap-through: the two microbots carry opposite bias torques (ω_b = ∓1000, λ = 0.5) that
+/// rotate the clamps of the buckled arch until the arch folds and snaps to the other side. The
+/// stepper must carry on through the fold (no failure, no NaN), the arch must change side, and the
+/// state after the snap must not depend on the step (no arbitrary jump): two step sizes agree.
+fn snap_run(dt_max: f64) -> (Vec<f64>, f64) {
+    let mut bodies = [BodyParams::new(60.0, 0.5); 2];
+    bodies[0].bias_rate = -1000.0;
+    bodies[1].bias_rate = 1000.0;
+    let system = System { bodies: bodies.to_vec(), beams: System::bucklebot(bodies[0]).beams };
+    let mut stepper = Stepper::new(system, StepperConfig::default(), None).expect("stepper");
+    let mut state = bucklebot_sim::release::release_state(&mut stepper, 0.05).expect("state");
+    let mut sides = Vec::new();
+    for k in 1..=240 {
+        stepper.advance(&mut state, k as f64 * 5e-4, dt_max).expect("no step failure through snap-through");
+        let mid = bucklebot_sim::observables::beam_shape(&stepper, &state, 0, 3)[1];
+        let chord = state.poses[1].position - state.poses[0].position;
+        let rel = Vector2::new(mid.x, mid.y) - state.poses[0].position;
+        let side = rel.x * chord.y - rel.y * chord.x;
+        assert!(side.is_finite() && bending_angle(&state).is_finite());
+        sides.push(side);
+    }
+    (sides, state.beams[0].theta[0])
+}
+
+#[test]
+fn snap_through_is_resolved() {
+    let (sides, theta_coarse) = snap_run(1e-4);
+    let flips = sides.windows(2).filter(|w| w[0].signum() != w[1].signum()).count();
+    assert!(flips >= 1, "the arch changed side");
+    let (_, theta_fine) = snap_run(2.5e-5);
+    println!("θ(0) after the snap: {theta_coarse:.5} (dt 1e-4), {theta_fine:.5} (dt 2.5e-5)");
+    assert!((theta_coarse - theta_fine).abs() < 1e-2, "{theta_coarse} vs {theta_fine}");
+}
