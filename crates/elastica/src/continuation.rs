@@ -1,7 +1,8 @@
 //! Natural-parameter continuation of the steady branch in 𝓕.
 //!
-//! Each step starts Newton from the previous state with the amplitude $q = \psi^2$ predicted by
-//! secant extrapolation of the last two points. Because $q$ crosses zero transversally at onset
+//! Each step starts Newton from the secant extrapolation of the last two discrete states (φ on
+//! the nodes and the amplitude $q = \psi^2$), keeping the previous step's factorized Jacobian
+//! (modified Newton, refactorized only when convergence slows). Because $q$ crosses zero transversally at onset
 //! (see [`crate::steady`]), a sweep passes from the straight beam ($q < 0$) onto the buckled
 //! branch ($q > 0$) without special treatment: the switch at onset is the sign change of $q$.
 
@@ -16,7 +17,8 @@ pub struct Continuation {
     lambda: f64,
     mode: usize,
     last: Option<SteadyState>,
-    previous: Option<(f64, f64)>,
+    previous: Option<SteadyState>,
+    guess: SteadyState,
     /// Statistics summed over all steps.
     pub stats: SolverStats,
     /// Steps that had to fall back to a cold start.
@@ -34,40 +36,54 @@ impl Continuation {
             mode,
             last: None,
             previous: None,
+            guess: SteadyState::placeholder(),
             stats: SolverStats::default(),
             cold_starts: 0,
         })
     }
 
-    /// Solves at `force`, warm-started from the previous step.
+    /// The predictor: secant extrapolation of the whole discrete state (φ on the nodes and q)
+    /// from the last two points, or the last point alone. `None` without a usable last point.
+    fn predict(&mut self, force: f64) -> bool {
+        let Some(last) = self.last.as_ref().filter(|l| l.q.is_finite()) else {
+            return false;
+        };
+        self.guess.clone_from(last);
+        if let Some(prev) =
+            self.previous.as_ref().filter(|p| p.q.is_finite() && p.phi.len() == last.phi.len())
+        {
+            let df = last.force - prev.force;
+            if df.abs() > 0.0 {
+                let t = (force - last.force) / df;
+                for (g, (a, b)) in self.guess.phi.iter_mut().zip(last.phi.iter().zip(&prev.phi)) {
+                    *g = a + t * (a - b);
+                }
+                self.guess.q = last.q + t * (last.q - prev.q);
+            }
+        }
+        true
+    }
+
+    /// Solves at `force`, warm-started from the previous steps.
     pub fn step(&mut self, force: f64) -> Result<SteadyState, ElasticaError> {
         let problem = SteadyProblem { force, lambda: self.lambda, mode: self.mode };
         problem.validate()?;
-        let predicted = match (&self.last, self.previous) {
-            (Some(last), Some((f_prev, q_prev))) if last.q.is_finite() && q_prev.is_finite() => {
-                let df = last.force - f_prev;
-                if df.abs() > 0.0 {
-                    Some(last.q + (last.q - q_prev) / df * (force - last.force))
-                } else {
-                    Some(last.q)
+        let warm = self.predict(force);
+        let guess = &self.guess;
+        let (state, cold) = with_solver(&self.config, self.mode, |solver| {
+            if warm {
+                match solver.solve_from(&problem, guess, guess.q) {
+                    Ok(state) => return Ok((state, false)),
+                    Err(_) => return solver.solve(&problem).map(|s| (s, true)),
                 }
             }
-            (Some(last), _) if last.q.is_finite() => Some(last.q),
-            _ => None,
-        };
-        let result = with_solver(&self.config, self.mode, |solver| match (&self.last, predicted) {
-            (Some(last), Some(q)) => match solver.solve_from(&problem, last, q) {
-                Ok(state) => Ok((state, false)),
-                Err(_) => solver.solve(&problem).map(|s| (s, true)),
-            },
-            _ => solver.solve(&problem).map(|s| (s, false)),
+            solver.solve(&problem).map(|s| (s, false))
         })?;
-        let (state, cold) = result;
         if cold {
             self.cold_starts += 1;
         }
         self.stats.accumulate(&state.stats);
-        self.previous = self.last.as_ref().map(|l| (l.force, l.q));
+        self.previous = self.last.take();
         self.last = Some(state.clone());
         Ok(state)
     }

@@ -37,8 +37,11 @@ pub struct NewtonOptions {
     /// Updates with max-norm above `trust` are checked by backtracking on the residual.
     pub trust: f64,
     /// Modified Newton: keep the Jacobian factorized at the first iterate and refactorize only
-    /// when an update fails to shrink by half (cheaper per iteration, linear convergence).
+    /// when an update fails to shrink by a factor 4 (cheaper per iteration, linear convergence).
     pub reuse_jacobian: bool,
+    /// Start from the factorization the system already holds (from an earlier solve of a nearby
+    /// problem) instead of factorizing at the first iterate. Only with `reuse_jacobian`.
+    pub use_existing_factorization: bool,
 }
 
 /// Newton from `x` (updated in place) until the max-norm of the update is below `tol`.
@@ -53,7 +56,12 @@ pub fn newton<S: NewtonSystem>(
     trust: f64,
     scratch: &mut NewtonScratch,
 ) -> Result<SolverStats, ElasticaError> {
-    newton_with(system, x, &NewtonOptions { tol, max_iter, trust, reuse_jacobian: false }, scratch)
+    newton_with(
+        system,
+        x,
+        &NewtonOptions { tol, max_iter, trust, reuse_jacobian: false, use_existing_factorization: false },
+        scratch,
+    )
 }
 
 /// Newton's method with [`NewtonOptions`].
@@ -68,7 +76,7 @@ pub fn newton_with<S: NewtonSystem>(
     scratch.dx.resize(m, 0.0);
     scratch.trial.resize(m, 0.0);
     let mut stats = SolverStats::default();
-    let mut refactor = true;
+    let mut refactor = !(options.reuse_jacobian && options.use_existing_factorization);
     let mut last_step = f64::INFINITY;
     for iteration in 0..options.max_iter {
         let norm = if refactor {
@@ -108,12 +116,21 @@ pub fn newton_with<S: NewtonSystem>(
             alpha *= 0.5;
         }
         x.copy_from_slice(&scratch.trial);
-        if step < options.tol {
+        // With a kept Jacobian convergence is linear with rate ρ = step / last step; the distance
+        // to the solution is then about ρ/(1 − ρ) · step (Hairer & Wanner's stopping rule).
+        let rho = step / last_step;
+        let converged = if !refactor && last_step.is_finite() && rho < 0.5 {
+            rho / (1.0 - rho) * step < options.tol
+        } else {
+            step < options.tol
+        };
+        if converged {
             system.residual(x, &mut scratch.r);
             stats.residual = max_norm(&scratch.r);
             return Ok(stats);
         }
-        refactor = !options.reuse_jacobian || step > 0.5 * last_step || alpha < 1.0;
+        // A stale Jacobian is kept while it contracts the update by at least 4.
+        refactor = !options.reuse_jacobian || step > 0.25 * last_step || alpha < 1.0;
         last_step = step;
     }
     system.residual(x, &mut scratch.r);

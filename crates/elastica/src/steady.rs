@@ -27,7 +27,7 @@
 use crate::cheb::Cheb;
 use crate::dense::DenseLu;
 use crate::error::{finite, non_negative, ElasticaError};
-use crate::newton::{newton, NewtonScratch, NewtonSystem};
+use crate::newton::{newton_with, NewtonOptions, NewtonScratch, NewtonSystem};
 use crate::stats::SolverStats;
 use bucklebot_analytic::{onset, pinned};
 use serde::Serialize;
@@ -170,6 +170,24 @@ pub struct ShapePoint {
 }
 
 impl SteadyState {
+    /// An empty state used as a buffer (no nodes).
+    pub(crate) fn placeholder() -> Self {
+        Self {
+            force: 0.0,
+            lambda: 0.0,
+            mode: 1,
+            psi: 0.0,
+            v_over_vf: 0.0,
+            width: 1.0,
+            end_moment: 0.0,
+            axial_force: 0.0,
+            buckled: false,
+            stats: SolverStats::default(),
+            q: f64::NAN,
+            phi: Vec::new(),
+        }
+    }
+
     fn cheb(&self) -> Cheb {
         Cheb::new(self.phi.len() - 1, 0.0, 0.5)
     }
@@ -255,6 +273,36 @@ pub(crate) fn sinc_q_prime(z: f64) -> f64 {
     }
 }
 
+/// S(z) from a = √|z| (z = ±a²): sin a / a, or sinh a / a for z < 0.
+#[inline]
+fn sinc_root(a: f64, negative: bool) -> f64 {
+    if a < 0.03 {
+        sinc_q(if negative { -a * a } else { a * a })
+    } else if negative {
+        a.sinh() / a
+    } else {
+        a.sin() / a
+    }
+}
+
+/// (S(z), C(z), S'(z)) from a = √|z|, one sin_cos for the three.
+#[inline]
+fn sinc_cos_prime_root(a: f64, negative: bool) -> (f64, f64, f64) {
+    let z = if negative { -a * a } else { a * a };
+    if a < 0.1 {
+        return (sinc_q(z), cos_q(z), sinc_q_prime(z));
+    }
+    let (s, c) = if negative {
+        let e = a.exp();
+        let ei = 1.0 / e;
+        (0.5 * (e - ei) / a, 0.5 * (e + ei))
+    } else {
+        let (sa, ca) = a.sin_cos();
+        (sa / a, ca)
+    };
+    (s, c, (c - s) / (2.0 * z))
+}
+
 // ---------------------------------------------------------------------------------------------
 // The discrete problem.
 
@@ -327,23 +375,27 @@ impl HalfArch<'_> {
         let (force, q) = self.split(x);
         let cq = cos_q(q);
         let dcq = -0.5 * sinc_q(q);
+        // √|q| once; at node i, √|z| = √|q| |φ_i| (z = q φ_i²).
+        let root = q.abs().sqrt();
+        let negative = q < 0.0;
         let interior = &x[..n - 1];
         for i in 1..n {
             let row = &self.cheb.d2_row(i)[1..n];
             // φ_0 = 1 contributes row[0]; φ_N = 0 contributes nothing.
             let acc = self.cheb.d2_row(i)[0] + dot(row, interior);
             let phi = x[i - 1];
-            let z = q * phi * phi;
-            let s = sinc_q(z);
-            r[i - 1] = acc + force * cq * phi * s;
-            if let Some(jac) = jac.as_deref_mut() {
-                jac[(i - 1) * (m + 1)] += force * cq * cos_q(z);
-                jac[(i - 1) + (m - 1) * m] = match self.unknown {
-                    Unknown::Amplitude { .. } => {
-                        force * (dcq * phi * s + cq * phi * phi * phi * sinc_q_prime(z))
-                    }
-                    Unknown::Force { .. } => cq * phi * s,
-                };
+            let a = root * phi.abs();
+            match jac.as_deref_mut() {
+                None => r[i - 1] = acc + force * cq * phi * sinc_root(a, negative),
+                Some(jac) => {
+                    let (s, c, sp) = sinc_cos_prime_root(a, negative);
+                    r[i - 1] = acc + force * cq * phi * s;
+                    jac[(i - 1) * (m + 1)] += force * cq * c;
+                    jac[(i - 1) + (m - 1) * m] = match self.unknown {
+                        Unknown::Amplitude { .. } => force * (dcq * phi * s + cq * phi * phi * phi * sp),
+                        Unknown::Force { .. } => cq * phi * s,
+                    };
+                }
             }
         }
         // Neumann condition at s = 0: φ'(0) + ½ 𝓕 λ C(q) S(q) = 0.
@@ -386,6 +438,8 @@ pub struct SteadySolver {
     lu: DenseLu,
     x: Vec<f64>,
     scratch: NewtonScratch,
+    /// λ of the amplitude-unknown Jacobian that `lu` holds factorized, if any.
+    factored_lambda: Option<f64>,
 }
 
 /// The half arch with its Jacobian storage, as a Newton system.
@@ -431,6 +485,7 @@ impl SteadySolver {
             lu: DenseLu::new(m),
             x: vec![0.0; m],
             scratch: NewtonScratch::default(),
+            factored_lambda: None,
         })
     }
 
@@ -463,7 +518,7 @@ impl SteadySolver {
             self.x[i - 1] = (k * self.cheb.nodes[i]).cos();
         }
         self.x[n - 1] = q0;
-        self.finish(problem)
+        self.finish(problem, false)
     }
 
     /// Solves from a previous state (same degree), e.g. the last point of a continuation, with
@@ -481,12 +536,18 @@ impl SteadySolver {
         }
         self.x[..n - 1].copy_from_slice(&guess.phi[1..n]);
         self.x[n - 1] = q_guess;
-        self.finish(problem)
+        self.finish(problem, true)
     }
 
-    fn finish(&mut self, problem: &SteadyProblem) -> Result<SteadyState, ElasticaError> {
+    /// Newton on the amplitude problem from `self.x`. `warm`: the guess is a nearby solution, so
+    /// the factorization kept from the previous solve at the same λ is reused (modified Newton,
+    /// refactorizing only when convergence slows).
+    fn finish(&mut self, problem: &SteadyProblem, warm: bool) -> Result<SteadyState, ElasticaError> {
         let unknown = Unknown::Amplitude { force: problem.force };
-        let stats = self.newton(problem.lambda, unknown)?;
+        let reuse = warm && self.factored_lambda.is_some_and(|l| l.to_bits() == problem.lambda.to_bits());
+        self.factored_lambda = None;
+        let stats = self.newton(problem.lambda, unknown, reuse)?;
+        self.factored_lambda = Some(problem.lambda);
         let n = self.cheb.degree;
         let q = self.x[n - 1];
         let arch = HalfArch { cheb: &self.cheb, lambda: problem.lambda, unknown };
@@ -559,13 +620,20 @@ impl SteadySolver {
     }
 
     /// Newton from `self.x` (large steps checked by backtracking, see [`crate::newton`]).
-    fn newton(&mut self, lambda: f64, unknown: Unknown) -> Result<SolverStats, ElasticaError> {
+    fn newton(&mut self, lambda: f64, unknown: Unknown, reuse: bool) -> Result<SolverStats, ElasticaError> {
         let mut system = ArchSystem {
             arch: HalfArch { cheb: &self.cheb, lambda, unknown },
             template: &self.template,
             lu: &mut self.lu,
         };
-        newton(&mut system, &mut self.x, self.config.tol, self.config.max_iter, 1e-2, &mut self.scratch)
+        let options = NewtonOptions {
+            tol: self.config.tol,
+            max_iter: self.config.max_iter,
+            trust: 1e-2,
+            reuse_jacobian: reuse,
+            use_existing_factorization: reuse,
+        };
+        newton_with(&mut system, &mut self.x, &options, &mut self.scratch)
     }
 
     /// The discrete onset force of `mode` at `lambda`: q = 0, 𝓕 unknown.
@@ -597,7 +665,8 @@ impl SteadySolver {
         }
         let guess = onset::critical_force_mode(lambda, mode).unwrap_or(k * k);
         self.x[n - 1] = guess;
-        let stats = self.newton(lambda, Unknown::Force { q })?;
+        self.factored_lambda = None;
+        let stats = self.newton(lambda, Unknown::Force { q }, false)?;
         let arch = HalfArch { cheb: &self.cheb, lambda, unknown: Unknown::Force { q } };
         let found = arch.sign_changes(&self.x) + 1;
         if found != mode {

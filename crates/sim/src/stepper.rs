@@ -276,6 +276,7 @@ impl Stepper {
             max_iter: self.config.max_iter,
             trust: 0.1,
             reuse_jacobian: self.config.reuse_jacobian,
+            use_existing_factorization: false,
         };
         self.load_guess(state, dt, true);
         let stats = match self.run_newton(state, dt, &options) {

@@ -4,7 +4,7 @@
 //! overdamped unit $T_o = \gamma\ell^3/B$ (so a free microbot moves at speed 𝓕).
 
 use crate::error::SimError;
-use bucklebot_microbot::Pose;
+use bucklebot_microbot::{Groups, Pose};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -28,6 +28,18 @@ impl BodyParams {
     /// A noise-free microbot with force 𝓕 and length ratio λ.
     pub fn new(force: f64, lambda: f64) -> Self {
         Self { force, lambda, rot_diffusion: 0.0, bias_rate: 0.0, trans_diffusion: 0.0 }
+    }
+
+    /// The dimensionless microbot of `groups` (a microbot with a beam, time in T_o): 𝓕, λ,
+    /// D_r T_o, ω_b T_o, D_t T_o/ℓ².
+    pub fn from_groups(groups: &Groups) -> Self {
+        Self {
+            force: groups.force,
+            lambda: groups.lambda,
+            rot_diffusion: groups.rot_diffusion,
+            bias_rate: groups.bias_rate,
+            trans_diffusion: groups.trans_diffusion,
+        }
     }
 
     fn validate(&self, attached: bool) -> Result<(), SimError> {
