@@ -1,15 +1,15 @@
-//! The implicit (backward Euler) time step of a coupled system, overdamped form.
+//! The implicit (backward Euler) time step of a coupled system, overdamped or inertial.
 //!
 //! Unknowns at the new time: for each beam θ on the Chebyshev nodes and n; for each body its
 //! position x and angle ψ. One monolithic Newton solve per step (dense LU from faer) of
 //!
 //! ```text
-//! x − x_old            = Δt (𝓕 e_∥ + Σ R) + Δξ
-//! (λ²/12)(ψ − ψ_old)   = Δt Σ ((λ/2) e_∥ × R + Q) + (λ²/12) Δψ_noise
+//! ζ⁻²(x − x_old − Δt v_old)/Δt + x − x_old = Δt (𝓕 e_∥ + Σ R) + Δξ
+//! (λ²/12)[ζ⁻²(ψ − ψ_old − Δt ω_old)/Δt + ψ − ψ_old] = Δt Σ ((λ/2) e_∥ × R + Q) + (λ²/12) Δψ_noise
 //! θ'' − n_x sin θ + n_y cos θ = η (θ − θ_old) / Δt        (interior nodes)
 //! ```
 //!
-//! with the clamps of MODEL.md §4 (R = n(0), Q = m(0) on the body at a beam start;
+//! (ζ⁻² = [`crate::BodyParams::inertia`], 0 for the overdamped form) with the clamps of MODEL.md §4 (R = n(0), Q = m(0) on the body at a beam start;
 //! R = −n(1), Q = −m(1) on the body at a beam end) and the closure ∫e_t ds = r(1) − r(0).
 //!
 //! * **Small λ.** The rotational equation is implicit in ψ; at λ = 0 it becomes the constraint
@@ -373,14 +373,21 @@ impl StepContext<'_> {
             let old = &self.old.poses[i];
             let kick = self.kicks[i];
             let rot = body.lambda * body.lambda / 12.0;
-            r[o] = x[o] - old.position.x - dt * body.force * c - kick.dx.x;
-            r[o + 1] = x[o + 1] - old.position.y - dt * body.force * s - kick.dx.y;
-            r[o + 2] = rot * (x[o + 2] - old.angle - kick.dpsi);
-            j.add(o, o, 1.0);
+            // Inertia (ζ⁻²): backward Euler on the velocity, ζ⁻²((x − x_old)/Δt − v_old).
+            let m = body.inertia;
+            let v_old = self.old.velocities[i];
+            let w_old = self.old.angular_velocities[i];
+            let inertial_x = m * ((x[o] - old.position.x) / dt - v_old.x);
+            let inertial_y = m * ((x[o + 1] - old.position.y) / dt - v_old.y);
+            let inertial_psi = m * rot * ((x[o + 2] - old.angle) / dt - w_old);
+            r[o] = inertial_x + x[o] - old.position.x - dt * body.force * c - kick.dx.x;
+            r[o + 1] = inertial_y + x[o + 1] - old.position.y - dt * body.force * s - kick.dx.y;
+            r[o + 2] = inertial_psi + rot * (x[o + 2] - old.angle - kick.dpsi);
+            j.add(o, o, 1.0 + m / dt);
             j.add(o, o + 2, dt * body.force * s);
-            j.add(o + 1, o + 1, 1.0);
+            j.add(o + 1, o + 1, 1.0 + m / dt);
             j.add(o + 1, o + 2, -dt * body.force * c);
-            j.add(o + 2, o + 2, rot);
+            j.add(o + 2, o + 2, rot * (1.0 + m / dt));
         }
         let poses_angle = |i: usize| x[self.body_offset(i) + 2];
         for (b, beam) in self.system.beams.iter().enumerate() {
@@ -507,7 +514,7 @@ mod tests {
         let bucklebot = System::bucklebot(BodyParams::new(40.0, 0.3));
         let tail = System::tail(BodyParams::new(25.0, 0.2));
         let chain = System {
-            bodies: vec![BodyParams::new(10.0, 0.4); 3],
+            bodies: vec![BodyParams { inertia: 0.3, ..BodyParams::new(10.0, 0.4) }; 3],
             beams: vec![
                 BeamLink { start: Anchor::Body(0), end: Anchor::Body(1) },
                 BeamLink { start: Anchor::Body(1), end: Anchor::Body(2) },
@@ -522,7 +529,9 @@ mod tests {
                     angle: 0.3 + 2.5 * i as f64,
                 })
                 .collect();
-            let state = stepper.initial_state(poses).expect("state");
+            let mut state = stepper.initial_state(poses).expect("state");
+            state.velocities.iter_mut().for_each(|v| *v = Vector2::new(0.3, -0.2));
+            state.angular_velocities.iter_mut().for_each(|w| *w = 0.7);
             let m = stepper.x.len();
             let x: Vec<f64> = (0..m).map(|k| 0.2 * ((k as f64) * 1.7).sin() + 0.05 * k as f64).collect();
             let kicks = vec![Kick { dx: Vector2::new(0.01, -0.02), dpsi: 0.03 }; system.bodies.len()];

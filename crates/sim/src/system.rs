@@ -22,12 +22,16 @@ pub struct BodyParams {
     pub bias_rate: f64,
     /// Translational diffusion D_t·T_o/ℓ².
     pub trans_diffusion: f64,
+    /// Mass term ζ⁻² = MB/(γ²ℓ³) of the inertial form ζ⁻² ẍ + ẋ = 𝓕 e_∥ + R (and
+    /// ζ⁻²(λ²/12) ψ̈ + (λ²/12) ψ̇ = torque) in T_o units; 0 (the default) is the overdamped limit.
+    #[serde(default)]
+    pub inertia: f64,
 }
 
 impl BodyParams {
-    /// A noise-free microbot with force 𝓕 and length ratio λ.
+    /// A noise-free, overdamped microbot with force 𝓕 and length ratio λ.
     pub fn new(force: f64, lambda: f64) -> Self {
-        Self { force, lambda, rot_diffusion: 0.0, bias_rate: 0.0, trans_diffusion: 0.0 }
+        Self { force, lambda, rot_diffusion: 0.0, bias_rate: 0.0, trans_diffusion: 0.0, inertia: 0.0 }
     }
 
     /// The dimensionless microbot of `groups` (a microbot with a beam, time in T_o): 𝓕, λ,
@@ -39,7 +43,13 @@ impl BodyParams {
             rot_diffusion: groups.rot_diffusion,
             bias_rate: groups.bias_rate,
             trans_diffusion: groups.trans_diffusion,
+            inertia: 0.0,
         }
+    }
+
+    /// The same microbot with its inertia ζ⁻² from `groups` (finite damping ratio ζ).
+    pub fn with_inertia_from(self, groups: &Groups) -> Self {
+        Self { inertia: 1.0 / (groups.zeta * groups.zeta), ..self }
     }
 
     fn validate(&self, attached: bool) -> Result<(), SimError> {
@@ -48,6 +58,7 @@ impl BodyParams {
             ("lambda", self.lambda),
             ("rot_diffusion", self.rot_diffusion),
             ("trans_diffusion", self.trans_diffusion),
+            ("inertia", self.inertia),
         ] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(SimError::InvalidParameter { name, value, reason: "must be finite and >= 0" });

@@ -154,3 +154,33 @@ fn snap_through_is_resolved() {
     println!("θ(0) after the snap: {theta_coarse:.5} (dt 1e-4), {theta_fine:.5} (dt 2.5e-5)");
     assert!((theta_coarse - theta_fine).abs() < 1e-2, "{theta_coarse} vs {theta_fine}");
 }
+
+/// The inertial form (finite ζ): the steady translation is unchanged (no acceleration there), and
+/// as ζ → ∞ the trajectory tends to the overdamped one, linearly in ζ⁻².
+#[test]
+fn inertial_form_reaches_the_same_steady_state_and_tends_to_the_overdamped_limit() {
+    let run_with = |inertia: f64, t_end: f64| {
+        let body = BodyParams { inertia, ..BodyParams::new(40.0, 0.3) };
+        let mut stepper =
+            Stepper::new(System::bucklebot(body), StepperConfig::default(), None).expect("stepper");
+        let mut state = bucklebot_sim::release::release_state(&mut stepper, 0.02).expect("state");
+        stepper.advance(&mut state, t_end, 2e-4).expect("advance");
+        state
+    };
+    let steady = bucklebot_elastica::solve_steady(
+        &bucklebot_elastica::SteadyProblem::new(40.0, 0.3),
+        &bucklebot_elastica::SteadyConfig::default(),
+    )
+    .expect("steady");
+    let heavy = run_with(1e-3, 1.5);
+    assert!((bending_angle(&heavy) - steady.psi).abs() < 1e-4, "{} vs {}", bending_angle(&heavy), steady.psi);
+    let base = run_with(0.0, 0.05);
+    let gaps: Vec<f64> = [4e-4, 2e-4, 1e-4]
+        .iter()
+        .map(|&m| (center_of_mass(&run_with(m, 0.05)) - center_of_mass(&base)).norm())
+        .collect();
+    println!("gap to the overdamped trajectory for ζ⁻² = 4e-4, 2e-4, 1e-4: {gaps:?}");
+    assert!(gaps[0] > gaps[1] && gaps[1] > gaps[2]);
+    let ratio = gaps[0] / gaps[1];
+    assert!((1.6..2.4).contains(&ratio), "linear in ζ⁻²: ratio {ratio}");
+}
