@@ -40,7 +40,8 @@ pub struct StepperConfig {
     pub degree: usize,
     /// Beam drag η on θ (units B·T_o/ℓ). Default 1e-4.
     pub beam_drag: f64,
-    /// Newton tolerance on the update (max-norm). Default 1e-10.
+    /// Newton tolerance on the update (max-norm; with the kept Jacobian, on the estimated
+    /// distance to the solution). Default 1e-8, far below the O(Δt) error of the step.
     pub tol: f64,
     /// Newton iteration limit per step. Default 30.
     pub max_iter: usize,
@@ -50,7 +51,7 @@ pub struct StepperConfig {
 
 impl Default for StepperConfig {
     fn default() -> Self {
-        Self { degree: 16, beam_drag: 1e-4, tol: 1e-10, max_iter: 30, reuse_jacobian: true }
+        Self { degree: 16, beam_drag: 1e-4, tol: 1e-8, max_iter: 30, reuse_jacobian: true }
     }
 }
 
@@ -101,6 +102,11 @@ pub struct Stepper {
     x: Vec<f64>,
     noise: Option<Vec<NoiseStream>>,
     kicks: Vec<Kick>,
+    /// Deterministic part of each body's last velocity, (Δx − Δξ)/Δt and (Δψ − Δψ_noise)/Δt, and
+    /// the time it was recorded at: the predictor of the next step (the raw velocity of a noisy
+    /// step is dominated by its random kick and predicts badly).
+    drift: Vec<(Vector2<f64>, f64)>,
+    drift_time: f64,
     /// Statistics summed over all steps.
     pub stats: SolverStats,
     /// Steps taken (accepted).
@@ -128,6 +134,8 @@ impl Stepper {
             x: vec![0.0; m],
             noise,
             kicks: vec![Kick::default(); k],
+            drift: vec![(Vector2::zeros(), 0.0); k],
+            drift_time: f64::NAN,
             stats: SolverStats::default(),
             steps: 0,
         })
@@ -226,23 +234,36 @@ impl Stepper {
         Ok(())
     }
 
-    /// Loads the unknowns from `state`; with `predict`, bodies are moved by their last velocity.
+    /// Loads the unknowns from `state`; with `predict`, bodies are moved by their last drift
+    /// velocity plus this step's kicks, and each beam's θ is shifted linearly in s so that it
+    /// matches the predicted clamp angles.
     fn load_guess(&mut self, state: &State, dt: f64, predict: bool) {
         let np = self.cheb.degree + 1;
         let nb = self.system.beams.len();
-        for (b, beam) in state.beams.iter().enumerate() {
-            let o = b * (np + 2);
-            self.x[o..o + np].copy_from_slice(&beam.theta);
-            self.x[o + np] = beam.n.x;
-            self.x[o + np + 1] = beam.n.y;
-        }
         let h = if predict { dt } else { 0.0 };
+        let own = self.drift_time.to_bits() == state.time.to_bits();
         for (i, pose) in state.poses.iter().enumerate() {
             let o = nb * (np + 2) + 3 * i;
-            let guess = pose.position + h * state.velocities[i];
+            let (v, w) = if own { self.drift[i] } else { (state.velocities[i], state.angular_velocities[i]) };
+            let kick = if predict { self.kicks[i] } else { Kick::default() };
+            let guess = pose.position + h * v + kick.dx;
             self.x[o] = guess.x;
             self.x[o + 1] = guess.y;
-            self.x[o + 2] = pose.angle + h * state.angular_velocities[i];
+            self.x[o + 2] = pose.angle + h * w;
+        }
+        for (b, beam) in state.beams.iter().enumerate() {
+            let o = b * (np + 2);
+            let link = self.system.beams[b];
+            let shift = |anchor: Anchor, x: &[f64]| match anchor {
+                Anchor::Body(i) => x[nb * (np + 2) + 3 * i + 2] - state.poses[i].angle,
+                Anchor::Fixed { .. } => 0.0,
+            };
+            let (d0, d1) = (shift(link.start, &self.x), shift(link.end, &self.x));
+            for (j, (t, s)) in beam.theta.iter().zip(&self.cheb.nodes).enumerate() {
+                self.x[o + j] = t + (1.0 - s) * d0 + s * d1;
+            }
+            self.x[o + np] = beam.n.x;
+            self.x[o + np + 1] = beam.n.y;
         }
     }
 
@@ -300,10 +321,16 @@ impl Stepper {
             let new_position = Vector2::new(self.x[o], self.x[o + 1]);
             state.velocities[i] = (new_position - pose.position) / dt;
             state.angular_velocities[i] = (self.x[o + 2] - pose.angle) / dt;
+            let kick = self.kicks[i];
+            self.drift[i] = (
+                (new_position - pose.position - kick.dx) / dt,
+                (self.x[o + 2] - pose.angle - kick.dpsi) / dt,
+            );
             pose.position = new_position;
             pose.angle = self.x[o + 2];
         }
         state.time += dt;
+        self.drift_time = state.time;
         self.steps += 1;
         self.stats.accumulate(&stats);
         Ok(stats)
@@ -414,9 +441,13 @@ impl StepContext<'_> {
             j.add(ob + n_deg, ob + n_deg, 1.0);
             // Interior collocation with beam drag.
             let drag = self.drag / dt;
+            let mut sc = [(0.0, 0.0); 257];
+            for (k, t) in theta.iter().enumerate() {
+                sc[k] = t.sin_cos();
+            }
             for i in 1..n_deg {
                 let row = self.cheb.d2_row(i);
-                let (s, c) = theta[i].sin_cos();
+                let (s, c) = sc[i];
                 r[ob + i] = dot(row, theta) - nx * s + ny * c - drag * (theta[i] - theta_old[i]);
                 for (k, d) in row.iter().enumerate() {
                     j.add(ob + i, ob + k, *d);
@@ -429,7 +460,7 @@ impl StepContext<'_> {
             let (cx_row, cy_row) = (ob + np, ob + np + 1);
             let (mut cx, mut cy) = (0.0, 0.0);
             for k in 0..np {
-                let (s, c) = theta[k].sin_cos();
+                let (s, c) = sc[k];
                 let w = self.cheb.weights[k];
                 cx += w * c;
                 cy += w * s;
