@@ -118,6 +118,21 @@ pub fn median_seconds<T>(batches: usize, per_batch: usize, mut f: impl FnMut() -
     }
 }
 
+/// The paper's microbots (`MicrobotSpec::paper()`, D_r = 1/1.3 s) on a polyester beam of the
+/// middle thickness (0.191 mm, width 10 mm) whose length gives 𝓕 = `force`: the dimensionless
+/// microbot and the groups (T_o etc.).
+pub fn paper_bucklebot(force: f64) -> (bucklebot_sim::BodyParams, bucklebot_microbot::Groups) {
+    let spec = bucklebot_microbot::MicrobotSpec::paper();
+    let thickness = bucklebot_elastica::beam::PAPER_THICKNESSES_M[1];
+    let b = bucklebot_elastica::beam::YOUNGS_MODULUS_PA
+        * bucklebot_elastica::beam::BEAM_WIDTH_M
+        * thickness.powi(3)
+        / 12.0;
+    let length = (force * b / spec.active_force_n).sqrt();
+    let groups = spec.groups(length, b).unwrap_or_else(|e| panic!("paper groups: {e}"));
+    (bucklebot_sim::BodyParams::from_groups(&groups), groups)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -144,19 +159,4 @@ mod tests {
         let t = median_seconds(5, 10, || (0..100).map(f64::from).sum::<f64>());
         assert!(t > 0.0 && t < 1e-3);
     }
-}
-
-/// The paper's microbots (`MicrobotSpec::paper()`, D_r = 1/1.3 s) on a polyester beam of the
-/// middle thickness (0.191 mm, width 10 mm) whose length gives 𝓕 = `force`: the dimensionless
-/// microbot and the groups (T_o etc.).
-pub fn paper_bucklebot(force: f64) -> (bucklebot_sim::BodyParams, bucklebot_microbot::Groups) {
-    let spec = bucklebot_microbot::MicrobotSpec::paper();
-    let thickness = bucklebot_elastica::beam::PAPER_THICKNESSES_M[1];
-    let b = bucklebot_elastica::beam::YOUNGS_MODULUS_PA
-        * bucklebot_elastica::beam::BEAM_WIDTH_M
-        * thickness.powi(3)
-        / 12.0;
-    let length = (force * b / spec.active_force_n).sqrt();
-    let groups = spec.groups(length, b).unwrap_or_else(|e| panic!("paper groups: {e}"));
-    (bucklebot_sim::BodyParams::from_groups(&groups), groups)
 }
