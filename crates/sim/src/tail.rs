@@ -7,9 +7,10 @@
 //!   microbot sits with its collar at the arc's tip.
 //! * [`time_to_pi`]: the time for ψ to go from α to π (first crossing of |ψ − π| < `tolerance`,
 //!   ψ unwrapped from its start), Fig. 3b's model lines.
-//! * [`stability`]: from the straight state perturbed by ε, the growth of |ψ − π| over the run and
-//!   the oscillation period from its zero crossings; [`critical_force`] bisects the onset of
-//!   self-oscillation.
+//! * [`stability`]: from the straight state perturbed by ε, the amplitude of |ψ − π| at the end of
+//!   the run relative to ε and the oscillation period from its zero crossings; [`critical_force`]
+//!   bisects the onset of self-oscillation (growth > 1 within the run's duration, so the bracket
+//!   is resolved only as finely as the duration lets a slowly growing mode show).
 
 use crate::error::SimError;
 use crate::stepper::{Stepper, StepperConfig};
@@ -88,7 +89,8 @@ pub fn time_to_pi(
 pub struct Stability {
     /// 𝓕.
     pub force: f64,
-    /// max |ψ − π| over the last quarter of the run divided by that over the first quarter.
+    /// max |ψ − π| over the last quarter of the run divided by the initial perturbation ε:
+    /// ≪ 1 when the straight tail is stable, ≫ 1 on a self-oscillation (limit cycle).
     pub growth: f64,
     /// Mean period of ψ − π between upward zero crossings (T_o), if at least two were seen.
     pub period: Option<f64>,
@@ -115,7 +117,7 @@ pub fn stability(
     }
     let quarter = series.len() / 4;
     let peak = |part: &[(f64, f64)]| part.iter().fold(0.0f64, |a, p| a.max(p.1.abs()));
-    let growth = peak(&series[series.len() - quarter..]) / peak(&series[..quarter]).max(1e-300);
+    let growth = peak(&series[series.len() - quarter..]) / epsilon.abs().max(1e-300);
     let crossings: Vec<f64> = series
         .windows(2)
         .filter(|w| w[0].1 < 0.0 && w[1].1 >= 0.0)

@@ -184,3 +184,31 @@ fn inertial_form_reaches_the_same_steady_state_and_tends_to_the_overdamped_limit
     let ratio = gaps[0] / gaps[1];
     assert!((1.6..2.4).contains(&ratio), "linear in ζ⁻²: ratio {ratio}");
 }
+
+/// The single tail (MODEL.md §7): the straight state is stable below a critical 𝓕 and
+/// self-oscillates above it. At λ = 0.3 the onset lies between 10 and 25 (bisection:
+/// `cargo run --release -p bucklebot-sim --example tail_onset`).
+#[test]
+fn tail_is_stable_below_onset_and_self_oscillates_above() {
+    use bucklebot_sim::tail::{stability, TailOptions};
+    let options = TailOptions { duration: 60.0, ..Default::default() };
+    let below = stability(10.0, 0.3, 1e-3, &options).expect("run");
+    let above = stability(25.0, 0.3, 1e-3, &options).expect("run");
+    println!(
+        "𝓕 = 10: growth {:.2e}; 𝓕 = 25: growth {:.2e}, period {:?} T_o",
+        below.growth, above.growth, above.period
+    );
+    assert!(below.growth < 1e-3, "perturbation decays");
+    assert!(above.growth > 100.0, "limit cycle");
+    assert!(above.period.is_some_and(|p| p > 0.0 && p.is_finite()));
+}
+
+/// From ψ(0) = α the tail reaches ψ = π in finite time.
+#[test]
+fn tail_reaches_pi_from_alpha() {
+    use bucklebot_sim::tail::{time_to_pi, TailOptions};
+    for alpha in [std::f64::consts::FRAC_PI_6, std::f64::consts::FRAC_PI_3] {
+        let t = time_to_pi(100.0, 0.3, alpha, 1e-3, &TailOptions::default()).expect("run");
+        assert!(t.is_some_and(|t| t > 0.0 && t.is_finite()), "α = {alpha}: {t:?}");
+    }
+}
