@@ -212,3 +212,18 @@ fn tail_reaches_pi_from_alpha() {
         assert!(t.is_some_and(|t| t > 0.0 && t.is_finite()), "α = {alpha}: {t:?}");
     }
 }
+
+/// Without the beam drag the fold of the quasi-static branch is a Newton failure: the stepper
+/// reports it as an error value (`StepFailed`), never a panic. This is why η > 0 by default.
+#[test]
+fn without_beam_drag_a_fold_is_reported_as_an_error() {
+    let mut bodies = [BodyParams::new(60.0, 0.5); 2];
+    bodies[0].bias_rate = -300.0;
+    bodies[1].bias_rate = 300.0;
+    let system = System { bodies: bodies.to_vec(), beams: System::bucklebot(bodies[0]).beams };
+    let config = StepperConfig { beam_drag: 0.0, ..Default::default() };
+    let mut stepper = Stepper::new(system, config, None).expect("stepper");
+    let mut state = bucklebot_sim::release::release_state(&mut stepper, 0.05).expect("state");
+    let result = stepper.advance(&mut state, 0.2, 1e-4);
+    assert!(matches!(result, Err(bucklebot_sim::SimError::StepFailed { .. })), "{result:?}");
+}
