@@ -454,7 +454,17 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 impl System<'_> {
+    /// Residual and Jacobian assembly without the factorization (for tests).
+    #[cfg(test)]
+    fn eval_assemble_only(&mut self, x: &[f64], r: &mut [f64]) {
+        self.eval_inner(x, r, true, false);
+    }
+
     fn eval(&mut self, x: &[f64], r: &mut [f64], assemble: bool) -> bool {
+        self.eval_inner(x, r, assemble, true)
+    }
+
+    fn eval_inner(&mut self, x: &[f64], r: &mut [f64], assemble: bool, factor: bool) -> bool {
         let np = self.weights.len();
         let n = np - 1;
         let n0 = Vector2::new(x[np], x[np + 1]);
@@ -494,7 +504,7 @@ impl System<'_> {
                     a[(n + 1) + j * m] = -self.weights[j] * s;
                     a[(n + 2) + j * m] = self.weights[j] * c;
                 }
-                lu.factor()
+                !factor || lu.factor()
             }
             Grid::Fd { segments, lu, diag, lower, upper, nx_col, ny_col, cx_row, cy_row } => {
                 let h2 = 1.0 / (*segments as f64 * *segments as f64);
@@ -524,7 +534,7 @@ impl System<'_> {
                     v[cx_row[j]] = -self.weights[j] * s;
                     v[cy_row[j]] = self.weights[j] * c;
                 }
-                lu.factor()
+                !factor || lu.factor()
             }
         }
     }
@@ -548,5 +558,73 @@ impl NewtonSystem for System<'_> {
             Grid::Spectral { lu, .. } => lu.solve(rhs),
             Grid::Fd { lu, .. } => lu.solve(rhs),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The assembled Jacobian (dense for spectral; the sparse values scattered to dense for
+    /// finite differences) against central differences of the residual, with a nodal load.
+    #[test]
+    fn jacobian_matches_central_differences() {
+        for discretization in
+            [Discretization::Spectral { degree: 10 }, Discretization::FiniteDifference { segments: 10 }]
+        {
+            let mut solver =
+                ClampedSolver::new(ClampedConfig { discretization, ..Default::default() }).expect("solver");
+            let mut problem = ClampedProblem::new(Vector2::new(0.1, -0.2), 0.4, Vector2::new(0.7, 0.3), -0.9);
+            if matches!(discretization, Discretization::FiniteDifference { .. }) {
+                problem.loads.push(NodalLoad { s: 0.4, force: Vector2::new(2.0, -3.0) });
+            }
+            let shift = solver.load_shift(&problem).expect("shift");
+            let np = solver.nodes.len();
+            let m = np + 2;
+            let x: Vec<f64> =
+                (0..m).map(|k| 0.3 * (1.3 * k as f64).sin() + if k >= np { -5.0 } else { 0.0 }).collect();
+            let weights = solver.weights.clone();
+            let mut system =
+                System { grid: &mut solver.grid, weights: &weights, problem: &problem, load_shift: &shift };
+            let mut r = vec![0.0; m];
+            // Assemble without factorizing: read the matrix back before `factor` overwrites it.
+            let jac = assembled(&mut system, &x, &mut r, m);
+            for k in 0..m {
+                let h = 1e-6;
+                let (mut xp, mut xm) = (x.clone(), x.clone());
+                xp[k] += h;
+                xm[k] -= h;
+                let (mut rp, mut rm) = (vec![0.0; m], vec![0.0; m]);
+                system.residual(&xp, &mut rp);
+                system.residual(&xm, &mut rm);
+                for i in 0..m {
+                    let fd = (rp[i] - rm[i]) / (2.0 * h);
+                    let exact = jac[i + k * m];
+                    assert!(
+                        (fd - exact).abs() < 1e-5 * (1.0 + exact.abs()),
+                        "{discretization:?} J[{i},{k}] = {exact} vs {fd}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// The Jacobian as a dense column-major matrix, assembled by `eval` (before factorization).
+    fn assembled(system: &mut System<'_>, x: &[f64], r: &mut [f64], m: usize) -> Vec<f64> {
+        system.eval_assemble_only(x, r);
+        let mut dense = vec![0.0; m * m];
+        match &mut *system.grid {
+            Grid::Spectral { lu, .. } => dense.copy_from_slice(lu.data_mut()),
+            Grid::Fd { lu, .. } => {
+                for col in 0..m {
+                    for row in 0..m {
+                        if let Some(p) = lu.position(row, col) {
+                            dense[row + col * m] = lu.values_mut()[p];
+                        }
+                    }
+                }
+            }
+        }
+        dense
     }
 }
