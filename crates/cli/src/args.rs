@@ -5,8 +5,9 @@ use clap::{Args, Parser, Subcommand};
 use std::ffi::OsString;
 use std::process::ExitCode;
 
-/// Steady states, onset forces and force sweeps of the bucklebot (two microbots joined by an
-/// elastic beam). Dimensionless: force 𝓕 = Fℓ²/B, lambda λ = L/ℓ.
+/// Steady states, onset forces, force sweeps, the release of a bucklebot (two microbots joined
+/// by an elastic beam) and scenario simulations. Dimensionless: force 𝓕 = Fℓ²/B, lambda λ = L/ℓ,
+/// time in T_o = γℓ³/B unless a physical beam is given.
 #[derive(Debug, Parser)]
 #[command(name = "bucklebot", version)]
 pub struct Cli {
@@ -24,6 +25,12 @@ pub enum Command {
     Critical(CriticalArgs),
     /// CSV `force,psi,v_over_vf,width` over log-spaced forces, solved by continuation.
     Sweep(SweepArgs),
+    /// The noise-free release of a bucklebot from a slightly tilted straight beam to its steady
+    /// arch (Fig. 2a): final and steady ψ and V/V_f, time to steady state.
+    Release(ReleaseArgs),
+    /// Runs a scenario file (TOML; see docs/SCENARIOS.md) and writes a trajectory CSV, beam
+    /// shapes at frame times and summary.json.
+    Simulate(SimulateArgs),
 }
 
 /// Arguments of `bucklebot steady`.
@@ -77,6 +84,63 @@ pub struct SweepArgs {
     pub mode: i64,
 }
 
+/// Arguments of `bucklebot release`.
+#[derive(Debug, Args)]
+pub struct ReleaseArgs {
+    /// Elasto-active number 𝓕 = Fℓ²/B (> 0). Optional with a physical beam, which fixes 𝓕 for
+    /// the paper's microbot; if given too, it must agree with it within 1 %.
+    #[arg(long, value_name = "F", allow_negative_numbers = true)]
+    pub force: Option<f64>,
+    /// Microbot-to-beam length ratio λ = L/ℓ (>= 0). Optional with a physical beam (λ = 45 mm/ℓ);
+    /// if given too, it must agree within 1 %.
+    #[arg(long, value_name = "L", allow_negative_numbers = true)]
+    pub lambda: Option<f64>,
+    /// Initial tilt of each microbot from the straight beam, rad (|tilt| < 0.5).
+    #[arg(long, value_name = "A", default_value_t = 0.02, allow_negative_numbers = true)]
+    pub tilt: f64,
+    /// Duration in units of ℓ/V_f = T_o/𝓕 (the time a free microbot takes to travel one beam
+    /// length).
+    #[arg(long, value_name = "D", default_value_t = 60.0, allow_negative_numbers = true)]
+    pub duration: f64,
+    /// Largest time step in units of ℓ/V_f.
+    #[arg(long, value_name = "DT", default_value_t = 0.02, allow_negative_numbers = true)]
+    pub dt: f64,
+    /// Physical beam: polyester shim thickness t in mm (E = 2 GPa, width 10 mm), with the paper's
+    /// microbot (Hexbug Nano). Needs --beam-length-mm.
+    #[arg(long, value_name = "T", requires = "beam_length_mm", allow_negative_numbers = true)]
+    pub beam_thickness_mm: Option<f64>,
+    /// Physical beam: length ℓ in mm. Needs --beam-thickness-mm.
+    #[arg(long, value_name = "ELL", requires = "beam_thickness_mm", allow_negative_numbers = true)]
+    pub beam_length_mm: Option<f64>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Arguments of `bucklebot simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// The scenario file (TOML).
+    #[arg(value_name = "FILE.toml")]
+    pub file: std::path::PathBuf,
+    /// Output directory (created if missing; files in it are overwritten). Default: out/<name of
+    /// the scenario file without .toml>.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<std::path::PathBuf>,
+    /// No progress lines on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Override `[run] duration` (same unit as the file: s when physical, T_o when dimensionless).
+    #[arg(long, value_name = "D", allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+    /// Override `[run] seed`.
+    #[arg(long, value_name = "SEED")]
+    pub seed: Option<u64>,
+    /// Seconds of wall time between progress lines.
+    #[arg(long, value_name = "SECONDS", default_value_t = 2.0, allow_negative_numbers = true)]
+    pub progress_interval: f64,
+}
+
 /// Why parsing did not give a command.
 #[derive(Debug)]
 pub enum Parsed {
@@ -102,7 +166,7 @@ where
             }
             ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand | ErrorKind::MissingSubcommand => {
                 Err(Parsed::Usage(
-                    "a subcommand is required: steady, critical or sweep (see bucklebot --help)".into(),
+                    "a subcommand is required: steady, critical, sweep, release or simulate (see bucklebot --help)".into(),
                 ))
             }
             _ => Err(Parsed::Usage(one_line(&err.to_string()))),

@@ -1,16 +1,26 @@
-//! `bucklebot`: steady states, onset forces and force sweeps of the bucklebot model from the
-//! command line (MODEL.md section 5). All quantities are dimensionless: 𝓕 = Fℓ²/B, λ = L/ℓ.
+//! `bucklebot`: steady states, onset forces and force sweeps of the bucklebot model (MODEL.md
+//! section 5), the release of a bucklebot from a straight beam, and simulations of scenario files
+//! (docs/SCENARIOS.md), from the command line. 𝓕 = Fℓ²/B, λ = L/ℓ; times in T_o = γℓ³/B unless
+//! a physical beam says seconds.
 //!
 //! ```text
 //! bucklebot steady   --force F --lambda L [--mode K] [--json]
 //! bucklebot critical --lambda L [--mode K] [--json]
 //! bucklebot sweep    --lambda L --from A --to B --points N [--mode K]
+//! bucklebot release  [--force F] [--lambda L] [--tilt A] [--duration D] [--dt DT]
+//!                    [--beam-thickness-mm T --beam-length-mm ELL] [--json]
+//! bucklebot simulate FILE.toml [--out DIR] [--quiet] [--duration D] [--seed S]
 //! ```
 //!
-//! Exit status: 0 on success, 2 on bad input (one line on stderr), 1 when a solver fails.
+//! Exit status: 0 on success, 2 on bad input (one line on stderr), 1 when a solver fails,
+//! 130 when `simulate` was interrupted (its files are kept and valid).
 
 mod args;
+mod output;
+mod release;
 mod run;
+mod scenario;
+mod simulate;
 
 use std::io::Write;
 use std::process::ExitCode;
@@ -38,6 +48,9 @@ fn main() -> ExitCode {
 /// Prints one line `bucklebot: error: ...` on stderr and returns the exit status of `kind`.
 fn fail(message: &str, kind: run::Failure) -> ExitCode {
     let line = message.lines().next().unwrap_or("").trim();
-    eprintln!("bucklebot: error: {line}");
+    match kind {
+        run::Failure::Interrupted => eprintln!("bucklebot: {line}"),
+        _ => eprintln!("bucklebot: error: {line}"),
+    }
     ExitCode::from(kind.status())
 }

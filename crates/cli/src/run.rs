@@ -1,4 +1,7 @@
 //! The subcommands: validate the input, call the solvers, format the output as text.
+//!
+//! `steady`, `critical` and `sweep` live here; `release` in [`crate::release`] and `simulate` in
+//! [`crate::simulate`].
 
 use crate::args::{Command, CriticalArgs, SteadyArgs, SweepArgs};
 use bucklebot_analytic::{onset, AnalyticError};
@@ -15,6 +18,8 @@ pub enum Failure {
     Usage,
     /// A solver (or the output) failed: exit status 1.
     Solver,
+    /// Stopped by SIGINT/SIGTERM after writing what it had: exit status 130 (128 + SIGINT).
+    Interrupted,
 }
 
 impl Failure {
@@ -23,6 +28,7 @@ impl Failure {
         match self {
             Failure::Usage => 2,
             Failure::Solver => 1,
+            Failure::Interrupted => 130,
         }
     }
 }
@@ -39,6 +45,8 @@ pub fn run(command: &Command) -> Result<String, Error> {
         Command::Steady(args) => steady(args),
         Command::Critical(args) => critical(args),
         Command::Sweep(args) => sweep_csv(args),
+        Command::Release(args) => crate::release::release(args),
+        Command::Simulate(args) => crate::simulate::simulate(args),
     }
 }
 
@@ -162,7 +170,7 @@ fn log_space(a: f64, b: f64, n: usize) -> Vec<f64> {
 }
 
 /// Shortest round-trip decimal, in exponent form when it would be very long.
-fn number(x: f64) -> String {
+pub(crate) fn number(x: f64) -> String {
     let a = x.abs();
     if x == 0.0 || (1e-4..1e15).contains(&a) {
         format!("{x}")
@@ -171,17 +179,17 @@ fn number(x: f64) -> String {
     }
 }
 
-fn json<T: Serialize>(value: &T) -> Result<String, Error> {
+pub(crate) fn json<T: Serialize>(value: &T) -> Result<String, Error> {
     serde_json::to_string(value)
         .map(|s| s + "\n")
         .map_err(|e| (format!("cannot format JSON: {e}"), Failure::Solver))
 }
 
-fn usage(message: String) -> Error {
+pub(crate) fn usage(message: String) -> Error {
     (message, Failure::Usage)
 }
 
-fn non_negative(name: &str, value: f64) -> Result<f64, Error> {
+pub(crate) fn non_negative(name: &str, value: f64) -> Result<f64, Error> {
     if !value.is_finite() {
         Err(usage(format!("{name} must be finite (got {value})")))
     } else if value < 0.0 {
@@ -191,7 +199,7 @@ fn non_negative(name: &str, value: f64) -> Result<f64, Error> {
     }
 }
 
-fn positive(name: &str, value: f64) -> Result<f64, Error> {
+pub(crate) fn positive(name: &str, value: f64) -> Result<f64, Error> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
@@ -213,6 +221,18 @@ fn elastica(e: ElasticaError) -> Error {
         _ => Failure::Solver,
     };
     (format!("solver failed: {e}"), kind)
+}
+
+/// Simulation errors: a parameter out of its domain is the user's (status 2, named without the
+/// "solver failed" prefix); a failed step is the solver's (status 1).
+pub(crate) fn sim(e: bucklebot_sim::SimError) -> Error {
+    use bucklebot_sim::SimError;
+    match e {
+        SimError::InvalidParameter { .. } => (e.to_string(), Failure::Usage),
+        SimError::Elastica(ElasticaError::InvalidParameter { .. }) => (e.to_string(), Failure::Usage),
+        SimError::Microbot(_) => (e.to_string(), Failure::Usage),
+        _ => (format!("solver failed: {e}"), Failure::Solver),
+    }
 }
 
 fn analytic(e: AnalyticError) -> Error {

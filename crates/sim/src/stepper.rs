@@ -107,6 +107,7 @@ pub struct Stepper {
     /// step is dominated by its random kick and predicts badly).
     drift: Vec<(Vector2<f64>, f64)>,
     drift_time: f64,
+    bridged: usize,
     /// Statistics summed over all steps.
     pub stats: SolverStats,
     /// Steps taken (accepted).
@@ -136,6 +137,7 @@ impl Stepper {
             kicks: vec![Kick::default(); k],
             drift: vec![(Vector2::zeros(), 0.0); k],
             drift_time: f64::NAN,
+            bridged: 0,
             stats: SolverStats::default(),
             steps: 0,
         })
@@ -186,6 +188,12 @@ impl Stepper {
     }
 
     /// One backward-Euler step of size `dt` (T_o), drawing fresh noise.
+    ///
+    /// If the Newton solve fails, the step is redone as two half steps whose kicks are the
+    /// Brownian bridge of this step's kicks (the random part of each half is drawn conditioned on
+    /// the whole: mean half the kick, variance D·Δt/2), recursively down to Δt·2⁻²⁰. The path of
+    /// the noise is the same, only resolved more finely, and the extra normals come from the
+    /// body's own stream, so the run stays reproducible.
     pub fn step(&mut self, state: &mut State, dt: f64) -> Result<SolverStats, SimError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(SimError::InvalidParameter {
@@ -195,7 +203,59 @@ impl Stepper {
             });
         }
         self.draw_kicks(dt);
-        self.solve_step(state, dt).map_err(|source| SimError::StepFailed { time: state.time, dt, source })
+        let kicks = self.kicks.clone();
+        self.step_bridged(state, dt, &kicks, 0)
+    }
+
+    /// Steps that had to be split by the Brownian bridge (see [`Stepper::step`]).
+    pub fn bridged_steps(&self) -> usize {
+        self.bridged
+    }
+
+    fn step_bridged(
+        &mut self,
+        state: &mut State,
+        dt: f64,
+        kicks: &[Kick],
+        depth: u32,
+    ) -> Result<SolverStats, SimError> {
+        self.kicks.copy_from_slice(kicks);
+        match self.solve_step(state, dt) {
+            Ok(stats) => Ok(stats),
+            Err(_) if depth < 20 => {
+                self.bridged += 1;
+                let (first, second) = self.split_kicks(kicks, dt);
+                let mut stats = self.step_bridged(state, 0.5 * dt, &first, depth + 1)?;
+                let more = self.step_bridged(state, 0.5 * dt, &second, depth + 1)?;
+                stats.accumulate(&more);
+                Ok(stats)
+            }
+            Err(source) => Err(SimError::StepFailed { time: state.time, dt, source }),
+        }
+    }
+
+    /// The Brownian bridge of `kicks` over `dt` at its midpoint.
+    fn split_kicks(&mut self, kicks: &[Kick], dt: f64) -> (Vec<Kick>, Vec<Kick>) {
+        let mut first = Vec::with_capacity(kicks.len());
+        let mut second = Vec::with_capacity(kicks.len());
+        for (i, kick) in kicks.iter().enumerate() {
+            let body = self.system.bodies[i];
+            let bias = body.bias_rate * dt;
+            let random_psi = kick.dpsi - bias;
+            let (z, a, b) = match self.noise.as_mut() {
+                Some(streams) => {
+                    let z = streams[i].standard_normal();
+                    let (a, b) = streams[i].normal_pair();
+                    (z, a, b)
+                }
+                None => (0.0, 0.0, 0.0),
+            };
+            let half_psi = 0.5 * random_psi + (0.5 * body.rot_diffusion * dt).sqrt() * z;
+            let half_dx = 0.5 * kick.dx + (0.5 * body.trans_diffusion * dt).sqrt() * Vector2::new(a, b);
+            first.push(Kick { dx: half_dx, dpsi: 0.5 * bias + half_psi });
+            second.push(Kick { dx: kick.dx - half_dx, dpsi: 0.5 * bias + random_psi - half_psi });
+        }
+        (first, second)
     }
 
     /// Advances a noise-free system to `t_end` with steps of at most `dt_max`, halving a step
@@ -593,5 +653,42 @@ mod tests {
             }
             let _ = &mut stepper;
         }
+    }
+}
+
+#[cfg(test)]
+mod bridge_tests {
+    use super::*;
+    use crate::system::BodyParams;
+
+    /// The Brownian bridge: the two halves add up to the whole kick exactly, and the random part
+    /// of a half has mean half the whole and variance D·Δt/2 about it.
+    #[test]
+    fn split_kicks_is_the_brownian_bridge() {
+        let body = BodyParams {
+            rot_diffusion: 2.0,
+            trans_diffusion: 0.5,
+            bias_rate: 3.0,
+            ..BodyParams::new(1.0, 1.0)
+        };
+        let mut stepper =
+            Stepper::new(System::single(body), StepperConfig::default(), Some((5, 0))).expect("stepper");
+        let dt = 0.01;
+        let whole = vec![Kick { dx: Vector2::new(0.02, -0.01), dpsi: 0.05 }];
+        let n = 20000;
+        let (mut sum, mut sum_sq) = (0.0, 0.0);
+        for _ in 0..n {
+            let (a, b) = stepper.split_kicks(&whole, dt);
+            assert!((a[0].dpsi + b[0].dpsi - whole[0].dpsi).abs() < 1e-15);
+            assert!((a[0].dx + b[0].dx - whole[0].dx).norm() < 1e-15);
+            let deviation = (a[0].dpsi - 0.5 * 3.0 * dt) - 0.5 * (whole[0].dpsi - 3.0 * dt);
+            sum += deviation;
+            sum_sq += deviation * deviation;
+        }
+        let mean = sum / n as f64;
+        let var = sum_sq / n as f64 - mean * mean;
+        let expected = 0.5 * 2.0 * dt;
+        assert!(mean.abs() < 4.0 * (expected / n as f64).sqrt(), "mean {mean}");
+        assert!((var / expected - 1.0).abs() < 0.05, "variance {var} vs {expected}");
     }
 }

@@ -225,6 +225,9 @@ fn without_beam_drag_a_fold_is_reported_as_an_error() {
     let mut stepper = Stepper::new(system, config, None).expect("stepper");
     let mut state = bucklebot_sim::release::release_state(&mut stepper, 0.05).expect("state");
     let result = stepper.advance(&mut state, 0.2, 1e-4);
-    println!("without drag: {result:?}, clamp angle θ(0) = {:.3} at t = {:.5} T_o", state.beams[0].theta[0], state.time);
+    println!(
+        "without drag: {result:?}, clamp angle θ(0) = {:.3} at t = {:.5} T_o",
+        state.beams[0].theta[0], state.time
+    );
     assert!(matches!(result, Err(bucklebot_sim::SimError::StepFailed { .. })), "{result:?}");
 }

@@ -1,0 +1,129 @@
+//! Output files that survive an interruption.
+//!
+//! [`RowWriter`] gathers whole CSV lines in memory and hands each block to the file with one
+//! `write_all` on an unbuffered [`File`], every [`FLUSH_ROWS`] rows or [`FLUSH_SECONDS`] of wall
+//! time. A killed process therefore leaves a file whose complete lines are all valid rows
+//! (the kernel writes a block of a regular file whole, so in practice even the last line is
+//! complete). [`write_atomic`] writes small files (summary.json) through a temporary file and a
+//! rename, so a reader sees the old or the new file, never half of one.
+
+use std::fs::File;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// Rows gathered before a write.
+pub const FLUSH_ROWS: usize = 256;
+/// Longest wall time a row waits in memory, s.
+pub const FLUSH_SECONDS: f64 = 0.25;
+
+/// A CSV file written in blocks of whole lines.
+#[derive(Debug)]
+pub struct RowWriter {
+    path: PathBuf,
+    file: File,
+    block: String,
+    pending: usize,
+    last_write: Instant,
+    /// Rows written or pending (the header excluded).
+    pub rows: usize,
+}
+
+impl RowWriter {
+    /// Creates (truncates) `path` and writes `header` at once.
+    pub fn create(path: &Path, header: &str) -> std::io::Result<Self> {
+        let mut file = File::create(path)?;
+        file.write_all(format!("{header}\n").as_bytes())?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            file,
+            block: String::new(),
+            pending: 0,
+            last_write: Instant::now(),
+            rows: 0,
+        })
+    }
+
+    /// The file's path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Adds one row (without its newline); writes the block when it is due.
+    pub fn row(&mut self, line: &str) -> std::io::Result<()> {
+        self.block.push_str(line);
+        self.block.push('\n');
+        self.pending += 1;
+        self.rows += 1;
+        self.maybe_flush()
+    }
+
+    /// Writes the block if it is big or old enough.
+    pub fn maybe_flush(&mut self) -> std::io::Result<()> {
+        if self.pending >= FLUSH_ROWS
+            || (self.pending > 0 && self.last_write.elapsed() >= Duration::from_secs_f64(FLUSH_SECONDS))
+        {
+            self.flush()
+        } else {
+            Ok(())
+        }
+    }
+
+    /// Writes the pending rows now.
+    pub fn flush(&mut self) -> std::io::Result<()> {
+        if !self.block.is_empty() {
+            self.file.write_all(self.block.as_bytes())?;
+            self.block.clear();
+        }
+        self.pending = 0;
+        self.last_write = Instant::now();
+        Ok(())
+    }
+
+    /// Writes the pending rows and syncs the file to disk.
+    pub fn finish(mut self) -> std::io::Result<usize> {
+        self.flush()?;
+        self.file.sync_all()?;
+        Ok(self.rows)
+    }
+}
+
+/// Writes `contents` to `path` through `path.tmp` and a rename.
+pub fn write_atomic(path: &Path, contents: &str) -> std::io::Result<()> {
+    let mut tmp = path.as_os_str().to_os_string();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
+    {
+        let mut file = File::create(&tmp)?;
+        file.write_all(contents.as_bytes())?;
+        file.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rows_reach_the_file_in_whole_blocks() {
+        let dir = std::env::temp_dir().join(format!("bucklebot-output-{}", std::process::id()));
+        let _ = std::fs::create_dir_all(&dir);
+        let path = dir.join("rows.csv");
+        let mut w = match RowWriter::create(&path, "a,b") {
+            Ok(w) => w,
+            Err(e) => panic!("{e}"),
+        };
+        for k in 0..(FLUSH_ROWS + 3) {
+            assert!(w.row(&format!("{k},{}", 2 * k)).is_ok());
+        }
+        // One full block is on disk, three rows wait in memory.
+        let text = std::fs::read_to_string(&path).unwrap_or_default();
+        assert_eq!(text.lines().count(), 1 + FLUSH_ROWS);
+        assert!(text.ends_with('\n'));
+        assert_eq!(w.finish().ok(), Some(FLUSH_ROWS + 3));
+        let text = std::fs::read_to_string(&path).unwrap_or_default();
+        assert_eq!(text.lines().count(), 1 + FLUSH_ROWS + 3);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

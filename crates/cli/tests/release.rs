@@ -1,0 +1,108 @@
+//! `bucklebot release`: JSON fields, agreement with the elastica steady state, physical beams,
+//! one-line errors.
+
+mod common;
+
+use bucklebot_elastica::{solve_steady, BeamSpec, SteadyConfig, SteadyProblem};
+use bucklebot_microbot::MicrobotSpec;
+use common::{assert_usage_error, bucklebot, field, json, stdout};
+
+#[test]
+fn release_reaches_the_elastica_steady_state() {
+    let v = json(&["release", "--force", "40", "--lambda", "0.3", "--json"]);
+    for key in [
+        "force",
+        "lambda",
+        "tilt",
+        "duration",
+        "dt",
+        "psi",
+        "v_over_vf",
+        "psi_steady",
+        "v_over_vf_steady",
+        "settled",
+        "time_to_steady",
+        "time_to_steady_s",
+        "steps",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key} in {v}");
+    }
+    let steady = match solve_steady(&SteadyProblem::new(40.0, 0.3), &SteadyConfig::default()) {
+        Ok(s) => s,
+        Err(e) => panic!("solve_steady: {e}"),
+    };
+    assert!((field(&v, "psi") - steady.psi).abs() < 1e-4, "{v} vs ψ = {}", steady.psi);
+    assert!((field(&v, "psi_steady") - steady.psi).abs() < 1e-12, "{v}");
+    assert!((field(&v, "v_over_vf") - steady.v_over_vf).abs() < 1e-4, "{v}");
+    let t = field(&v, "time_to_steady");
+    assert!(t > 0.0 && t < 1.5, "time to steady {t} T_o within the run of 60/40 T_o");
+    assert!((field(&v, "time_to_steady_l_over_vf") - 40.0 * t).abs() < 1e-9);
+    assert!(v["time_to_steady_s"].is_null() && v["physical"].is_null(), "{v}");
+    assert_eq!(v["settled"].as_bool(), Some(true));
+    assert!(field(&v, "steps") >= 100.0);
+}
+
+#[test]
+fn release_with_a_physical_beam_reports_seconds_and_checks_the_force() {
+    let (t_mm, l_mm) = (0.102, 100.0);
+    let beam = match BeamSpec::polyester(t_mm * 1e-3, l_mm * 1e-3) {
+        Ok(b) => b,
+        Err(e) => panic!("{e}"),
+    };
+    let groups = match MicrobotSpec::paper().groups(beam.length_m, beam.bending_stiffness()) {
+        Ok(g) => g,
+        Err(e) => panic!("{e}"),
+    };
+    let args = ["release", "--beam-thickness-mm", "0.102", "--beam-length-mm", "100", "--json"];
+    let v = json(&args);
+    assert!((field(&v, "force") - groups.force).abs() < 1e-9 * groups.force, "{v}");
+    assert!((field(&v, "lambda") - groups.lambda).abs() < 1e-12, "{v}");
+    let t_o = field(&v, "t_overdamped_s");
+    assert!((t_o - groups.t_overdamped_s).abs() < 1e-9 * t_o);
+    let (t, s) = (field(&v, "time_to_steady"), field(&v, "time_to_steady_s"));
+    assert!((s - t * t_o).abs() < 1e-9 * s, "{v}");
+    // The paper: steady state after about 1 s (Fig. 2a).
+    assert!(s > 0.2 && s < 3.0, "time to steady {s} s");
+    assert!((field(&v, "psi") - field(&v, "psi_steady")).abs() < 1e-4, "{v}");
+    assert!(v["physical"]["groups"]["zeta"].as_f64().is_some_and(|z| z > 10.0), "{v}");
+    // A --force within 1 % of the beam's is accepted; a far one is an error.
+    let close = format!("{}", groups.force * 1.005);
+    let mut with_force = args.to_vec();
+    with_force.extend(["--force", &close]);
+    let w = json(&with_force);
+    assert!((field(&w, "force") - groups.force).abs() < 1e-9 * groups.force);
+    let out =
+        bucklebot(&["release", "--beam-thickness-mm", "0.102", "--beam-length-mm", "100", "--force", "40"]);
+    assert_usage_error(&out, "--force 40 with the beam", "disagrees with the physical beam");
+    let out =
+        bucklebot(&["release", "--beam-thickness-mm", "0.102", "--beam-length-mm", "100", "--lambda", "0.3"]);
+    assert_usage_error(&out, "--lambda 0.3 with the beam", "lambda");
+}
+
+#[test]
+fn release_text_output_is_readable() {
+    let text = stdout(&bucklebot(&["release", "--force", "40", "--lambda", "0.3", "--duration", "20"]));
+    assert!(text.contains("ψ =") && text.contains("V/V_f") && text.contains("time to steady"), "{text}");
+    let text = stdout(&bucklebot(&["release", "--beam-thickness-mm", "0.191", "--beam-length-mm", "150"]));
+    assert!(text.contains("T_o") && text.contains(" s\n"), "{text}");
+}
+
+#[test]
+fn release_bad_input_is_one_line_with_status_2() {
+    let cases: &[(&[&str], &str)] = &[
+        (&["release", "--lambda", "0.3"], "--force is required"),
+        (&["release", "--force", "40"], "--lambda is required"),
+        (&["release", "--force", "0", "--lambda", "0.3"], "force must be finite and > 0"),
+        (&["release", "--force", "nan", "--lambda", "0.3"], "force must be finite"),
+        (&["release", "--force", "40", "--lambda", "-1"], "lambda must be >= 0"),
+        (&["release", "--force", "40", "--lambda", "0.3", "--duration", "-1"], "duration must be"),
+        (&["release", "--force", "40", "--lambda", "0.3", "--dt", "0"], "dt must be"),
+        (&["release", "--force", "40", "--lambda", "0.3", "--tilt", "0.7"], "tilt"),
+        (&["release", "--force", "40", "--lambda", "0.3", "--beam-thickness-mm", "0.1"], "--beam-length-mm"),
+        (&["release", "--beam-thickness-mm", "-0.1", "--beam-length-mm", "100"], "beam-thickness-mm must be"),
+        (&["release", "--force", "40", "--lambda", "0.3", "--bogus"], "--bogus"),
+    ];
+    for (args, expect) in cases {
+        assert_usage_error(&bucklebot(args), &format!("{args:?}"), expect);
+    }
+}

@@ -1,0 +1,404 @@
+//! `bucklebot simulate`: every shipped scenario runs and writes consistent files; bad scenario
+//! files are one-line errors with status 2; runs are reproducible (same seed, any number of
+//! threads); an interrupted run leaves readable files.
+
+mod common;
+
+use bucklebot_elastica::{solve_steady, SteadyConfig, SteadyProblem};
+use common::{
+    assert_usage_error, bucklebot, column, count, exe, field, parse_json, read, read_csv, scenarios_dir,
+    scratch,
+};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+const SHIPPED: [&str; 5] =
+    ["bucklebot-release.toml", "bucklebot-noisy.toml", "tail.toml", "single-microbot.toml", "chain3.toml"];
+
+fn scenario(name: &str) -> String {
+    scenarios_dir().join(name).display().to_string()
+}
+
+/// Runs `simulate` with `extra` arguments into `out`, expecting success; returns summary.json.
+fn simulate(file: &str, out: &Path, extra: &[&str]) -> Value {
+    let out_arg = out.display().to_string();
+    let mut args = vec!["simulate", file, "--out", &out_arg, "--quiet"];
+    args.extend_from_slice(extra);
+    let output = bucklebot(&args);
+    assert!(
+        output.status.success(),
+        "{args:?}: status {:?}, stderr {}",
+        output.status,
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert!(output.stderr.is_empty(), "--quiet: {}", String::from_utf8_lossy(&output.stderr));
+    parse_json(&read(&out.join("summary.json")))
+}
+
+fn strings(v: &Value) -> Vec<String> {
+    v.as_array()
+        .map(|a| a.iter().filter_map(|x| x.as_str().map(str::to_string)).collect())
+        .unwrap_or_default()
+}
+
+/// Checks the files of one finished scenario against its summary; returns each run's
+/// trajectory (header, rows).
+fn check_outputs(out: &Path, summary: &Value) -> Vec<(Vec<String>, Vec<Vec<f64>>)> {
+    assert_eq!(summary["status"].as_str(), Some("finished"), "{summary}");
+    assert_eq!(summary["interrupted"].as_bool(), Some(false));
+    let physical = summary["units"].as_str() == Some("physical");
+    let (tu, lu) = if physical { ("s", "mm") } else { ("To", "ell") };
+    if physical {
+        assert!(field(summary, "t_overdamped_s") > 0.0 && summary["groups"]["force"].as_f64().is_some());
+    }
+    let (duration, every) = (field(summary, "duration"), field(summary, "sample_interval"));
+    let bodies = count(summary, "bodies");
+    let beams = count(summary, "beams");
+    let reports = summary["run_reports"].as_array().cloned().unwrap_or_default();
+    assert_eq!(reports.len(), count(summary, "runs"));
+    let mut trajectories = Vec::new();
+    for r in &reports {
+        assert_eq!(r["status"].as_str(), Some("finished"));
+        assert!(field(r, "steps") >= 1.0);
+        let path = out.join(r["trajectory"].as_str().unwrap_or("?"));
+        let (header, rows) = read_csv(&path, false);
+        assert_eq!(header[0], format!("time_{tu}"));
+        for i in 0..bodies {
+            for name in [format!("x{i}_{lu}"), format!("y{i}_{lu}"), format!("angle{i}_rad")] {
+                assert!(header.contains(&name), "{name} in {header:?}");
+            }
+        }
+        assert!(
+            header.contains(&format!("com_x_{lu}")) && header.last().map(String::as_str) == Some("v_over_vf")
+        );
+        assert_eq!(rows.len(), count(r, "rows"));
+        assert_eq!(rows.len(), (duration / every).round() as usize + 1, "{}", path.display());
+        let time = column(&header, &rows, &header[0]);
+        assert!(time[0].abs() <= 0.0 && (time[time.len() - 1] - duration).abs() <= 1e-12 * duration);
+        for w in time.windows(2) {
+            assert!((w[1] - w[0] - every).abs() < 1e-9 * every, "{}: {w:?}", path.display());
+        }
+        // Center of mass is the mean of the bodies.
+        let com: Vec<f64> = column(&header, &rows, &format!("com_x_{lu}"));
+        for (k, c) in com.iter().enumerate() {
+            let mean =
+                (0..bodies).map(|i| column(&header, &rows[k..=k], &format!("x{i}_{lu}"))[0]).sum::<f64>()
+                    / bodies as f64;
+            assert!((c - mean).abs() <= 1e-9 * (1.0 + mean.abs()));
+        }
+        let frame_times: Vec<f64> = summary["frame_times"]
+            .as_array()
+            .map(|a| a.iter().filter_map(Value::as_f64).collect())
+            .unwrap_or_default();
+        match r["frames_file"].as_str() {
+            Some(name) => {
+                let (fh, frows) = read_csv(&out.join(name), false);
+                let expect: Vec<String> = ["frame", &format!("time_{tu}"), "beam", &format!("s_{lu}")]
+                    .iter()
+                    .map(|s| s.to_string())
+                    .chain([format!("x_{lu}"), format!("y_{lu}"), "theta_rad".into()])
+                    .collect();
+                assert_eq!(fh, expect);
+                assert_eq!(frows.len(), frame_times.len() * beams * 41);
+                assert_eq!(count(r, "frames"), frame_times.len());
+                for row in &frows {
+                    assert!((row[1] - frame_times[row[0] as usize]).abs() <= 1e-12 * (1.0 + row[1]));
+                }
+                // Beam points are a unit (ℓ) apart in arc length end to end.
+                let ell = if physical { field(&summary["groups"], "beam_length_m") * 1e3 } else { 1.0 };
+                assert!((frows[40][3] - ell).abs() < 1e-9 * ell);
+            }
+            None => assert!(frame_times.is_empty() || beams == 0),
+        }
+        trajectories.push((header, rows));
+    }
+    trajectories
+}
+
+#[test]
+fn every_shipped_scenario_runs_and_writes_consistent_files() {
+    let docs = read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/SCENARIOS.md"));
+    for name in SHIPPED {
+        assert!(docs.contains(name), "docs/SCENARIOS.md documents {name}");
+        let out = scratch(&format!("shipped-{name}"));
+        let summary = simulate(&scenario(name), &out, &[]);
+        let runs = check_outputs(&out, &summary);
+        let (header, rows) = &runs[0];
+        let last = &rows[rows.len() - 1];
+        let col = |n: &str| column(header, rows, n);
+        match name {
+            "bucklebot-release.toml" => {
+                let g = &summary["groups"];
+                let steady = solve_steady(
+                    &SteadyProblem::new(field(g, "force"), field(g, "lambda")),
+                    &SteadyConfig::default(),
+                );
+                let steady = match steady {
+                    Ok(s) => s,
+                    Err(e) => panic!("{e}"),
+                };
+                let psi = col("psi_rad");
+                assert!(
+                    (psi[psi.len() - 1] - steady.psi).abs() < 1e-4,
+                    "{} vs {}",
+                    psi[psi.len() - 1],
+                    steady.psi
+                );
+                let v = col("v_over_vf");
+                assert!((v[v.len() - 1] - steady.v_over_vf).abs() < 1e-4);
+                // Travelled ≈ V t along +y in mm (V_f = 154 mm/s).
+                assert!(last[col_index(header, "com_y_mm")] > 300.0);
+            }
+            "bucklebot-noisy.toml" => {
+                assert_eq!(runs.len(), 4);
+                for k in 1..4 {
+                    assert_ne!(runs[0].1, runs[k].1, "runs 0 and {k} draw from different streams");
+                }
+            }
+            "single-microbot.toml" => {
+                // A free overdamped microbot always moves at exactly V_f.
+                assert!(col("v_over_vf")[1..].iter().all(|v| (v - 1.0).abs() < 1e-9));
+                assert!(!header.iter().any(|h| h.starts_with("psi")));
+            }
+            "tail.toml" => {
+                assert!((col("angle0_rad")[0] - std::f64::consts::FRAC_PI_3).abs() < 1e-15);
+                assert!(col("angle0_rad").iter().any(|a| *a > std::f64::consts::PI), "the tip swings past π");
+            }
+            "chain3.toml" => {
+                let (a, b) = (col("psi0_rad"), col("psi1_rad"));
+                assert!((a[a.len() - 1] - b[b.len() - 1]).abs() < 1e-6, "symmetric chain");
+                assert!(col("v_over_vf")[rows.len() - 1] > 0.9, "the chain translates");
+            }
+            _ => {}
+        }
+        let _ = std::fs::remove_dir_all(&out);
+    }
+}
+
+fn col_index(header: &[String], name: &str) -> usize {
+    header.iter().position(|h| h == name).unwrap_or(usize::MAX)
+}
+
+fn write_scenario(dir: &Path, name: &str, text: &str) -> String {
+    let path = dir.join(name);
+    if let Err(e) = std::fs::write(&path, text) {
+        panic!("{e}");
+    }
+    path.display().to_string()
+}
+
+const GOOD: &str =
+    "[system]\nkind = \"bucklebot\"\n\n[dimensionless]\nforce = 40\nlambda = 0.3\n\n[run]\nduration = 0.05\n";
+
+#[test]
+fn bad_scenario_files_are_one_line_with_status_2_and_write_nothing() {
+    let dir = scratch("bad");
+    let out = dir.join("out");
+    let out_arg = out.display().to_string();
+    let cases: &[(&str, &str)] = &[
+        (&GOOD.replace("lambda = 0.3", "lambda = 0.3\nlamda = 1"), "unknown field `lamda`"),
+        (&GOOD.replace("lambda = 0.3", "lambda = 0.3\nlamda = 1"), "line 7, in [dimensionless]"),
+        (&format!("{GOOD}[outpt]\nfoo = 1\n"), "unknown field `outpt`"),
+        (&format!("{GOOD}[output]\nframe_time = [0.0]\n"), "frame_time"),
+        (&GOOD.replace("force = 40\n", ""), "missing field `force`"),
+        (&GOOD.replace("[run]\nduration = 0.05\n", ""), "missing table [run]"),
+        (&GOOD.replace("duration = 0.05", "dt = 0.001"), "missing field `duration`"),
+        (&GOOD.replace("[dimensionless]", "[physical]"), "unknown field `force`"),
+        (&format!("{GOOD}[physical]\nbeam_thickness_mm = 0.1\nbeam_length_mm = 100\n"), "not both"),
+        (&GOOD.replace("\"bucklebot\"", "\"triangle\""), "unknown variant `triangle`"),
+        (&GOOD.replace("\"bucklebot\"", "\"chain\""), "n (number of microbots) is required"),
+        (&GOOD.replace("duration = 0.05", "duration = 0"), "duration must be finite and > 0"),
+        (&GOOD.replace("duration = 0.05", "duration = 0.05\nruns = 2"), "needs noise = true"),
+        (&GOOD.replace("force = 40", "force = \"forty\""), "invalid type"),
+        (&format!("{GOOD}[initial]\nalpha = 1.0\n"), "alpha does not apply"),
+        (&format!("{GOOD}[output]\nframe_times = [1.0]\n"), "after the end of the run"),
+        (&format!("{GOOD}[output]\ntrajectory = \"../x.csv\"\n"), "plain file name"),
+        ("[system\nkind = 1", "line 1"),
+    ];
+    for (k, (text, expect)) in cases.iter().enumerate() {
+        let file = write_scenario(&dir, &format!("bad{k}.toml"), text);
+        let output = bucklebot(&["simulate", &file, "--out", &out_arg]);
+        assert_usage_error(&output, &format!("case {k}"), expect);
+        assert!(!out.exists(), "case {k}: no output directory for a bad file");
+    }
+    let output = bucklebot(&["simulate", &dir.join("missing.toml").display().to_string()]);
+    assert_usage_error(&output, "missing file", "cannot read");
+    let file = write_scenario(&dir, "good.toml", GOOD);
+    let output = bucklebot(&["simulate", &file, "--out", &out_arg, "--duration", "-1"]);
+    assert_usage_error(&output, "--duration -1", "--duration must be");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn files_of(out: &Path, summary: &Value) -> Vec<(String, Vec<u8>)> {
+    let mut names: Vec<String> = Vec::new();
+    for r in summary["run_reports"].as_array().cloned().unwrap_or_default() {
+        names.extend(strings(&Value::Array(vec![r["trajectory"].clone(), r["frames_file"].clone()])));
+    }
+    names
+        .into_iter()
+        .map(|n| {
+            let bytes = std::fs::read(out.join(&n)).unwrap_or_default();
+            assert!(!bytes.is_empty(), "{n}");
+            (n, bytes)
+        })
+        .collect()
+}
+
+fn run_with_threads(file: &str, out: &Path, threads: &str, extra: &[&str]) -> Value {
+    let out_arg = out.display().to_string();
+    let mut args = vec!["simulate", file, "--out", &out_arg, "--quiet"];
+    args.extend_from_slice(extra);
+    let output = Command::new(exe()).args(&args).env("RAYON_NUM_THREADS", threads).output();
+    match output {
+        Ok(o) if o.status.success() => parse_json(&read(&out.join("summary.json"))),
+        Ok(o) => panic!("{args:?}: {}", String::from_utf8_lossy(&o.stderr)),
+        Err(e) => panic!("{e}"),
+    }
+}
+
+#[test]
+fn noisy_runs_are_reproducible_whatever_the_threads() {
+    let file = scenario("bucklebot-noisy.toml");
+    let (a, b, c) = (scratch("threads-1"), scratch("threads-2"), scratch("seed-5"));
+    // Seed 3 meets folds of the beam early: some noisy steps fail and are redone as half steps,
+    // which must be just as reproducible.
+    let sa = run_with_threads(&file, &a, "1", &["--duration", "1", "--seed", "3"]);
+    let sb = run_with_threads(&file, &b, "2", &["--duration", "1", "--seed", "3"]);
+    let retried: usize =
+        sa["run_reports"].as_array().map(|r| r.iter().map(|r| count(r, "retried_steps")).sum()).unwrap_or(0);
+    assert!(retried > 0, "the test covers retried steps");
+    assert_eq!(count(&sa, "threads"), 1);
+    assert_eq!(count(&sb, "threads"), 2);
+    let (fa, fb) = (files_of(&a, &sa), files_of(&b, &sb));
+    assert_eq!(fa.len(), 8, "4 trajectories and 4 frame files");
+    for ((na, ba), (nb, bb)) in fa.iter().zip(&fb) {
+        assert_eq!(na, nb);
+        assert!(ba == bb, "{na} differs between 1 and 2 threads");
+    }
+    // Another seed, other trajectories.
+    let sc = run_with_threads(&file, &c, "2", &["--duration", "1", "--seed", "5"]);
+    assert_eq!(count(&sc, "seed"), 5);
+    let fc = files_of(&c, &sc);
+    assert!(fa[0].1 != fc[0].1, "seed 5 differs from seed 3");
+    for d in [a, b, c] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+#[test]
+fn same_seed_gives_the_same_trajectory_file() {
+    let file = scenario("single-microbot.toml");
+    let (a, b) = (scratch("same-seed-a"), scratch("same-seed-b"));
+    simulate(&file, &a, &["--duration", "5"]);
+    simulate(&file, &b, &["--duration", "5"]);
+    let (ta, tb) = (read(&a.join("trajectory.csv")), read(&b.join("trajectory.csv")));
+    assert!(ta.lines().count() == 102 && ta == tb, "identical files for seed 7");
+    for d in [a, b] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+/// A long noisy run (fixed steps, ~10⁶ of them) to interrupt.
+const LONG: &str =
+    "[system]\nkind = \"bucklebot\"\n[dimensionless]\nforce = 40\nlambda = 0.3\nrot_diffusion = 1\n\
+[run]\nduration = 1000\ndt = 5e-4\nnoise = true\n[output]\nsample_interval = 5e-3\nframe_interval = 1\n";
+
+/// Starts the long run, waits until its trajectory has data rows and ~0.5 s more, then sends
+/// `signal` (via kill(1)); returns the exit status and stderr.
+fn interrupt(dir: &Path, signal: &str, extra: &[&str]) -> (Option<i32>, String, PathBuf) {
+    let file = write_scenario(dir, "long.toml", LONG);
+    let out = dir.join("out");
+    let mut child = match Command::new(exe())
+        .args(["simulate", &file, "--out", &out.display().to_string()])
+        .args(extra)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+    {
+        Ok(c) => c,
+        Err(e) => panic!("{e}"),
+    };
+    let started = Instant::now();
+    let traj = out.join("trajectory.csv");
+    while std::fs::read_to_string(&traj).map(|t| t.lines().count()).unwrap_or(0) < 3 {
+        assert!(started.elapsed() < Duration::from_secs(30), "no rows after 30 s");
+        if let Ok(Some(status)) = child.try_wait() {
+            let mut stderr = String::new();
+            if let Some(mut e) = child.stderr.take() {
+                let _ = std::io::Read::read_to_string(&mut e, &mut stderr);
+            }
+            panic!("the long run ended early ({status}): {stderr}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(700));
+    let pid = child.id().to_string();
+    let killed = Command::new("kill").args([signal, &pid]).status();
+    assert!(killed.is_ok_and(|s| s.success()), "kill {signal} {pid}");
+    let output = match child.wait_with_output() {
+        Ok(o) => o,
+        Err(e) => panic!("{e}"),
+    };
+    assert!(started.elapsed() < Duration::from_secs(60), "the run stopped");
+    (output.status.code(), String::from_utf8_lossy(&output.stderr).into_owned(), out)
+}
+
+#[test]
+fn an_interrupted_run_keeps_valid_files_and_says_so() {
+    let dir = scratch("sigint");
+    let (code, stderr, out) = interrupt(&dir, "-INT", &["--progress-interval", "0.2"]);
+    assert_eq!(code, Some(130), "stderr {stderr}");
+    let last = stderr.lines().last().unwrap_or("");
+    assert!(last.starts_with("bucklebot: interrupted at t = "), "{stderr}");
+    assert!(stderr.lines().any(|l| l.contains("% done") && l.contains("ETA")), "progress lines: {stderr}");
+    let summary = parse_json(&read(&out.join("summary.json")));
+    assert_eq!(summary["interrupted"].as_bool(), Some(true), "{summary}");
+    assert_eq!(summary["status"].as_str(), Some("interrupted"));
+    let report = &summary["run_reports"][0];
+    assert_eq!(report["status"].as_str(), Some("interrupted"));
+    // Every line complete, every row valid, and as many as the summary says.
+    let (header, rows) = read_csv(&out.join("trajectory.csv"), false);
+    assert!(rows.len() >= 2 && rows.len() == count(report, "rows"), "{} rows", rows.len());
+    let time = column(&header, &rows, "time_To");
+    assert!((time[time.len() - 1] - field(report, "time_reached")).abs() < 1e-9);
+    assert!(time[time.len() - 1] < 1000.0);
+    let (_, frames) = read_csv(&out.join("frames.csv"), false);
+    assert_eq!(frames.len() % 41, 0);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_killed_run_leaves_a_csv_whose_complete_lines_are_valid_rows() {
+    let dir = scratch("sigkill");
+    let (code, _, out) = interrupt(&dir, "-KILL", &["--quiet"]);
+    assert_eq!(code, None, "killed by a signal");
+    let (_, rows) = read_csv(&out.join("trajectory.csv"), true);
+    assert!(rows.len() >= 2);
+    let summary = parse_json(&read(&out.join("summary.json")));
+    assert_eq!(
+        summary["status"].as_str(),
+        Some("running"),
+        "the summary of a killed run says it never finished"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn progress_lines_go_to_stderr_unless_quiet() {
+    let dir = scratch("progress");
+    let file = write_scenario(&dir, "p.toml", &LONG.replace("duration = 1000", "duration = 5"));
+    let out = dir.join("out").display().to_string();
+    let loud = bucklebot(&["simulate", &file, "--out", &out, "--progress-interval", "0.05"]);
+    let text = common::stdout(&loud);
+    assert!(text.contains("summary") && text.contains("steps"), "{text}");
+    let stderr = String::from_utf8_lossy(&loud.stderr);
+    assert!(
+        stderr.lines().all(|l| l.starts_with("bucklebot: simulate: ") && l.contains("% done")),
+        "{stderr}"
+    );
+    let quiet = bucklebot(&["simulate", &file, "--out", &out, "--progress-interval", "0.05", "--quiet"]);
+    assert!(quiet.status.success() && quiet.stderr.is_empty());
+    let _ = std::fs::remove_dir_all(&dir);
+}
