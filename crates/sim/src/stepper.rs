@@ -36,7 +36,8 @@ use std::f64::consts::PI;
 /// Tuning knobs of the stepper.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct StepperConfig {
-    /// Chebyshev degree of each beam. Default 16.
+    /// Chebyshev degree of each beam. Default 14 (a released bucklebot settles on the elastica
+    /// steady ψ to about 2e-7, see `docs/SIMULATION.md`).
     pub degree: usize,
     /// Beam drag η on θ (units B·T_o/ℓ). Default 1e-4.
     pub beam_drag: f64,
@@ -51,7 +52,7 @@ pub struct StepperConfig {
 
 impl Default for StepperConfig {
     fn default() -> Self {
-        Self { degree: 16, beam_drag: 1e-4, tol: 1e-8, max_iter: 30, reuse_jacobian: true }
+        Self { degree: 14, beam_drag: 1e-4, tol: 1e-8, max_iter: 30, reuse_jacobian: true }
     }
 }
 
