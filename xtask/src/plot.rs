@@ -448,9 +448,13 @@ fn draw_heat_map(area: &DrawingArea<SVGBackend<'_>, Shift>, map: &HeatMap) -> Re
     if map.overlay.iter().any(|s| s.label.is_some()) {
         legend(&mut chart, map.legend.clone())?;
     }
-    // The colour bar.
-    let (lo, hi) = map.value_range;
-    let mut bar_chart = ChartBuilder::on(&bar)
+    colour_bar(&bar, &map.value_label, map.value_range)
+}
+
+/// Draws a vertical colour bar (viridis over `range`) labelled `label` on `bar`.
+fn colour_bar(bar: &DrawingArea<SVGBackend<'_>, Shift>, label: &str, range: (f64, f64)) -> Result<()> {
+    let (lo, hi) = range;
+    let mut bar_chart = ChartBuilder::on(bar)
         .margin_top(px(40))
         .margin_bottom(px(57))
         .margin_right(px(8))
@@ -462,7 +466,7 @@ fn draw_heat_map(area: &DrawingArea<SVGBackend<'_>, Shift>, map: &HeatMap) -> Re
         .configure_mesh()
         .disable_mesh()
         .disable_x_axis()
-        .y_desc(map.value_label.as_str())
+        .y_desc(label)
         .y_labels(6)
         .y_label_formatter(&fmt)
         .label_style((FONT, px(12)))
@@ -478,6 +482,11 @@ fn draw_heat_map(area: &DrawingArea<SVGBackend<'_>, Shift>, map: &HeatMap) -> Re
         Rectangle::new([(0.0, a), (1.0, b)], color.filled())
     }))?;
     Ok(())
+}
+
+/// The viridis colour at `t` ∈ [0, 1] (clamped; NaN gives the low end), e.g. to colour-code time.
+pub fn viridis(t: f64) -> RGBColor {
+    level_color(level(t, (0.0, 1.0)).unwrap_or(0))
 }
 
 /// A row of heat maps as one SVG document of `size` pixels.
@@ -501,6 +510,122 @@ pub fn heat_maps(maps: &[HeatMap], size: (u32, u32)) -> Result<String> {
         let areas = root.split_evenly((1, maps.len().max(1)));
         for (area, map) in areas.iter().zip(maps) {
             draw_heat_map(area, map)?;
+        }
+        root.present()?;
+    }
+    Ok(display_size(svg, size))
+}
+
+/// A shape of a [`Scene`], in data units (the scene keeps them at equal scale on both axes).
+#[derive(Debug, Clone)]
+pub enum Shape {
+    /// An open polyline, `width` display pixels wide.
+    Line {
+        /// Points (data units).
+        points: Vec<(f64, f64)>,
+        /// Colour.
+        color: RGBColor,
+        /// Stroke width, display pixels.
+        width: u32,
+    },
+    /// A closed polygon filled with `color` at `opacity` and outlined in `color`.
+    Polygon {
+        /// Corners (data units).
+        points: Vec<(f64, f64)>,
+        /// Colour of fill and outline.
+        color: RGBColor,
+        /// Fill opacity in [0, 1].
+        opacity: f64,
+    },
+}
+
+impl Shape {
+    fn points(&self) -> &[(f64, f64)] {
+        match self {
+            Shape::Line { points, .. } | Shape::Polygon { points, .. } => points,
+        }
+    }
+}
+
+/// A drawing at equal scale in x and y (a time-lapse, a beam shape), without axes: a scale bar
+/// gives the length unit, an optional colour bar the meaning of the colours.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    /// Caption above the drawing.
+    pub title: String,
+    /// Shapes, drawn in order.
+    pub shapes: Vec<Shape>,
+    /// Scale bar: its length in data units and its label (e.g. `(50.0, "50 mm")`).
+    pub scale_bar: Option<(f64, String)>,
+    /// Colour bar: its label and the value range mapped onto [`viridis`].
+    pub colour_bar: Option<(String, (f64, f64))>,
+}
+
+/// A [`Scene`] as one SVG document of `size` pixels (the drawing is fitted and centred).
+pub fn scene(scene: &Scene, size: (u32, u32)) -> Result<String> {
+    let all: Vec<(f64, f64)> = scene
+        .shapes
+        .iter()
+        .flat_map(|s| s.points().iter().copied())
+        .filter(|p| p.0.is_finite() && p.1.is_finite())
+        .collect();
+    if all.is_empty() {
+        return Err(format!("scene {:?} has no finite point", scene.title).into());
+    }
+    let (mut x0, mut x1, mut y0, mut y1) =
+        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for &(x, y) in &all {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    let (dx, dy) = ((x1 - x0).max(1e-12), (y1 - y0).max(1e-12));
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (size.0 * SCALE, size.1 * SCALE)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let root = root.titled(&scene.title, (FONT, px(18)))?;
+        let (width, _) = root.dim_in_pixel();
+        let (main, bar) = match scene.colour_bar {
+            Some(_) => root.split_horizontally(width.saturating_sub(px(95))),
+            None => root.split_horizontally(width),
+        };
+        let (w, h) = main.dim_in_pixel();
+        let (margin, bottom) = (px(16) as f64, px(44) as f64);
+        let scale = ((w as f64 - 2.0 * margin) / dx).min((h as f64 - margin - bottom) / dy).max(1e-12);
+        let ox = 0.5 * (w as f64 - scale * dx);
+        let oy = margin + 0.5 * (h as f64 - margin - bottom - scale * dy);
+        let map = |p: &(f64, f64)| -> (i32, i32) {
+            ((ox + (p.0 - x0) * scale).round() as i32, (oy + (y1 - p.1) * scale).round() as i32)
+        };
+        for shape in &scene.shapes {
+            match shape {
+                Shape::Line { points, color, width } => {
+                    let pts: Vec<(i32, i32)> = points.iter().map(map).collect();
+                    main.draw(&PathElement::new(pts, ShapeStyle::from(color).stroke_width(px(*width))))?;
+                }
+                Shape::Polygon { points, color, opacity } => {
+                    let pts: Vec<(i32, i32)> = points.iter().map(map).collect();
+                    main.draw(&Polygon::new(pts.clone(), color.mix(opacity.clamp(0.0, 1.0)).filled()))?;
+                    let mut closed = pts;
+                    if let Some(&first) = closed.first() {
+                        closed.push(first);
+                    }
+                    main.draw(&PathElement::new(closed, ShapeStyle::from(color).stroke_width(px(1))))?;
+                }
+            }
+        }
+        if let Some((length, label)) = &scene.scale_bar {
+            let y = (h as f64 - 0.55 * bottom).round() as i32;
+            let a = (ox.round() as i32, y);
+            let b = ((ox + length * scale).round() as i32, y);
+            main.draw(&PathElement::new(vec![a, b], ShapeStyle::from(&BLACK).stroke_width(px(4))))?;
+            let style = TextStyle::from((FONT, px(14)).into_font());
+            main.draw(&Text::new(label.clone(), (b.0 + px(8), y - px(8)), style))?;
+        }
+        if let Some((label, range)) = &scene.colour_bar {
+            colour_bar(&bar, label, *range)?;
         }
         root.present()?;
     }
@@ -544,6 +669,31 @@ mod tests {
         for needle in ["<text", "λ = 0", "λ = 0.3", "exact", "ψ (rad)", "𝓕 = Fℓ²/B"] {
             assert!(svg.contains(needle), "{needle}");
         }
+    }
+
+    #[test]
+    fn scene_draws_shapes_scale_bar_and_colour_bar() {
+        let shapes = vec![
+            Shape::Line { points: vec![(0.0, 0.0), (100.0, 50.0)], color: viridis(0.2), width: 2 },
+            Shape::Polygon {
+                points: vec![(0.0, 0.0), (10.0, 0.0), (10.0, 5.0)],
+                color: viridis(0.9),
+                opacity: 0.3,
+            },
+        ];
+        let mut s = Scene {
+            title: "time-lapse".into(),
+            shapes,
+            scale_bar: Some((50.0, "50 mm".into())),
+            colour_bar: Some(("t (s)".into(), (0.0, 2.0))),
+        };
+        let svg = scene(&s, (400, 300)).unwrap();
+        for needle in ["<svg", "time-lapse", "50 mm", "t (s)", "<polygon"] {
+            assert!(svg.contains(needle), "{needle}");
+        }
+        s.shapes.clear();
+        assert!(scene(&s, (400, 300)).is_err());
+        assert_ne!(viridis(0.0), viridis(1.0));
     }
 
     #[test]

@@ -6,6 +6,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
 
+/// Every figure of the default run.
+const ALL: [&str; 5] = ["fig2a", "fig2bc", "fig2d", "fig3b-model", "figS"];
+
 fn xtask(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_xtask")).args(args).output().expect("run xtask")
 }
@@ -45,7 +48,7 @@ fn list_names_every_figure() {
     let output = xtask(&["reproduce", "--list"]);
     assert!(output.status.success());
     let stdout = String::from_utf8(output.stdout).unwrap();
-    for id in ["fig2bc", "figS"] {
+    for id in ALL {
         let line = stdout.lines().find(|l| l.split_whitespace().next() == Some(id));
         let line = line.unwrap_or_else(|| panic!("{id} missing from --list:\n{stdout}"));
         assert!(line.len() > id.len() + 10, "no description: {line:?}");
@@ -66,13 +69,14 @@ fn unknown_figure_exits_2_with_one_line() {
 fn quick_run_writes_csv_svg_and_meta_for_each_figure() {
     let (out, output) = quick_run();
     let stderr = String::from_utf8_lossy(&output.stderr);
-    for id in ["fig2bc", "figS"] {
+    for id in ALL {
         assert!(stderr.contains(&format!("[{id}] start")) && stderr.contains(&format!("[{id}] done")));
         let dir = out.join(id);
         let names: Vec<String> =
             std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
         assert!(names.iter().any(|n| n.ends_with(".csv")), "{id}: {names:?}");
         assert!(names.iter().any(|n| n == "plot.svg"), "{id}: {names:?}");
+        assert!(names.iter().filter(|n| n.ends_with(".svg")).count() >= 1, "{id}: {names:?}");
         assert!(names.iter().any(|n| n == "meta.json"), "{id}: {names:?}");
         assert!(names.iter().all(|n| !n.starts_with('.')), "temporary file left: {names:?}");
         for svg in names.iter().filter(|n| n.ends_with(".svg")) {
@@ -149,12 +153,15 @@ fn csv_files_have_the_documented_headers() {
 #[test]
 fn meta_json_has_the_shared_fields() {
     for id in ["fig2bc", "figS"] {
+        assert!(meta(id)["solver"]["steady_config"]["degree"].is_u64(), "{id}");
+    }
+    for id in ALL {
         let meta = meta(id);
         assert_eq!(meta["figure"], id);
         assert!(meta["description"].as_str().is_some_and(|d| !d.is_empty()));
         assert_eq!(meta["quick"], true);
         assert!(meta["parameters"].is_object(), "{id}");
-        assert!(meta["solver"]["steady_config"]["degree"].is_u64(), "{id}");
+        assert!(meta["solver"].is_object() && meta["results"].is_object(), "{id}");
         assert!(meta["run_time_s"].as_f64().is_some_and(|t| t >= 0.0), "{id}");
         let commit = meta["git"]["commit"].as_str().unwrap();
         assert!(commit == "unknown" || commit.len() == 40, "{commit}");
@@ -165,7 +172,7 @@ fn meta_json_has_the_shared_fields() {
             for key in ["quantity", "paper", "note"] {
                 assert!(entry[key].as_str().is_some_and(|s| !s.is_empty()), "{id}: {entry}");
             }
-            assert!(entry["ours"].is_f64(), "{id}: {entry}");
+            assert!(entry["ours"].is_f64() || entry["ours"].is_null(), "{id}: {entry}");
             assert!(entry.get("paper_value").is_some(), "{id}: {entry}");
         }
         let files: Vec<&str> = meta["files"].as_array().unwrap().iter().filter_map(Value::as_str).collect();
@@ -216,4 +223,84 @@ fn a_single_figure_runs_alone() {
     assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
     assert!(out.join("figS/meta.json").is_file());
     assert!(!out.join("fig2bc").exists());
+}
+
+/// A CSV column by name, parsed as numbers (empty cells are NaN).
+fn column(header: &[String], rows: &[csv::StringRecord], name: &str) -> Vec<f64> {
+    let i = header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}: {header:?}"));
+    rows.iter().map(|r| if r[i].is_empty() { f64::NAN } else { r[i].parse().unwrap() }).collect()
+}
+
+#[test]
+fn fig2a_reports_a_finite_time_to_steady_state_and_21_frames() {
+    let results = &meta("fig2a")["results"];
+    let t = results["time_to_steady_s"].as_f64().unwrap();
+    assert!(t.is_finite() && t > 0.1 && t < 10.0, "time to steady {t} s");
+    assert!(results["time_to_steady_t_o"].as_f64().is_some_and(f64::is_finite));
+    let params = &meta("fig2a")["parameters"];
+    assert!((params["force"].as_f64().unwrap() - 60.0).abs() < 1.0);
+    assert!(params["tilt_rad"].as_f64().unwrap() > 0.0);
+    let out = &quick_run().0;
+    let (header, rows) = read_csv(&out.join("fig2a/frames_microbots.csv"));
+    let frames = column(&header, &rows, "frame");
+    assert!((frames.iter().fold(0.0f64, |a, &b| a.max(b)) - 20.0).abs() < 1e-12);
+    assert_eq!(rows.len(), 2 * 21);
+    let (header, rows) = read_csv(&out.join("fig2a/frames_beam.csv"));
+    assert_eq!(header, ["frame", "time_s", "s", "x_mm", "y_mm", "theta"]);
+    assert_eq!(rows.len(), 21 * 41);
+    let (header, rows) = read_csv(&out.join("fig2a/release.csv"));
+    let psi = column(&header, &rows, "psi");
+    let steady = results["psi_steady"].as_f64().unwrap();
+    assert!((psi[psi.len() - 1] - steady).abs() < 1e-3, "ψ ends at {} vs {steady}", psi[psi.len() - 1]);
+    let svg = std::fs::read_to_string(out.join("fig2a/timelapse.svg")).unwrap();
+    assert!(svg.contains("50 mm") && svg.contains("<polygon"));
+}
+
+#[test]
+fn fig2d_has_three_main_curves_and_finite_exponents() {
+    let out = &quick_run().0;
+    let (header, rows) = read_csv(&out.join("fig2d/msd.csv"));
+    let curve = header.iter().position(|h| h == "curve").unwrap();
+    let role = header.iter().position(|h| h == "role").unwrap();
+    let mut main: Vec<String> =
+        rows.iter().filter(|r| &r[role] == "main").map(|r| r[curve].to_string()).collect();
+    main.dedup();
+    assert_eq!(main.len(), 3, "{main:?}");
+    assert_eq!(main[0], "single microbot");
+    assert!(column(&header, &rows, "msd_mm2").iter().all(|m| m.is_finite() && *m > 0.0));
+    let (header, rows) = read_csv(&out.join("fig2d/exponents.csv"));
+    let exponents = column(&header, &rows, "exponent");
+    assert_eq!(rows.len(), 3 + 3, "three main curves, three quick inset points");
+    assert!(exponents.iter().all(|e| e.is_finite() && *e > 0.5 && *e < 2.5), "{exponents:?}");
+    let forces = column(&header, &rows, "force");
+    assert!(
+        forces[0].is_nan()
+            && (forces[1] / 40.0 - 1.0).abs() < 0.02
+            && (forces[2] / 1000.0 - 1.0).abs() < 0.02
+    );
+    let results = &meta("fig2d")["results"];
+    assert!(results["msd_ratio_40_over_1000_at_max_lag"].as_f64().is_some_and(|r| r.is_finite() && r > 0.0));
+    assert!(results["simulation_time_s"].as_f64().is_some_and(|t| t > 0.0));
+}
+
+#[test]
+fn fig3b_model_fits_finite_exponents_and_finds_the_onset() {
+    let results = &meta("fig3b-model")["results"];
+    let onset = results["onset_force"].as_f64().unwrap();
+    assert!(onset > 10.0 && onset < 25.0, "onset {onset}");
+    for entry in results["exponents"].as_array().unwrap() {
+        for key in ["lambda_0_3_t_o", "lambda_0_3_l_over_vf", "physical_seconds"] {
+            assert!(entry[key].as_f64().is_some_and(f64::is_finite), "{key}: {entry}");
+        }
+        // ℓ/V_f and T_o exponents differ by exactly one (T_o = 𝓕 ℓ/V_f).
+        let (a, b) =
+            (entry["lambda_0_3_t_o"].as_f64().unwrap(), entry["lambda_0_3_l_over_vf"].as_f64().unwrap());
+        assert!((b - a - 1.0).abs() < 1e-9, "{entry}");
+    }
+    let out = &quick_run().0;
+    let (header, rows) = read_csv(&out.join("fig3b-model/time_to_pi.csv"));
+    assert_eq!(rows.len(), 2 * 3 * 5, "two series × three α × five 𝓕");
+    assert!(header.iter().any(|h| h == "time_l_over_vf"));
+    let (_, stability) = read_csv(&out.join("fig3b-model/stability.csv"));
+    assert!(!stability.is_empty());
 }

@@ -95,19 +95,19 @@ pub struct ReleaseRun {
     pub frames: Vec<Frame>,
     /// Steps taken.
     pub steps: usize,
+    /// The state at the end of the run (to continue from it, e.g. with noise).
+    pub state: State,
 }
 
 /// The initial straight-ish state of the release.
 pub fn release_state(stepper: &mut Stepper, tilt: f64) -> Result<State, SimError> {
     let lambda = stepper.system().bodies[0].lambda;
-    let nodes = stepper.nodes().to_vec();
     // Collars at the ends of a beam with θ linear from tilt to −tilt.
     let chord = if tilt.abs() < 1e-12 { 1.0 } else { (tilt.sin() / tilt).abs() };
     let half = 0.5 * lambda;
     let p0 = Pose { position: -half * Vector2::new(tilt.cos(), tilt.sin()), angle: tilt };
     let a1 = PI - tilt;
     let p1 = Pose { position: Vector2::new(chord, 0.0) - half * Vector2::new(a1.cos(), a1.sin()), angle: a1 };
-    let _ = nodes;
     stepper.initial_state(vec![p0, p1])
 }
 
@@ -138,8 +138,10 @@ pub fn release(force: f64, lambda: f64, options: &ReleaseOptions) -> Result<Rele
     let mut frames = Vec::new();
     let mut samples = vec![sample(&state, force)];
     let mut next_frame = 0;
-    while state.time < t_end * (1.0 - 1e-12) {
-        while next_frame < frame_times.len() && frame_times[next_frame] <= state.time + 1e-12 * t_end {
+    while t_end - state.time > 1e-12 * t_end + 1e-9 * dt {
+        while next_frame < frame_times.len()
+            && frame_times[next_frame] <= state.time + 1e-12 * t_end + 1e-9 * dt
+        {
             frames.push(Frame {
                 time: state.time,
                 poses: state.poses.clone(),
@@ -178,6 +180,7 @@ pub fn release(force: f64, lambda: f64, options: &ReleaseOptions) -> Result<Rele
         samples,
         frames,
         steps: stepper.steps,
+        state,
     })
 }
 

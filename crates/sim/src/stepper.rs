@@ -271,8 +271,12 @@ impl Stepper {
             });
         }
         let mut dt = dt_max;
-        while state.time < t_end - 1e-12 * t_end.abs() {
-            let h = dt.min(t_end - state.time);
+        // An end within 1e-9 Δt_max is reached (no round-off sliver of a step), and a step that
+        // would leave less than 1e-3 of itself is stretched to the end.
+        let reached = 1e-12 * t_end.abs() + 1e-9 * dt_max;
+        while t_end - state.time > reached {
+            let remaining = t_end - state.time;
+            let h = if remaining < dt * (1.0 + 1e-3) { remaining } else { dt };
             if self.noise.is_some() {
                 self.step(state, h)?;
                 continue;

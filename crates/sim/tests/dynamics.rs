@@ -231,3 +231,17 @@ fn without_beam_drag_a_fold_is_reported_as_an_error() {
     );
     assert!(matches!(result, Err(bucklebot_sim::SimError::StepFailed { .. })), "{result:?}");
 }
+
+/// `advance` ends on the end time without a round-off sliver of a step.
+#[test]
+fn advance_takes_no_sliver_step_at_the_end() {
+    let mut stepper = Stepper::new(System::tail(BodyParams::new(12.6, 0.3)), StepperConfig::default(), None)
+        .expect("stepper");
+    let mut state = bucklebot_sim::tail::initial_state(&mut stepper, 3.0).expect("state");
+    let dt = 0.1 / 3.0;
+    for k in 1..=30 {
+        stepper.advance(&mut state, k as f64 * 0.1 * 0.0025, dt * 0.0025).expect("advance");
+    }
+    assert_eq!(stepper.steps, 90, "three steps per interval");
+    assert!((state.time - 30.0 * 0.1 * 0.0025).abs() < 1e-12);
+}

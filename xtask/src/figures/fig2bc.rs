@@ -3,7 +3,7 @@
 //! V = V_f sin ψ and ψ versus beam length ℓ for the paper's three shim thicknesses.
 //!
 //! Main panels: 𝓕 log-spaced from 1 to 1000, solved by continuation in 𝓕 (which crosses the onset
-//! by itself) at λ = 0 and at the experimental λ = 0.3 ([`paper::EXPERIMENTAL_LAMBDA`], our
+//! by itself) at λ = 0 and at the experimental λ = 0.3 ([`paper::experimental_lambda`], our
 //! choice ℓ = 150 mm). At λ = 0 the exact elliptic solution (`pinned::steady`) is written beside
 //! the numerical one and the largest differences over 𝓕 ≥ 11 go to `meta.json` (just above onset
 //! ψ is ill-conditioned in 𝓕, dψ/d𝓕 ∝ 1/ψ, hence the cut).
@@ -135,8 +135,9 @@ fn inset_point(force: f64, lambda: f64, config: &SteadyConfig) -> Result<(Steady
 /// F ℓ²/B = f_c(L/ℓ), by bisection (the left side grows with ℓ, the right side too but slower).
 fn onset_length_m(thickness_m: f64) -> Result<f64> {
     let b = BeamSpec::polyester(thickness_m, 1.0)?.bending_stiffness();
+    let bot = paper::microbot();
     let g = |l: f64| -> Result<f64> {
-        Ok(paper::ACTIVE_FORCE_N * l * l / b - onset::critical_force(paper::MICROBOT_LENGTH_M / l)?)
+        Ok(bot.active_force_n * l * l / b - onset::critical_force(bot.length_m / l)?)
     };
     let (mut lo, mut hi) = (1e-4, 10.0);
     if g(lo)? > 0.0 || g(hi)? < 0.0 {
@@ -159,7 +160,8 @@ fn onset_length_m(thickness_m: f64) -> Result<f64> {
 fn run(ctx: &Ctx) -> Result<FigureReport> {
     let config = SteadyConfig::default();
     let (n_forces, n_lengths) = if ctx.quick { (60, 30) } else { (400, 200) };
-    let lambdas = [0.0, paper::EXPERIMENTAL_LAMBDA];
+    let bot = paper::microbot();
+    let lambdas = [0.0, paper::experimental_lambda()];
     let forces = logspace(FORCE_RANGE.0, FORCE_RANGE.1, n_forces);
 
     // Main panels: continuation in 𝓕 for each λ.
@@ -241,8 +243,8 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     for &thickness in &beam::PAPER_THICKNESSES_M {
         for (i, &length) in lengths.iter().enumerate() {
             let spec = BeamSpec::polyester(thickness, length)?;
-            let force = spec.elasto_active_number(paper::ACTIVE_FORCE_N);
-            let lambda = paper::MICROBOT_LENGTH_M / length;
+            let force = spec.elasto_active_number(bot.active_force_n);
+            let lambda = bot.length_m / length;
             let (state, method) = inset_point(force, lambda, &config)
                 .map_err(|e| format!("inset t = {thickness} m, ℓ = {length} m: {e}"))?;
             if i % CROSS_CHECK_EVERY == 0 {
@@ -258,7 +260,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
                 lambda,
                 psi: state.psi,
                 v_over_vf: state.v_over_vf,
-                speed_mm_s: paper::FREE_SPEED_M_S * 1e3 * state.v_over_vf,
+                speed_mm_s: bot.free_speed_m_s * 1e3 * state.v_over_vf,
                 width: state.width,
                 buckled: state.buckled,
                 method,
@@ -344,7 +346,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             })
             .collect()
     };
-    let free_speed_mm_s = paper::FREE_SPEED_M_S * 1e3;
+    let free_speed_mm_s = bot.free_speed_m_s * 1e3;
     let mut speed = inset_series(|r| r.speed_mm_s);
     speed.push(Series::new(
         format!("V_f = {free_speed_mm_s} mm/s"),
@@ -432,7 +434,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             "forces": { "min": FORCE_RANGE.0, "max": FORCE_RANGE.1, "count": n_forces, "spacing": "log" },
             "lambdas": lambdas,
             "experimental_lambda": {
-                "value": paper::EXPERIMENTAL_LAMBDA,
+                "value": paper::experimental_lambda(),
                 "choice": "λ = L/ℓ with ℓ = 150 mm (our choice; the paper gives λ ≈ 0.1–0.9 overall)",
                 "beam_length_m": paper::EXPERIMENTAL_BEAM_LENGTH_M,
             },
@@ -442,9 +444,9 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
                 "thicknesses_m": beam::PAPER_THICKNESSES_M,
                 "beam_width_m": beam::BEAM_WIDTH_M,
                 "youngs_modulus_pa": beam::YOUNGS_MODULUS_PA,
-                "active_force_n": paper::ACTIVE_FORCE_N,
-                "microbot_length_m": paper::MICROBOT_LENGTH_M,
-                "free_speed_m_s": paper::FREE_SPEED_M_S,
+                "active_force_n": bot.active_force_n,
+                "microbot_length_m": bot.length_m,
+                "free_speed_m_s": bot.free_speed_m_s,
                 "force": "𝓕 = Fℓ²/B, B = E b t³/12",
                 "lambda": "λ = L/ℓ",
             },
