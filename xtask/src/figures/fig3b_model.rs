@@ -19,8 +19,8 @@
 //! ℓ/V_f = γℓ/F = T_o/𝓕 (the time a free microbot takes to travel one beam length). The paper
 //! measures τ_r in seconds with the microbot fixed (F, γ) and 𝓕 varied through the beam. If τ_r
 //! is a power 𝓕^b in ℓ/V_f units, then in seconds τ_r = (ℓ/V_f)·𝓕^b with
-//! * B fixed, ℓ varied (ℓ ∝ √𝓕): τ_r [s] ∝ 𝓕^(b + 1/2);
-//! * ℓ fixed, B varied: τ_r [s] ∝ 𝓕^b;
+//! * B fixed, ℓ varied (ℓ ∝ √𝓕): τ_r (in s) ∝ 𝓕^(b + 1/2);
+//! * ℓ fixed, B varied: τ_r (in s) ∝ 𝓕^b;
 //!
 //! and in T_o units the exponent is b − 1 (T_o ∝ 𝓕 ℓ/V_f). We fit all three: the ℓ/V_f and T_o
 //! exponents on the λ = 0.3 grid, and the exponent in seconds directly on the physical series.
