@@ -18,9 +18,9 @@ use serde::Serialize;
 use std::f64::consts::PI;
 use std::process::ExitCode;
 
-/// A lighter configuration: degree 14, Newton step tolerance 1e-8 (error ≈ 3e-10 at λ = 0), the
+/// A lighter configuration: degree 14, Newton step tolerance 1e-9 (error ≈ 3e-10 at λ = 0), the
 /// smallest degree whose error stays below that of scipy at tol 1e-6 (about 1e-9).
-const LIGHT: SteadyConfig = SteadyConfig { degree: 14, tol: 1e-8, max_iter: 40 };
+const LIGHT: SteadyConfig = SteadyConfig { degree: 14, tol: 1e-9, max_iter: 40 };
 
 /// One single solve.
 #[derive(Debug, Serialize)]
