@@ -70,20 +70,7 @@ pub const PEER_FORCES: &[f64] = &[12.0, 20.0, 50.0, 100.0, 300.0, 1000.0];
 /// λ values of the scipy comparison (λ = 0 has the exact elliptic solution).
 pub const PEER_LAMBDAS: &[f64] = &[0.0, 0.3];
 
-/// `n` values from `a` to `b` (both > 0) equally spaced in log, endpoints exact; `[a]` if `n < 2`.
-pub fn log_space(a: f64, b: f64, n: usize) -> Vec<f64> {
-    if n < 2 {
-        return vec![a];
-    }
-    let (la, lb) = (a.ln(), b.ln());
-    (0..n)
-        .map(|i| match i {
-            0 => a,
-            i if i + 1 == n => b,
-            i => (la + (lb - la) * i as f64 / (n - 1) as f64).exp(),
-        })
-        .collect()
-}
+pub use bucklebot_elastica::continuation::log_space;
 
 /// The exact first-mode steady state at λ = 0 (`None` for λ ≠ 0, where no closed form exists,
 /// or below onset, where the beam is straight and [`pinned::steady`] gives ψ = 0).

@@ -131,25 +131,8 @@ impl GitInfo {
     }
 }
 
-/// `n ≥ 2` values log-spaced from `lo` to `hi` (both included; `n = 1` gives `[lo]`).
-pub fn logspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    let (a, b) = (lo.ln(), hi.ln());
-    match n {
-        0 => Vec::new(),
-        1 => vec![lo],
-        _ => (0..n)
-            .map(|i| {
-                if i == 0 {
-                    lo
-                } else if i == n - 1 {
-                    hi
-                } else {
-                    (a + (b - a) * i as f64 / (n - 1) as f64).exp()
-                }
-            })
-            .collect(),
-    }
-}
+/// `n` values log-spaced from `lo` to `hi` (both included; `n = 1` gives `[lo]`).
+pub use bucklebot_elastica::continuation::log_space as logspace;
 
 /// `n ≥ 2` values evenly spaced from `lo` to `hi` (both included; `n = 1` gives `[lo]`).
 pub fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {

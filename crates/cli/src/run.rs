@@ -157,17 +157,7 @@ fn sweep_csv(args: &SweepArgs) -> Result<String, Error> {
     Ok(text)
 }
 
-/// `n >= 2` values from `a` to `b` (both > 0), equally spaced in log 𝓕, endpoints exact.
-fn log_space(a: f64, b: f64, n: usize) -> Vec<f64> {
-    let (la, lb) = (a.ln(), b.ln());
-    (0..n)
-        .map(|i| match i {
-            0 => a,
-            i if i + 1 == n => b,
-            i => (la + (lb - la) * i as f64 / (n - 1) as f64).exp(),
-        })
-        .collect()
-}
+use bucklebot_elastica::continuation::log_space;
 
 /// Shortest round-trip decimal, in exponent form when it would be very long.
 pub(crate) fn number(x: f64) -> String {

@@ -106,3 +106,22 @@ pub fn sweep(
     let mut continuation = Continuation::new(lambda, mode, *config)?;
     forces.iter().map(|&f| continuation.step(f)).collect()
 }
+
+/// `n` values from `a` to `b` (both > 0) equally spaced in log, endpoints exact: the forces of a
+/// sweep. `n = 0` gives none, `n = 1` gives `[a]`.
+///
+/// ```
+/// let f = bucklebot_elastica::continuation::log_space(10.0, 1000.0, 3);
+/// assert_eq!(f.len(), 3);
+/// assert!((f[1] - 100.0).abs() < 1e-12 && f[2].to_bits() == 1000f64.to_bits());
+/// ```
+pub fn log_space(a: f64, b: f64, n: usize) -> Vec<f64> {
+    let (la, lb) = (a.ln(), b.ln());
+    (0..n)
+        .map(|i| match i {
+            0 => a,
+            i if i + 1 == n => b,
+            i => (la + (lb - la) * i as f64 / (n - 1) as f64).exp(),
+        })
+        .collect()
+}
