@@ -79,21 +79,7 @@ impl ClampedConfig {
                 reason: "spectral degree must be <= 512 (use finite differences for finer grids)",
             });
         }
-        if !(self.tol.is_finite() && self.tol > 0.0) {
-            return Err(ElasticaError::InvalidParameter {
-                name: "tol",
-                value: self.tol,
-                reason: "must be > 0",
-            });
-        }
-        if self.max_iter == 0 {
-            return Err(ElasticaError::InvalidParameter {
-                name: "max_iter",
-                value: 0.0,
-                reason: "must be >= 1",
-            });
-        }
-        Ok(())
+        crate::error::newton_knobs(self.tol, self.max_iter)
     }
 }
 

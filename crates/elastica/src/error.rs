@@ -56,3 +56,18 @@ pub(crate) fn non_negative(name: &'static str, value: f64) -> Result<f64, Elasti
         Err(ElasticaError::InvalidParameter { name, value, reason: "must be >= 0" })
     }
 }
+
+/// Validates Newton's knobs: `tol` finite and > 0, `max_iter` ≥ 1.
+pub(crate) fn newton_knobs(tol: f64, max_iter: usize) -> Result<(), ElasticaError> {
+    if !(tol.is_finite() && tol > 0.0) {
+        return Err(ElasticaError::InvalidParameter {
+            name: "tol",
+            value: tol,
+            reason: "must be finite and > 0",
+        });
+    }
+    if max_iter == 0 {
+        return Err(ElasticaError::InvalidParameter { name: "max_iter", value: 0.0, reason: "must be >= 1" });
+    }
+    Ok(())
+}

@@ -69,21 +69,7 @@ impl SteadyConfig {
                 reason: "must be in 4..=512",
             });
         }
-        if !(self.tol.is_finite() && self.tol > 0.0) {
-            return Err(ElasticaError::InvalidParameter {
-                name: "tol",
-                value: self.tol,
-                reason: "must be finite and > 0",
-            });
-        }
-        if self.max_iter == 0 {
-            return Err(ElasticaError::InvalidParameter {
-                name: "max_iter",
-                value: 0.0,
-                reason: "must be >= 1",
-            });
-        }
-        Ok(())
+        crate::error::newton_knobs(self.tol, self.max_iter)
     }
 }
 
