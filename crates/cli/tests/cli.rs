@@ -1,33 +1,10 @@
 //! End-to-end tests of the `bucklebot` binary: output formats, agreement with the closed forms,
 //! and one-line errors with exit status 2 on bad input.
 
+mod common;
+
 use bucklebot_analytic::pinned;
-use std::process::{Command, Output};
-
-fn bucklebot(args: &[&str]) -> Output {
-    match Command::new(env!("CARGO_BIN_EXE_bucklebot")).args(args).output() {
-        Ok(out) => out,
-        Err(e) => panic!("cannot run bucklebot: {e}"),
-    }
-}
-
-fn stdout(out: &Output) -> String {
-    assert!(
-        out.status.success(),
-        "status {:?}, stderr: {}",
-        out.status,
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let text = stdout(&bucklebot(args));
-    match serde_json::from_str(&text) {
-        Ok(v) => v,
-        Err(e) => panic!("not JSON ({e}): {text}"),
-    }
-}
+use common::{bucklebot, json, stdout};
 
 fn field(v: &serde_json::Value, key: &str) -> f64 {
     match v.get(key).and_then(serde_json::Value::as_f64) {
@@ -129,15 +106,7 @@ fn sweep_at_zero_lambda_matches_the_pinned_elastica() {
 
 /// Bad input: status 2, exactly one line on stderr, nothing on stdout, no panic.
 fn assert_usage_error(args: &[&str], expect: &str) {
-    let out = bucklebot(args);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: stderr {stderr}");
-    assert_eq!(stderr.lines().count(), 1, "{args:?}: stderr {stderr:?}");
-    assert!(stderr.ends_with('\n'), "{args:?}: stderr {stderr:?}");
-    assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
-    assert!(stderr.starts_with("bucklebot: error: "), "{args:?}: {stderr}");
-    assert!(stderr.contains(expect), "{args:?}: expected {expect:?} in {stderr}");
-    assert!(out.stdout.is_empty(), "{args:?}: stdout {:?}", String::from_utf8_lossy(&out.stdout));
+    common::assert_usage_error(&bucklebot(args), &format!("{args:?}"), expect);
 }
 
 #[test]

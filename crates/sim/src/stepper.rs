@@ -204,8 +204,14 @@ impl Stepper {
             });
         }
         self.draw_kicks(dt);
-        let kicks = self.kicks.clone();
-        self.step_bridged(state, dt, &kicks, 0)
+        // The common case takes no copy of the kicks; only a failed step is bridged.
+        match self.solve_step(state, dt) {
+            Ok(stats) => Ok(stats),
+            Err(_) => {
+                let kicks = self.kicks.clone();
+                self.bridge(state, dt, &kicks, 0)
+            }
+        }
     }
 
     /// Steps that had to be split by the Brownian bridge (see [`Stepper::step`]).
@@ -223,16 +229,26 @@ impl Stepper {
         self.kicks.copy_from_slice(kicks);
         match self.solve_step(state, dt) {
             Ok(stats) => Ok(stats),
-            Err(_) if depth < 20 => {
-                self.bridged += 1;
-                let (first, second) = self.split_kicks(kicks, dt);
-                let mut stats = self.step_bridged(state, 0.5 * dt, &first, depth + 1)?;
-                let more = self.step_bridged(state, 0.5 * dt, &second, depth + 1)?;
-                stats.accumulate(&more);
-                Ok(stats)
-            }
-            Err(source) => Err(SimError::StepFailed { time: state.time, dt, source }),
+            Err(source) if depth >= 20 => Err(SimError::StepFailed { time: state.time, dt, source }),
+            Err(_) => self.bridge(state, dt, kicks, depth),
         }
+    }
+
+    /// Redoes a failed step of size `dt` with `kicks` as two half steps whose kicks are their
+    /// Brownian bridge.
+    fn bridge(
+        &mut self,
+        state: &mut State,
+        dt: f64,
+        kicks: &[Kick],
+        depth: u32,
+    ) -> Result<SolverStats, SimError> {
+        self.bridged += 1;
+        let (first, second) = self.split_kicks(kicks, dt);
+        let mut stats = self.step_bridged(state, 0.5 * dt, &first, depth + 1)?;
+        let more = self.step_bridged(state, 0.5 * dt, &second, depth + 1)?;
+        stats.accumulate(&more);
+        Ok(stats)
     }
 
     /// The Brownian bridge of `kicks` over `dt` at its midpoint.
