@@ -27,6 +27,17 @@ pub enum SimError {
         /// The Newton failure.
         source: ElasticaError,
     },
+    /// A step kept failing the contact checks (a wall cutting a body, beam or disc path, or
+    /// the discs' solve) down to the smallest step allowed.
+    #[error("contact step failed at t = {time} with dt = {dt:e}: {reason}")]
+    ContactFailed {
+        /// Time of the failed step (T_o).
+        time: f64,
+        /// Smallest step tried.
+        dt: f64,
+        /// What the check found.
+        reason: String,
+    },
     /// An error of the elastica solver.
     #[error(transparent)]
     Elastica(#[from] ElasticaError),

@@ -15,6 +15,7 @@
 //! | [`Stepper`], [`StepperConfig`] | backward-Euler step (monolithic Newton, dense faer LU), adaptive advance |
 //! | [`observables`] | center of mass, orientation, speed, bending angle, beam shape |
 //! | [`release`] | the noise-free release of a bucklebot from a straight beam (Fig. 2a) |
+//! | [`contact`], [`Environment`] | walls, slits, mazes and movable discs in the step (contact crate) |
 //! | [`tail`] | the single tail: time for ψ to go from α to π, onset and period of self-oscillation |
 //!
 //! # Example
@@ -25,6 +26,7 @@
 //! # Ok::<(), bucklebot_sim::SimError>(())
 //! ```
 
+pub mod contact;
 pub mod error;
 pub mod observables;
 pub mod release;
@@ -32,6 +34,7 @@ pub mod stepper;
 pub mod system;
 pub mod tail;
 
+pub use contact::Environment;
 pub use error::SimError;
 pub use stepper::{Kick, Stepper, StepperConfig};
 pub use system::{Anchor, BeamLink, BeamState, BodyParams, State, System};

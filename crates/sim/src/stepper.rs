@@ -21,8 +21,11 @@
 //! * **Noise.** The random torque (λ²/12)Δψ_noise with Δψ_noise = ω_b Δt + √(2 D_r Δt) ξ gives a
 //!   free microbot exactly the rotational diffusion D_r; translational kicks √(2 D_t Δt) ξ.
 
+use crate::contact::{self, BotsAfter, ContactFrame, Environment, JacAdd};
 use crate::error::SimError;
 use crate::system::{Anchor, State, System};
+use bucklebot_contact::geometry::{Capsule, Disc};
+use bucklebot_contact::loads::Motion;
 use bucklebot_elastica::cheb::Cheb;
 use bucklebot_elastica::dense::DenseLu;
 use bucklebot_elastica::newton::{newton_with, NewtonOptions, NewtonScratch, NewtonSystem};
@@ -109,6 +112,12 @@ pub struct Stepper {
     drift: Vec<(Vector2<f64>, f64)>,
     drift_time: f64,
     bridged: usize,
+    env: Option<Environment>,
+    cum: Vec<f64>,
+    old_nodes: Vec<Vec<Vector2<f64>>>,
+    old_discs: Vec<Disc>,
+    /// Steps rejected by the contact checks (tunnelling guard, disc solve) and redone smaller.
+    contact_rejections: usize,
     /// Statistics summed over all steps.
     pub stats: SolverStats,
     /// Steps taken (accepted).
@@ -130,7 +139,6 @@ impl Stepper {
         Ok(Self {
             system,
             config,
-            cheb,
             lu: DenseLu::new(m),
             scratch: NewtonScratch::default(),
             x: vec![0.0; m],
@@ -139,9 +147,33 @@ impl Stepper {
             drift: vec![(Vector2::zeros(), 0.0); k],
             drift_time: f64::NAN,
             bridged: 0,
+            cum: contact::cumulative_matrix(&cheb),
+            cheb,
+            env: None,
+            old_nodes: Vec::new(),
+            old_discs: Vec::new(),
+            contact_rejections: 0,
             stats: SolverStats::default(),
             steps: 0,
         })
+    }
+
+    /// The same stepper in a world: walls, movable discs and contact between the microbots (see
+    /// [`crate::contact`]). States from [`Stepper::initial_state`] then carry the discs.
+    pub fn with_environment(mut self, env: Environment) -> Self {
+        self.env = Some(env);
+        self
+    }
+
+    /// The environment, if any.
+    pub fn environment(&self) -> Option<&Environment> {
+        self.env.as_ref()
+    }
+
+    /// Steps rejected by the contact checks (a wall cutting a body, beam or disc path, or a
+    /// failed disc solve) and redone smaller.
+    pub fn contact_rejections(&self) -> usize {
+        self.contact_rejections
     }
 
     /// The system.
@@ -167,7 +199,12 @@ impl Stepper {
     /// A state with the given poses and straight (linearly interpolated) beams, then relaxed:
     /// each beam is solved for equilibrium with the bodies held fixed.
     pub fn initial_state(&mut self, poses: Vec<Pose>) -> Result<State, SimError> {
-        State::with_poses(&self.system, poses, &self.cheb.nodes)
+        let mut state = State::with_poses(&self.system, poses, &self.cheb.nodes)?;
+        if let Some(env) = &self.env {
+            state.discs = env.world().discs.iter().map(|d| d.disc.center).collect();
+            state.disc_velocities = vec![Vector2::zeros(); state.discs.len()];
+        }
+        Ok(state)
     }
 
     /// Draws this step's kicks (zero without noise).
@@ -203,6 +240,7 @@ impl Stepper {
                 reason: "must be finite and > 0",
             });
         }
+        self.check_state(state)?;
         self.draw_kicks(dt);
         // The common case takes no copy of the kicks; only a failed step is bridged.
         match self.solve_step(state, dt) {
@@ -229,7 +267,7 @@ impl Stepper {
         self.kicks.copy_from_slice(kicks);
         match self.solve_step(state, dt) {
             Ok(stats) => Ok(stats),
-            Err(source) if depth >= 20 => Err(SimError::StepFailed { time: state.time, dt, source }),
+            Err(failure) if depth >= 20 => Err(failure.into_error(state.time, dt)),
             Err(_) => self.bridge(state, dt, kicks, depth),
         }
     }
@@ -286,6 +324,7 @@ impl Stepper {
                 reason: "must be finite and > 0",
             });
         }
+        self.check_state(state)?;
         let mut dt = dt_max;
         // An end within 1e-9 Δt_max is reached (no round-off sliver of a step), and a step that
         // would leave less than 1e-3 of itself is stretched to the end.
@@ -304,10 +343,10 @@ impl Stepper {
                         dt = (dt * 1.5).min(dt_max);
                     }
                 }
-                Err(source) => {
+                Err(failure) => {
                     dt = h * 0.5;
                     if dt < dt_max * 2f64.powi(-20) {
-                        return Err(SimError::StepFailed { time: state.time, dt, source });
+                        return Err(failure.into_error(state.time, dt));
                     }
                 }
             }
@@ -354,6 +393,13 @@ impl Stepper {
         dt: f64,
         options: &NewtonOptions,
     ) -> Result<SolverStats, bucklebot_elastica::ElasticaError> {
+        let contact = self.env.as_ref().map(|env| ContactFrame {
+            env,
+            discs: &self.old_discs,
+            old_nodes: &self.old_nodes,
+            cum: &self.cum,
+            weights: &self.cheb.weights,
+        });
         let mut sys = StepSystem {
             ctx: StepContext {
                 system: &self.system,
@@ -362,17 +408,38 @@ impl Stepper {
                 dt,
                 drag: self.config.beam_drag,
                 kicks: &self.kicks,
+                contact,
             },
             lu: &mut self.lu,
         };
         newton_with(&mut sys, &mut self.x, options, &mut self.scratch)
     }
 
-    fn solve_step(
-        &mut self,
-        state: &mut State,
-        dt: f64,
-    ) -> Result<SolverStats, bucklebot_elastica::ElasticaError> {
+    /// A state that fits this stepper (discs of the environment).
+    fn check_state(&self, state: &State) -> Result<(), SimError> {
+        let nd = self.env.as_ref().map_or(0, |e| e.world().discs.len());
+        if state.discs.len() != nd || state.disc_velocities.len() != nd {
+            return Err(SimError::InvalidParameter {
+                name: "state.discs",
+                value: state.discs.len() as f64,
+                reason: "must hold one position and velocity per disc of the environment (use Stepper::initial_state)",
+            });
+        }
+        if state.poses.len() != self.system.bodies.len() || state.beams.len() != self.system.beams.len() {
+            return Err(SimError::InvalidParameter {
+                name: "state",
+                value: state.poses.len() as f64,
+                reason: "does not match the system (one pose per body, one shape per beam)",
+            });
+        }
+        Ok(())
+    }
+
+    fn solve_step(&mut self, state: &mut State, dt: f64) -> Result<SolverStats, StepFailure> {
+        if let Some(env) = &self.env {
+            self.old_nodes = contact::state_nodes(&self.system, &self.cum, state);
+            self.old_discs = env.discs(state);
+        }
         let options = NewtonOptions {
             tol: self.config.tol,
             max_iter: self.config.max_iter,
@@ -386,12 +453,27 @@ impl Stepper {
             Err(_) if self.config.reuse_jacobian => {
                 // Retry with full Newton from the unpredicted state.
                 self.load_guess(state, dt, false);
-                self.run_newton(state, dt, &NewtonOptions { reuse_jacobian: false, ..options })?
+                self.run_newton(state, dt, &NewtonOptions { reuse_jacobian: false, ..options })
+                    .map_err(StepFailure::Newton)?
             }
-            Err(e) => return Err(e),
+            Err(e) => return Err(StepFailure::Newton(e)),
         };
         let np = self.cheb.degree + 1;
         let nb = self.system.beams.len();
+        let discs = match self.env.as_ref() {
+            Some(env) => match self.contact_step(env, state, dt) {
+                Ok(d) => Some(d),
+                Err(reason) => {
+                    self.contact_rejections += 1;
+                    return Err(StepFailure::Contact(reason));
+                }
+            },
+            None => None,
+        };
+        if let Some((pos, vel)) = discs {
+            state.discs = pos;
+            state.disc_velocities = vel;
+        }
         for (b, beam) in state.beams.iter_mut().enumerate() {
             let o = b * (np + 2);
             beam.theta.copy_from_slice(&self.x[o..o + np]);
@@ -417,11 +499,82 @@ impl Stepper {
         Ok(stats)
     }
 
+    /// After the bots' solve: the tunnelling guard, then the discs' step.
+    #[allow(clippy::type_complexity)]
+    fn contact_step(
+        &self,
+        env: &Environment,
+        state: &State,
+        dt: f64,
+    ) -> Result<(Vec<Vector2<f64>>, Vec<Vector2<f64>>), String> {
+        let np = self.cheb.degree + 1;
+        let nb = self.system.beams.len();
+        let mut old_caps = Vec::with_capacity(state.poses.len());
+        let mut bots = Vec::with_capacity(state.poses.len());
+        for (i, pose) in state.poses.iter().enumerate() {
+            let o = nb * (np + 2) + 3 * i;
+            let body = &self.system.bodies[i];
+            old_caps.push(env.capsule(body, pose));
+            let new = Pose { position: Vector2::new(self.x[o], self.x[o + 1]), angle: self.x[o + 2] };
+            let motion = Motion::new((new.position - pose.position) / dt, (new.angle - pose.angle) / dt);
+            bots.push((env.capsule(body, &new), motion));
+        }
+        let mut new_nodes = Vec::with_capacity(nb);
+        for (b, link) in self.system.beams.iter().enumerate() {
+            let o = b * (np + 2);
+            let sc: Vec<(f64, f64)> = self.x[o..o + np].iter().map(|t| t.sin_cos()).collect();
+            let origin = match link.start {
+                Anchor::Body(i) => {
+                    let ob = nb * (np + 2) + 3 * i;
+                    let half = 0.5 * self.system.bodies[i].lambda;
+                    Vector2::new(self.x[ob], self.x[ob + 1])
+                        + half * Vector2::new(self.x[ob + 2].cos(), self.x[ob + 2].sin())
+                }
+                Anchor::Fixed { position, .. } => position,
+            };
+            let mut nodes = Vec::new();
+            contact::beam_nodes(&self.cum, origin, &sc, &mut nodes);
+            new_nodes.push(nodes);
+        }
+        let new_caps: Vec<Capsule> = bots.iter().map(|(c, _)| *c).collect();
+        contact::check_bots(env, &old_caps, &new_caps, &self.old_nodes, &new_nodes)?;
+        if env.world().discs.is_empty() {
+            return Ok((Vec::new(), Vec::new()));
+        }
+        let beams: Vec<(Vec<Vector2<f64>>, Vec<Vector2<f64>>)> = new_nodes
+            .iter()
+            .zip(&self.old_nodes)
+            .map(|(new, old)| {
+                let m = new.len();
+                let interior = new[1..m - 1].to_vec();
+                let v = new[1..m - 1].iter().zip(&old[1..m - 1]).map(|(p, q)| (p - q) / dt).collect();
+                (interior, v)
+            })
+            .collect();
+        contact::step_discs(env, state, &BotsAfter { capsules: &bots, beams: &beams }, dt)
+    }
+
     /// End moments and forces of beam `b` in `state`: (n, m(0), m(1)).
     pub fn beam_loads(&self, state: &State, b: usize) -> (Vector2<f64>, f64, f64) {
         let theta = &state.beams[b].theta;
         let n = self.cheb.degree;
         (state.beams[b].n, dot(self.cheb.d1_row(0), theta), dot(self.cheb.d1_row(n), theta))
+    }
+}
+
+/// Why a step failed (before it is retried smaller).
+#[derive(Debug)]
+enum StepFailure {
+    Newton(bucklebot_elastica::ElasticaError),
+    Contact(String),
+}
+
+impl StepFailure {
+    fn into_error(self, time: f64, dt: f64) -> SimError {
+        match self {
+            StepFailure::Newton(source) => SimError::StepFailed { time, dt, source },
+            StepFailure::Contact(reason) => SimError::ContactFailed { time, dt, reason },
+        }
     }
 }
 
@@ -437,6 +590,7 @@ struct StepContext<'a> {
     dt: f64,
     drag: f64,
     kicks: &'a [Kick],
+    contact: Option<ContactFrame<'a>>,
 }
 
 /// The step's nonlinear system: the context and the Jacobian storage.
@@ -457,6 +611,17 @@ impl Jac<'_> {
         if let Some(a) = self.a.as_deref_mut() {
             a[row + col * self.m] += v;
         }
+    }
+}
+
+impl JacAdd for Jac<'_> {
+    #[inline]
+    fn add(&mut self, row: usize, col: usize, v: f64) {
+        Jac::add(self, row, col, v);
+    }
+
+    fn wanted(&self) -> bool {
+        self.a.is_some()
     }
 }
 
@@ -497,6 +662,9 @@ impl StepContext<'_> {
             j.add(o + 1, o + 2, -dt * body.force * c);
             j.add(o + 2, o + 2, rot * (1.0 + m / dt));
         }
+        if let Some(frame) = &self.contact {
+            frame.add_body_terms(self.system, self.old, dt, x, |i| self.body_offset(i), r, &mut j);
+        }
         let poses_angle = |i: usize| x[self.body_offset(i) + 2];
         for (b, beam) in self.system.beams.iter().enumerate() {
             let ob = b * (np + 2);
@@ -536,6 +704,9 @@ impl StepContext<'_> {
                 j.add(ob + i, ob + i, -nx * c - ny * s - drag);
                 j.add(ob + i, ob + np, -s);
                 j.add(ob + i, ob + np + 1, c);
+            }
+            if let Some(frame) = &self.contact {
+                frame.add_beam_terms(self.system, b, dt, x, &sc[..np], ob, |i| self.body_offset(i), r, &mut j);
             }
             // Closure ∫ e_t ds = r(1) − r(0).
             let (cx_row, cy_row) = (ob + np, ob + np + 1);
@@ -654,6 +825,7 @@ mod tests {
                 dt: 0.01,
                 drag: 1e-2,
                 kicks: &kicks,
+                contact: None,
             };
             let mut jac = vec![0.0; m * m];
             let mut r = vec![0.0; m];
@@ -711,5 +883,123 @@ mod bridge_tests {
         let expected = 0.5 * 2.0 * dt;
         assert!(mean.abs() < 4.0 * (expected / n as f64).sqrt(), "mean {mean}");
         assert!((var / expected - 1.0).abs() < 0.05, "variance {var} vs {expected}");
+    }
+}
+
+#[cfg(test)]
+mod contact_jacobian_tests {
+    use super::*;
+    use crate::system::BodyParams;
+    use bucklebot_contact::geometry::Segment;
+    use bucklebot_contact::law::NormalLaw;
+    use bucklebot_contact::world::{DiscBody, LengthUnit};
+    use bucklebot_contact::World;
+
+    /// The step's Jacobian with every contact term active — microbot on a wall, beam nodes on a
+    /// wall, a wall end on a beam element, discs on the beam and on a microbot — against
+    /// central differences.
+    #[test]
+    fn contact_jacobian_matches_central_differences() {
+        let system = System::bucklebot(BodyParams::new(40.0, 0.3));
+        let config = StepperConfig { degree: 10, beam_drag: 1e-2, ..Default::default() };
+        let mut stepper = Stepper::new(system.clone(), config, None).expect("stepper");
+        let poses = vec![
+            Pose { position: Vector2::new(0.0, 0.0), angle: 0.9 },
+            Pose { position: Vector2::new(0.7, 0.1), angle: PI - 0.8 },
+        ];
+        let mut state = stepper.initial_state(poses).expect("state");
+        state.velocities.iter_mut().for_each(|v| *v = Vector2::new(0.3, -0.2));
+        stepper.load_guess(&state, 0.01, false);
+        let m = stepper.x.len();
+        let mut x = stepper.x.clone();
+        for (k, v) in x.iter_mut().enumerate() {
+            *v += 0.02 * ((k as f64) * 1.3).sin();
+        }
+        let np = config.degree + 1;
+        let sc: Vec<(f64, f64)> = x[..np].iter().map(|t| t.sin_cos()).collect();
+        let o0 = np + 2;
+        let collar = Vector2::new(x[o0], x[o0 + 1]) + 0.15 * Vector2::new(x[o0 + 2].cos(), x[o0 + 2].sin());
+        let mut nodes = Vec::new();
+        contact::beam_nodes(&stepper.cum, collar, &sc, &mut nodes);
+        // Walls: under node 3 (depth 0.004), a wall end just off element 6–7, one under body 1.
+        let n3 = nodes[3];
+        let mid = 0.5 * (nodes[6] + nodes[7]);
+        let t = (nodes[7] - nodes[6]).normalize();
+        let normal = Vector2::new(-t.y, t.x);
+        let b1 = Vector2::new(x[o0 + 3], x[o0 + 4]);
+        let mut world = World::new(LengthUnit::BeamLength).with_walls([
+            Segment::new(n3 + Vector2::new(-0.2, -0.006), n3 + Vector2::new(0.05, -0.006)),
+            Segment::new(mid + 0.006 * normal, mid + 0.3 * normal),
+            Segment::new(b1 + Vector2::new(-0.3, -0.045), b1 + Vector2::new(0.3, -0.045)),
+        ]);
+        world.params.normal = NormalLaw::new(1e3, 1e-3).expect("law");
+        let n8 = nodes[8];
+        world.discs = vec![
+            DiscBody { disc: Disc::new(n8 + Vector2::new(0.025, 0.0), 0.02), drag: 0.5, mass: 0.0 },
+            DiscBody {
+                disc: Disc::new(Vector2::new(x[o0], x[o0 + 1]) + Vector2::new(0.0, 0.065), 0.02),
+                drag: 0.5,
+                mass: 0.0,
+            },
+        ];
+        let env = Environment::with_shapes(world, 0.1, 0.01).expect("env");
+        let old_nodes = contact::state_nodes(&system, &stepper.cum, &state);
+        let discs = env.discs(&stepper.initial_state(state.poses.clone()).expect("state"));
+        let kicks = vec![Kick::default(); 2];
+        let ctx = StepContext {
+            system: &system,
+            cheb: &stepper.cheb,
+            old: &state,
+            dt: 0.01,
+            drag: 1e-2,
+            kicks: &kicks,
+            contact: Some(ContactFrame {
+                env: &env,
+                discs: &discs,
+                old_nodes: &old_nodes,
+                cum: &stepper.cum,
+                weights: &stepper.cheb.weights,
+            }),
+        };
+        let mut jac = vec![0.0; m * m];
+        let mut r = vec![0.0; m];
+        ctx.eval(&x, &mut r, Some(&mut jac));
+        // The contacts are really there: the residual differs from the contact-free one.
+        let free = StepContext { contact: None, ..ctx };
+        let mut r_free = vec![0.0; m];
+        free.eval(&x, &mut r_free, None);
+        let ctx = StepContext { contact: free.contact, ..free };
+        let ctx = StepContext {
+            contact: Some(ContactFrame {
+                env: &env,
+                discs: &discs,
+                old_nodes: &old_nodes,
+                cum: &stepper.cum,
+                weights: &stepper.cheb.weights,
+            }),
+            ..ctx
+        };
+        let changed: Vec<usize> = (0..m).filter(|&i| (r[i] - r_free[i]).abs() > 1e-9).collect();
+        assert!(changed.iter().any(|&i| i > 0 && i < np - 1), "no beam contact: {changed:?}");
+        assert!(changed.iter().any(|&i| i >= o0 + 3), "no contact on body 1: {changed:?}");
+        assert!(changed.iter().any(|&i| (o0..o0 + 3).contains(&i)), "no contact on body 0: {changed:?}");
+        let mut worst = 0.0_f64;
+        for k in 0..m {
+            let h = 1e-7;
+            let (mut xp, mut xm) = (x.clone(), x.clone());
+            xp[k] += h;
+            xm[k] -= h;
+            let (mut rp, mut rm) = (vec![0.0; m], vec![0.0; m]);
+            ctx.eval(&xp, &mut rp, None);
+            ctx.eval(&xm, &mut rm, None);
+            for i in 0..m {
+                let fd = (rp[i] - rm[i]) / (2.0 * h);
+                let exact = jac[i + k * m];
+                let err = (fd - exact).abs() / (1.0 + exact.abs());
+                worst = worst.max(err);
+                assert!(err < 1e-5, "J[{i},{k}] = {exact} vs {fd}");
+            }
+        }
+        println!("worst relative Jacobian error with contacts: {worst:.2e}");
     }
 }

@@ -207,6 +207,12 @@ pub struct State {
     pub angular_velocities: Vec<f64>,
     /// Beam shapes.
     pub beams: Vec<BeamState>,
+    /// Positions of the movable discs of the stepper's environment (ℓ); empty without one.
+    #[serde(default)]
+    pub discs: Vec<Vector2<f64>>,
+    /// Disc velocities over the last step (ℓ/T_o).
+    #[serde(default)]
+    pub disc_velocities: Vec<Vector2<f64>>,
 }
 
 impl State {
@@ -237,6 +243,8 @@ impl State {
             velocities: vec![Vector2::zeros(); k],
             angular_velocities: vec![0.0; k],
             beams,
+            discs: Vec::new(),
+            disc_velocities: Vec::new(),
         })
     }
 }
