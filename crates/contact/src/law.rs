@@ -218,8 +218,8 @@ pub enum PairKind {
 /// Friction coefficients μ (dimensionless) for each pair of body kinds.
 ///
 /// The defaults are plausible values, not measurements (the paper reports none): plastic
-/// microbots on wooden or acrylic walls (0.5), smooth cylinders (0.2 and 0.1), a polyester beam
-/// sliding on walls and cylinders (0.2). `microbot_wall` controls wall following (Fig. 3a–b) and
+/// microbots on wooden or acrylic walls (0.5), smooth cylinders (0.2 and 0.1); the polyester beam
+/// slides without friction (0, see `beam_wall`). `microbot_wall` controls wall following (Fig. 3a–b) and
 /// is the one to calibrate against the residence time τ_r and reflection angle β.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -234,9 +234,12 @@ pub struct FrictionTable {
     pub disc_wall: f64,
     /// Disc–disc μ.
     pub disc_disc: f64,
-    /// Beam–wall μ.
+    /// Beam–wall μ. Default 0: a polyester shim slides easily, and in the stepper the beam is
+    /// quasi-static, so a friction force on its nodes enters the beam equations with the full
+    /// slope μ f_n/(v_ε Δt) of the regularized law (not damped by Δt as on a microbot) and makes
+    /// the step stiff enough to fail at small Δt. Set it > 0 only with a larger `slip_velocity`.
     pub beam_wall: f64,
-    /// Beam–disc μ.
+    /// Beam–disc μ. Default 0 (see `beam_wall`).
     pub beam_disc: f64,
 }
 
@@ -248,8 +251,8 @@ impl Default for FrictionTable {
             microbot_microbot: 0.3,
             disc_wall: 0.2,
             disc_disc: 0.1,
-            beam_wall: 0.2,
-            beam_disc: 0.2,
+            beam_wall: 0.0,
+            beam_disc: 0.0,
         }
     }
 }

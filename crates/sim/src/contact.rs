@@ -35,6 +35,8 @@ use nalgebra::{DMatrix, DVector};
 
 /// Default microbot width W/ℓ: a 15 mm wide Hexbug on a 150 mm beam.
 pub const DEFAULT_MICROBOT_WIDTH: f64 = 0.1;
+/// Width over length of the Hexbug Nano's body (15 mm / 45 mm).
+pub const HEXBUG_WIDTH_OVER_LENGTH: f64 = 1.0 / 3.0;
 /// Default contact radius of the beam's centreline (ℓ): 1 % of the beam length. Larger than a
 /// real shim's half thickness (0.05 mm), so that the node chain cannot slip past a wall end
 /// between two nodes; it is a numerical, not a physical, thickness.
@@ -60,6 +62,15 @@ impl Environment {
     /// [`World::in_beam_lengths`]), with the default microbot width and beam radius.
     pub fn new(world: World) -> Result<Self, SimError> {
         Self::with_shapes(world, DEFAULT_MICROBOT_WIDTH, DEFAULT_BEAM_RADIUS)
+    }
+
+    /// An environment for microbots of length ratio λ = L/ℓ: width W = λ·W/L with the Hexbug's
+    /// W/L = 15/45 (MicrobotSpec::paper), default beam radius.
+    pub fn for_lambda(world: World, lambda: f64) -> Result<Self, SimError> {
+        if !(lambda.is_finite() && lambda > 0.0) {
+            return Err(invalid("lambda", lambda, "must be finite and > 0 for a contact shape"));
+        }
+        Self::with_shapes(world, lambda * HEXBUG_WIDTH_OVER_LENGTH, DEFAULT_BEAM_RADIUS)
     }
 
     /// An environment with a given microbot width W/ℓ and beam contact radius (ℓ).

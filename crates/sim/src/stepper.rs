@@ -777,6 +777,14 @@ impl NewtonSystem for StepSystem<'_> {
 
     fn residual_and_factor(&mut self, x: &[f64], r: &mut [f64]) -> bool {
         self.ctx.eval(x, r, Some(self.lu.data_mut()));
+        if std::env::var("BB_DEBUG").is_ok() {
+            let nan_j = self.lu.data_mut().iter().filter(|v| !v.is_finite()).count();
+            let nan_r = r.iter().filter(|v| !v.is_finite()).count();
+            let nan_x = x.iter().filter(|v| !v.is_finite()).count();
+            if nan_j + nan_r + nan_x > 0 {
+                eprintln!("non-finite: J {nan_j} r {nan_r} x {nan_x}; dt {}", self.ctx.dt);
+            }
+        }
         self.lu.factor()
     }
 
