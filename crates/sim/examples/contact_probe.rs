@@ -26,8 +26,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // A single microbot at a wall (y = 0) approaching with α = π/3.
     let force = 60.0;
     let env = Environment::for_lambda(wall_world(), lambda)?;
-    let mut st = Stepper::new(System::single(BodyParams::new(force, lambda)), StepperConfig::default(), None)?
-        .with_environment(env.clone());
+    let mut st =
+        Stepper::new(System::single(BodyParams::new(force, lambda)), StepperConfig::default(), None)?
+            .with_environment(env.clone());
     let alpha = PI / 3.0;
     let mut s = st.initial_state(vec![Pose { position: Vector2::new(0.0, -0.5), angle: alpha }])?;
     let dt = 0.02 / force;
@@ -36,7 +37,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if k % 20 == 0 {
             println!(
                 "single t={:.4} x=({:.3},{:.4}) psi={:.3} v=({:.2},{:.2})",
-                s.time, s.poses[0].position.x, s.poses[0].position.y, s.poses[0].angle, s.velocities[0].x, s.velocities[0].y
+                s.time,
+                s.poses[0].position.x,
+                s.poses[0].position.y,
+                s.poses[0].angle,
+                s.velocities[0].x,
+                s.velocities[0].y
             );
         }
     }
@@ -66,7 +72,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if k % 100 == 0 {
             println!(
                 "bb t={:.3} com=({:.3},{:.3}) psi=({:.2},{:.2}) touch={touch} rej={}",
-                s.time, c.x, c.y, s.poses[0].angle, s.poses[1].angle, bb.contact_rejections()
+                s.time,
+                c.x,
+                c.y,
+                s.poses[0].angle,
+                s.poses[1].angle,
+                bb.contact_rejections()
             );
         }
     }

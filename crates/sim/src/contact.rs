@@ -218,6 +218,7 @@ pub(crate) trait JacAdd {
 impl ContactFrame<'_> {
     /// Contact forces on the microbots (walls, discs, each other): subtracts Δt·F from the body
     /// rows and −(Δt ∂F/∂q + ∂F/∂q̇) from their Jacobian.
+    #[allow(clippy::too_many_arguments)]
     pub fn add_body_terms(
         &self,
         system: &System,
@@ -493,8 +494,13 @@ fn disc_force(
     pos: &[Vec2],
     vel: &[Vec2],
     bots: &BotsAfter,
-) -> (Vec2, nalgebra::Matrix2<f64>, nalgebra::Matrix2<f64>, Vec<(usize, nalgebra::Matrix2<f64>, nalgebra::Matrix2<f64>)>, bool)
-{
+) -> (
+    Vec2,
+    nalgebra::Matrix2<f64>,
+    nalgebra::Matrix2<f64>,
+    Vec<(usize, nalgebra::Matrix2<f64>, nalgebra::Matrix2<f64>)>,
+    bool,
+) {
     let world = &env.world;
     let radius = world.discs[i].disc.radius;
     let disc = Disc::new(pos[i], radius);
@@ -611,7 +617,8 @@ pub(crate) fn step_discs(
                 continue;
             }
             let di = Disc::new(pos[i], env.world.discs[i].disc.radius).aabb();
-            let near_moved = idx.iter().any(|&k| Disc::new(pos[k], env.world.discs[k].disc.radius).aabb().overlaps(&di));
+            let near_moved =
+                idx.iter().any(|&k| Disc::new(pos[k], env.world.discs[k].disc.radius).aabb().overlaps(&di));
             if near_moved {
                 let (f, ..) = disc_force(env, i, &pos, &vel, bots);
                 if f != Vec2::zeros() {

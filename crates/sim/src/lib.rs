@@ -16,6 +16,7 @@
 //! | [`observables`] | center of mass, orientation, speed, bending angle, beam shape |
 //! | [`release`] | the noise-free release of a bucklebot from a straight beam (Fig. 2a) |
 //! | [`contact`], [`Environment`] | walls, slits, mazes and movable discs in the step (contact crate) |
+//! | [`launch`] | a bucklebot settled in free space, placed and aimed ([`State::transformed`], [`Stepper::adopt`]) |
 //! | [`tail`] | the single tail: time for ψ to go from α to π, onset and period of self-oscillation |
 //!
 //! # Example
@@ -28,6 +29,7 @@
 
 pub mod contact;
 pub mod error;
+pub mod launch;
 pub mod observables;
 pub mod release;
 pub mod stepper;

@@ -706,7 +706,17 @@ impl StepContext<'_> {
                 j.add(ob + i, ob + np + 1, c);
             }
             if let Some(frame) = &self.contact {
-                frame.add_beam_terms(self.system, b, dt, x, &sc[..np], ob, |i| self.body_offset(i), r, &mut j);
+                frame.add_beam_terms(
+                    self.system,
+                    b,
+                    dt,
+                    x,
+                    &sc[..np],
+                    ob,
+                    |i| self.body_offset(i),
+                    r,
+                    &mut j,
+                );
             }
             // Closure ∫ e_t ds = r(1) − r(0).
             let (cx_row, cy_row) = (ob + np, ob + np + 1);
