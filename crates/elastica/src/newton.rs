@@ -20,6 +20,14 @@ pub trait NewtonSystem {
     fn admissible(&mut self, _from: &[f64], _to: &[f64]) -> bool {
         true
     }
+    /// Whether Newton should insist on a decreasing residual once the residual has failed to
+    /// decrease (default: no). Off for the smooth problems of this crate, where the trust test
+    /// may rightly accept a step that raises the residual (the λ = 0 bucklebot's near-singular
+    /// rotation); the stepper turns it on while contacts are active, whose piecewise laws can
+    /// trap the plain iteration in a 2-cycle.
+    fn descent_on_stall(&self) -> bool {
+        false
+    }
 }
 
 /// Scratch vectors for [`newton`].
@@ -85,6 +93,7 @@ pub fn newton_with<S: NewtonSystem>(
     let mut stats = SolverStats::default();
     let mut refactor = !(options.reuse_jacobian && options.use_existing_factorization);
     let mut last_step = f64::INFINITY;
+    let mut last_norm = f64::INFINITY;
     for iteration in 0..options.max_iter {
         let norm = if refactor {
             stats.factorizations += 1;
@@ -107,6 +116,8 @@ pub fn newton_with<S: NewtonSystem>(
         }
         stats.iterations += 1;
         let step = max_norm(&scratch.dx);
+        let strict = norm >= last_norm && system.descent_on_stall();
+        last_norm = norm;
         let mut alpha = 1.0;
         loop {
             for i in 0..m {
@@ -119,12 +130,13 @@ pub fn newton_with<S: NewtonSystem>(
                 alpha *= 0.5;
                 continue;
             }
-            if alpha < 1.0 / 64.0 || step * alpha < options.trust {
+            if alpha < 1.0 / 64.0 || (step * alpha < options.trust && !strict) {
                 break;
             }
             system.residual(&scratch.trial, &mut scratch.r);
             let trial_norm = max_norm(&scratch.r);
-            if trial_norm.is_finite() && trial_norm < 1.5 * norm {
+            let bound = if strict { norm } else { 1.5 * norm };
+            if trial_norm.is_finite() && trial_norm < bound {
                 break;
             }
             alpha *= 0.5;

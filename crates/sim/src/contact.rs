@@ -27,6 +27,7 @@
 use crate::error::SimError;
 use crate::system::{Anchor, BodyParams, State, System};
 use bucklebot_contact::geometry::{segment_segment, Aabb, Capsule, Disc, Segment, Vec2};
+use bucklebot_contact::law::NormalLaw;
 use bucklebot_contact::loads::{Beam, BodyLoad, Motion, NodalLoads};
 use bucklebot_contact::World;
 use bucklebot_elastica::cheb::Cheb;
@@ -46,6 +47,9 @@ pub const DEFAULT_BEAM_RADIUS: f64 = 0.01;
 #[derive(Debug, Clone)]
 pub struct Environment {
     world: World,
+    /// The same walls and discs with the beam's contact law (see [`Environment::set_beam_law`]).
+    beam_world: World,
+    beam_law_set: bool,
     grid: bucklebot_contact::broadphase::UniformGrid,
     /// Microbot width W/ℓ (the capsule's diameter).
     pub microbot_width: f64,
@@ -96,12 +100,37 @@ impl Environment {
         }
         let cell = world.discs.iter().map(|d| 2.0 * d.disc.radius).fold(0.25_f64, f64::max);
         let grid = world.wall_grid(cell).map_err(|_| invalid("wall grid", cell, "could not be built"))?;
-        Ok(Self { world, grid, microbot_width, beam_radius })
+        let beam_world = world.clone();
+        Ok(Self { world, beam_world, beam_law_set: false, grid, microbot_width, beam_radius })
     }
 
     /// The world (beam lengths).
     pub fn world(&self) -> &World {
         &self.world
+    }
+
+    /// Sets friction's regularization speed v_ε (ℓ/T_o) for every pair.
+    pub fn set_slip_velocity(&mut self, slip_velocity: f64) {
+        self.world.params.slip_velocity = slip_velocity;
+        self.beam_world.params.slip_velocity = slip_velocity;
+    }
+
+    /// The normal law of beam contact (walls and discs on the beam's nodes; default: the world's).
+    pub fn beam_law(&self) -> NormalLaw {
+        self.beam_world.params.normal
+    }
+
+    /// Sets the normal law of beam contact. The beam's rows are quasi-static (no Δt in front of
+    /// their forces), so the stiff law that holds a microbot makes them ill-conditioned; see
+    /// [`crate::Stepper::with_environment`] for the law it picks.
+    pub fn set_beam_law(&mut self, law: NormalLaw) {
+        self.beam_world.params.normal = law;
+        self.beam_law_set = true;
+    }
+
+    /// Whether [`Environment::set_beam_law`] was called.
+    pub fn beam_law_is_set(&self) -> bool {
+        self.beam_law_set
     }
 
     /// The contact capsule of a microbot with `params` at `pose`: length max(λ, W), width W,
@@ -129,6 +158,17 @@ impl Environment {
     fn walls_near(&self, query: &Aabb) -> impl Iterator<Item = &Segment> + '_ {
         let n = self.world.walls.len();
         self.grid.candidates(query).filter(move |&i| i < n).map(|i| &self.world.walls[i])
+    }
+}
+
+/// A disc's centre within a box (the test that matters for a core reaching the centre).
+trait ContainsDisc {
+    fn contains_disc(&self, d: &Disc) -> bool;
+}
+
+impl ContainsDisc for Aabb {
+    fn contains_disc(&self, d: &Disc) -> bool {
+        self.contains(d.center)
     }
 }
 
@@ -207,6 +247,8 @@ pub(crate) struct ContactFrame<'a> {
     pub cum: &'a [f64],
     /// Clenshaw–Curtis weights.
     pub weights: &'a [f64],
+    /// Set when an evaluation found a contact (Newton then insists on descent once it stalls).
+    pub touched: std::cell::Cell<bool>,
 }
 
 /// Dense Jacobian accumulator (column-major), shared with the stepper.
@@ -239,8 +281,12 @@ impl ContactFrame<'_> {
             let cap = capsule_at(body, env.microbot_width, center, x[o + 2]);
             let motion = Motion::new((center - old_pose.position) / dt, (x[o + 2] - old_pose.angle) / dt);
             caps.push((cap, motion));
-            let mut load = env.world.capsule_wall_load(&env.grid, &cap, &motion);
             let bx = cap.aabb();
+            let mut load = if env.walls_near(&bx).next().is_some() {
+                env.world.capsule_wall_load(&env.grid, &cap, &motion)
+            } else {
+                BodyLoad::zero()
+            };
             for disc in self.discs {
                 if disc.aabb().overlaps(&bx) {
                     let pl = env.world.capsule_disc_load(&cap, &motion, disc, Vec2::zeros());
@@ -253,6 +299,7 @@ impl ContactFrame<'_> {
                 }
             }
             if load.is_touching() {
+                self.touched.set(true);
                 apply_body(&load, o, dt, r, j);
             }
         }
@@ -267,6 +314,7 @@ impl ContactFrame<'_> {
                 if !pl.is_touching() {
                     continue;
                 }
+                self.touched.set(true);
                 let offs = [offset(a), offset(b)];
                 for p in 0..6 {
                     let row = offs[p / 3] + p % 3;
@@ -315,15 +363,19 @@ impl ContactFrame<'_> {
         let velocities: Vec<Vec2> =
             interior.iter().zip(&old_nodes[1..n_deg]).map(|(p, q)| (p - q) / dt).collect();
         let beam = Beam { nodes: interior, velocities: &velocities, radius: env.beam_radius };
-        let mut loads = env.world.beam_wall_loads(&env.grid, &beam);
         let mut bx = Aabb::from_points(interior[0], interior[0]);
         for p in interior {
             bx = bx.union(&Aabb::from_points(*p, *p));
         }
         let bx = bx.inflate(env.beam_radius);
+        let mut loads = if env.walls_near(&bx).next().is_some() {
+            env.beam_world.beam_wall_loads(&env.grid, &beam)
+        } else {
+            NodalLoads::zero(interior.len())
+        };
         for disc in self.discs {
             if disc.aabb().overlaps(&bx) {
-                for c in env.world.disc_beam_contacts(disc, Vec2::zeros(), &beam) {
+                for c in env.beam_world.disc_beam_contacts(disc, Vec2::zeros(), &beam) {
                     loads.add_element(&c);
                 }
             }
@@ -331,6 +383,7 @@ impl ContactFrame<'_> {
         if loads.contacts == 0 {
             return;
         }
+        self.touched.set(true);
         loads.forces.insert(0, Vec2::zeros());
         loads.forces.push(Vec2::zeros());
         for blk in &mut loads.blocks {
@@ -480,6 +533,8 @@ fn apply_body(load: &BodyLoad, o: usize, dt: f64, r: &mut [f64], j: &mut impl Ja
 /// The bots after their solve, as the discs see them.
 pub(crate) struct BotsAfter<'a> {
     pub capsules: &'a [(Capsule, Motion)],
+    /// The capsules' boxes.
+    pub boxes: &'a [Aabb],
     /// Each beam's interior nodes and their velocities.
     pub beams: &'a [(Vec<Vec2>, Vec<Vec2>)],
 }
@@ -509,8 +564,8 @@ fn disc_force(
     let mut load = world.disc_wall_load(&env.grid, &disc, v);
     let mut touching = load.is_touching();
     let mut couple = Vec::new();
-    for (cap, motion) in bots.capsules {
-        if cap.aabb().overlaps(&bx) {
+    for ((cap, motion), cb) in bots.capsules.iter().zip(bots.boxes) {
+        if cb.overlaps(&bx) {
             let pl = world.capsule_disc_load(cap, motion, &disc, v);
             if pl.is_touching() {
                 touching = true;
@@ -522,7 +577,7 @@ fn disc_force(
     }
     for (nodes, velocities) in bots.beams {
         let beam = Beam { nodes, velocities, radius: env.beam_radius };
-        for c in world.disc_beam_contacts(&disc, v, &beam) {
+        for c in env.beam_world.disc_beam_contacts(&disc, v, &beam) {
             touching = true;
             let l = &c.load;
             load.force[0] += l.force[0];
@@ -583,9 +638,8 @@ pub(crate) fn step_discs(
     let mut active = vec![false; nd];
     // Seeds: discs near a bot or that moved.
     let mut reach: Option<Aabb> = None;
-    for (cap, _) in bots.capsules {
-        let b = cap.aabb();
-        reach = Some(reach.map_or(b, |r| r.union(&b)));
+    for b in bots.boxes {
+        reach = Some(reach.map_or(*b, |r| r.union(b)));
     }
     for (nodes, _) in bots.beams {
         for p in nodes {
@@ -771,14 +825,35 @@ pub(crate) fn check_bots(
     new_nodes: &[Vec<Vec2>],
     discs: &[Disc],
 ) -> Result<(), String> {
+    let boxes: Vec<Aabb> = new_caps.iter().map(Capsule::aabb).collect();
+    let swept: Vec<Aabb> = boxes.iter().zip(old_caps).map(|(b, a)| b.union(&a.aabb())).collect();
     for (i, a) in new_caps.iter().enumerate() {
         for (k, b) in new_caps.iter().enumerate().skip(i + 1) {
-            if a.aabb().overlaps(&b.aabb()) && segments_meet(&a.axis(), &b.axis()) {
+            if boxes[i].overlaps(&boxes[k]) && segments_meet(&a.axis(), &b.axis()) {
                 return Err(format!("the cores of microbots {i} and {k} met"));
+            }
+            // Near each other, neither may jump by more than the smaller radius relative to the
+            // other: two capsules cannot then pass through each other between two checks.
+            if swept[i].overlaps(&swept[k]) {
+                let rel = (b.center - a.center) - (old_caps[k].center - old_caps[i].center);
+                let turn = (b.angle - old_caps[k].angle).abs() * (b.half_length + b.radius)
+                    + (a.angle - old_caps[i].angle).abs() * (a.half_length + a.radius);
+                if rel.norm() + turn > a.radius.min(b.radius) {
+                    return Err(format!("microbots {i} and {k} moved too far relative to each other"));
+                }
+            }
+        }
+        for d in discs {
+            if swept[i].overlaps(&d.aabb()) {
+                let moved = (a.center - old_caps[i].center).norm()
+                    + (a.angle - old_caps[i].angle).abs() * (a.half_length + a.radius);
+                if moved > a.radius.min(d.radius) {
+                    return Err(format!("microbot {i} moved too far next to a disc"));
+                }
             }
         }
         for (k, d) in discs.iter().enumerate() {
-            if d.aabb().overlaps(&a.aabb())
+            if boxes[i].contains_disc(d)
                 && bucklebot_contact::geometry::point_segment(d.center, &a.axis()).distance < CORE_MET
             {
                 return Err(format!("microbot {i}'s core reached the centre of disc {k}"));
@@ -786,7 +861,7 @@ pub(crate) fn check_bots(
         }
     }
     for (i, (a, b)) in old_caps.iter().zip(new_caps).enumerate() {
-        let q = b.aabb().union(&a.aabb());
+        let q = boxes[i].union(&a.aabb());
         let path = Segment::new(a.center, b.center);
         for w in env.walls_near(&q) {
             if segments_meet(&b.axis(), w) {

@@ -36,6 +36,10 @@ use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
+/// Smallest friction regularization speed in a world, as a fraction of the fastest free speed
+/// (see [`Stepper::with_environment`]).
+pub const MIN_SLIP_FRACTION: f64 = 0.01;
+
 /// Tuning knobs of the stepper.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct StepperConfig {
@@ -160,7 +164,34 @@ impl Stepper {
 
     /// The same stepper in a world: walls, movable discs and contact between the microbots (see
     /// [`crate::contact`]). States from [`Stepper::initial_state`] then carry the discs.
-    pub fn with_environment(mut self, env: Environment) -> Self {
+    ///
+    /// Beam contact gets its own, softer normal law unless one was set
+    /// ([`Environment::set_beam_law`]): a node carrying the structure's whole push 2𝓕
+    /// penetrates half the beam's contact radius, with the law quadratic over that range. The
+    /// beam's rows are quasi-static, so the microbots' stiff law (sized for 1 % of W) made
+    /// Newton cycle on a beam sliding along a wall (the room of `scenarios/bucklebot-discs.toml`
+    /// without discs: 215 failed noisy steps in 2700 with the stiff law, 45 with this one).
+    ///
+    /// Friction's regularization speed v_ε is raised to at least [`MIN_SLIP_FRACTION`] of the
+    /// fastest free speed 𝓕 of the system: a sharper regularization turns the friction force
+    /// into a near step in the backward-Euler velocity (x − x_old)/Δt, which Newton cannot
+    /// resolve (the disc room of `scenarios/bucklebot-discs.toml` failed one noisy step in eight
+    /// at v_ε = 1e-4 𝓕), while sliding at the walls, at speeds of order 𝓕, feels the full
+    /// Coulomb force either way.
+    pub fn with_environment(mut self, mut env: Environment) -> Self {
+        let fastest = self.system.bodies.iter().map(|b| b.force).fold(0.0, f64::max);
+        let floor = MIN_SLIP_FRACTION * fastest;
+        if env.world().params.slip_velocity < floor {
+            env.set_slip_velocity(floor);
+        }
+        if !env.beam_law_is_set() {
+            // A node carrying the whole push 2𝓕 of the structure penetrates half the beam's
+            // contact radius; quadratic (C¹, stiffening) over that whole range.
+            let pen = 0.5 * env.beam_radius;
+            if let Ok(law) = bucklebot_contact::law::NormalLaw::new(4.0 * fastest.max(1.0) / pen, pen) {
+                env.set_beam_law(law);
+            }
+        }
         self.env = Some(env);
         self
     }
@@ -399,6 +430,7 @@ impl Stepper {
             old_nodes: &self.old_nodes,
             cum: &self.cum,
             weights: &self.cheb.weights,
+            touched: std::cell::Cell::new(false),
         });
         let mut sys = StepSystem {
             ctx: StepContext {
@@ -523,6 +555,7 @@ impl Stepper {
                 old_nodes: &self.old_nodes,
                 cum: &self.cum,
                 weights: &self.cheb.weights,
+                touched: std::cell::Cell::new(false),
             }),
         };
         ctx.admissible(from, to)
@@ -580,7 +613,8 @@ impl Stepper {
                 (interior, v)
             })
             .collect();
-        contact::step_discs(env, state, &BotsAfter { capsules: &bots, beams: &beams }, dt)
+        let boxes: Vec<_> = bots.iter().map(|(c, _)| c.aabb()).collect();
+        contact::step_discs(env, state, &BotsAfter { capsules: &bots, boxes: &boxes, beams: &beams }, dt)
     }
 
     /// End moments and forces of beam `b` in `state`: (n, m(0), m(1)).
@@ -869,6 +903,10 @@ impl NewtonSystem for StepSystem<'_> {
     fn admissible(&mut self, from: &[f64], to: &[f64]) -> bool {
         self.ctx.admissible(from, to)
     }
+
+    fn descent_on_stall(&self) -> bool {
+        self.ctx.contact.as_ref().is_some_and(|c| c.touched.get())
+    }
 }
 
 #[cfg(test)]
@@ -1045,6 +1083,7 @@ mod contact_jacobian_tests {
                 old_nodes: &old_nodes,
                 cum: &stepper.cum,
                 weights: &stepper.cheb.weights,
+                touched: std::cell::Cell::new(false),
             }),
         };
         let mut jac = vec![0.0; m * m];
@@ -1062,6 +1101,7 @@ mod contact_jacobian_tests {
                 old_nodes: &old_nodes,
                 cum: &stepper.cum,
                 weights: &stepper.cheb.weights,
+                touched: std::cell::Cell::new(false),
             }),
             ..ctx
         };

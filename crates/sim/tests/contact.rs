@@ -11,7 +11,7 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 fn wall_at_zero() -> World {
     World::new(LengthUnit::BeamLength)
-        .with_walls([Segment::new(Vector2::new(-50.0, 0.0), Vector2::new(50.0, 0.0))])
+        .with_walls([Segment::new(Vector2::new(-1000.0, 0.0), Vector2::new(1000.0, 0.0))])
 }
 
 /// A microbot driven head-on into a wall comes to rest where the wall's normal force balances
