@@ -14,8 +14,14 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-const SHIPPED: [&str; 5] =
-    ["bucklebot-release.toml", "bucklebot-noisy.toml", "tail.toml", "single-microbot.toml", "chain3.toml"];
+const SHIPPED: [&str; 6] = [
+    "bucklebot-release.toml",
+    "bucklebot-noisy.toml",
+    "tail.toml",
+    "single-microbot.toml",
+    "chain3.toml",
+    "bucklebot-discs.toml",
+];
 
 fn scenario(name: &str) -> String {
     scenarios_dir().join(name).display().to_string()
@@ -166,6 +172,26 @@ fn every_shipped_scenario_runs_and_writes_consistent_files() {
                 assert!((col("angle0_rad")[0] - std::f64::consts::FRAC_PI_3).abs() < 1e-15);
                 assert!(col("angle0_rad").iter().any(|a| *a > std::f64::consts::PI), "the tip swings past π");
             }
+            "bucklebot-discs.toml" => {
+                // Disc centres at every frame, all inside the 600 mm room, and the bucklebot too.
+                let text = read(&out.join("discs.csv"));
+                let rows: Vec<Vec<f64>> = text
+                    .lines()
+                    .skip(1)
+                    .map(|l| l.split(',').map(|v| v.parse().unwrap_or(f64::NAN)).collect())
+                    .collect();
+                assert_eq!(rows.len(), 50 * 6, "50 discs at 6 frames");
+                for r in &rows {
+                    assert!(
+                        r[3] > 12.5 - 1.0 && r[3] < 600.0 - 12.5 + 1.0 && r[4] > 11.5 && r[4] < 588.5,
+                        "{r:?}"
+                    );
+                }
+                for name in ["x0_mm", "y0_mm", "x1_mm", "y1_mm"] {
+                    assert!(col(name).iter().all(|v| *v > 0.0 && *v < 600.0), "{name} inside the room");
+                }
+                assert!(summary["run_reports"][0]["contact_rejections"].is_u64());
+            }
             "chain3.toml" => {
                 let (a, b) = (col("psi0_rad"), col("psi1_rad"));
                 assert!((a[a.len() - 1] - b[b.len() - 1]).abs() < 1e-6, "symmetric chain");
@@ -188,6 +214,9 @@ fn write_scenario(dir: &Path, name: &str, text: &str) -> String {
     }
     path.display().to_string()
 }
+
+/// The shipped worlds, from this crate's folder.
+const WORLDS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../worlds");
 
 const GOOD: &str =
     "[system]\nkind = \"bucklebot\"\n\n[dimensionless]\nforce = 40\nlambda = 0.3\n\n[run]\nduration = 0.05\n";
@@ -216,7 +245,19 @@ fn bad_scenario_files_are_one_line_with_status_2_and_write_nothing() {
         (&format!("{GOOD}[output]\nframe_times = [1.0]\n"), "after the end of the run"),
         (&format!("{GOOD}[output]\ntrajectory = \"../x.csv\"\n"), "plain file name"),
         ("[system\nkind = 1", "line 1"),
+        (&format!("{GOOD}[world]\nfile = \"missing-world.toml\"\n"), "[world] file"),
+        (
+            &format!("{GOOD}[world]\nfile = \"{}\"\n", WORLDS.to_owned() + "/room.toml"),
+            "needs a world with unit = \"beam_length\"",
+        ),
+        (&format!("{GOOD}[world]\nfile = \"w.toml\"\ncentre = [0.0, 0.0]\n"), "unknown field `centre`"),
+        (&format!("{GOOD}[world]\nfile = \"wall.toml\"\ncenter = [0.0, 0.0]\n"), "starts overlapping a wall"),
     ];
+    write_scenario(
+        &dir,
+        "wall.toml",
+        "unit = \"beam_length\"\n[[segment]]\na = [-5.0, 0.0]\nb = [5.0, 0.0]\n",
+    );
     for (k, (text, expect)) in cases.iter().enumerate() {
         let file = write_scenario(&dir, &format!("bad{k}.toml"), text);
         let output = bucklebot(&["simulate", &file, "--out", &out_arg]);
