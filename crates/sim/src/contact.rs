@@ -27,7 +27,7 @@
 use crate::error::SimError;
 use crate::system::{Anchor, BodyParams, State, System};
 use bucklebot_contact::geometry::{segment_segment, Aabb, Capsule, Disc, Segment, Vec2};
-use bucklebot_contact::law::NormalLaw;
+use bucklebot_contact::law::{NormalLaw, PairKind};
 use bucklebot_contact::loads::{Beam, BodyLoad, Motion, NodalLoads};
 use bucklebot_contact::World;
 use bucklebot_elastica::cheb::Cheb;
@@ -153,6 +153,33 @@ impl Environment {
     /// Whether body `i` of `system` at `pose` touches a wall.
     pub fn touches_wall(&self, params: &BodyParams, pose: &Pose) -> bool {
         !self.world.touching_walls(&self.grid, &self.capsule(params, pose)).is_empty()
+    }
+
+    /// A beam node (a point with the beam's contact radius) at `p` moving at `v` against a disc
+    /// moving at `disc_velocity`: the node's load, or `None` if they do not touch. Nodes rather
+    /// than elements: each node's law is smooth in its position, whereas the closest element of
+    /// the chain can switch and make the force jump (seen as Newton failures with the beam
+    /// wrapped on a disc). A disc (radius ≥ half the node spacing) cannot slip between nodes.
+    pub fn node_disc_load(&self, p: Vec2, v: Vec2, disc: &Disc, disc_velocity: Vec2) -> Option<BodyLoad> {
+        let node = Disc::new(p, self.beam_radius);
+        if !node.aabb().overlaps(&disc.aabb()) {
+            return None;
+        }
+        let pl = bucklebot_contact::loads::disc_disc(
+            &node,
+            v,
+            disc,
+            disc_velocity,
+            &self.beam_world.params.normal,
+            &self.beam_world.params.friction(PairKind::BeamDisc),
+        );
+        pl.is_touching().then(|| BodyLoad {
+            force: pl.force_a(),
+            d_position: pl.d_position.fixed_view::<3, 3>(0, 0).into_owned(),
+            d_velocity: pl.d_velocity.fixed_view::<3, 3>(0, 0).into_owned(),
+            contacts: pl.contacts,
+            max_depth: pl.max_depth,
+        })
     }
 
     fn walls_near(&self, query: &Aabb) -> impl Iterator<Item = &Segment> + '_ {
@@ -374,9 +401,13 @@ impl ContactFrame<'_> {
             NodalLoads::zero(interior.len())
         };
         for disc in self.discs {
-            if disc.aabb().overlaps(&bx) {
-                for c in env.beam_world.disc_beam_contacts(disc, Vec2::zeros(), &beam) {
-                    loads.add_element(&c);
+            let db = disc.aabb();
+            if !db.overlaps(&bx) {
+                continue;
+            }
+            for (k, (p, v)) in interior.iter().zip(&velocities).enumerate() {
+                if let Some(load) = env.node_disc_load(*p, *v, disc, Vec2::zeros()) {
+                    loads.add_node(k, &load);
                 }
             }
         }
@@ -576,16 +607,29 @@ fn disc_force(
         }
     }
     for (nodes, velocities) in bots.beams {
-        let beam = Beam { nodes, velocities, radius: env.beam_radius };
-        for c in env.beam_world.disc_beam_contacts(&disc, v, &beam) {
-            touching = true;
-            let l = &c.load;
-            load.force[0] += l.force[0];
-            load.force[1] += l.force[1];
-            for a in 0..2 {
-                for b in 0..2 {
-                    load.d_position[(a, b)] += l.d_position[(a, b)];
-                    load.d_velocity[(a, b)] += l.d_velocity[(a, b)];
+        for (p, pv) in nodes.iter().zip(velocities) {
+            // The same primitive as the bots' solve, seen from the disc (action and reaction).
+            let node = Disc::new(*p, env.beam_radius);
+            if !node.aabb().overlaps(&bx) {
+                continue;
+            }
+            let pl = bucklebot_contact::loads::disc_disc(
+                &disc,
+                v,
+                &node,
+                *pv,
+                &env.beam_world.params.normal,
+                &env.beam_world.params.friction(PairKind::BeamDisc),
+            );
+            if pl.is_touching() {
+                touching = true;
+                load.force[0] += pl.force[0];
+                load.force[1] += pl.force[1];
+                for a in 0..2 {
+                    for b in 0..2 {
+                        load.d_position[(a, b)] += pl.d_position[(a, b)];
+                        load.d_velocity[(a, b)] += pl.d_velocity[(a, b)];
+                    }
                 }
             }
         }
