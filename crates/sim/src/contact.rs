@@ -26,7 +26,7 @@
 
 use crate::error::SimError;
 use crate::system::{Anchor, BodyParams, State, System};
-use bucklebot_contact::geometry::{capsule_segment, segment_segment, Aabb, Capsule, Disc, Segment, Vec2};
+use bucklebot_contact::geometry::{segment_segment, Aabb, Capsule, Disc, Segment, Vec2};
 use bucklebot_contact::loads::{Beam, BodyLoad, Motion, NodalLoads};
 use bucklebot_contact::World;
 use bucklebot_elastica::cheb::Cheb;
@@ -640,7 +640,7 @@ pub(crate) fn step_discs(
         let radius = env.world.discs[i].disc.radius;
         let q = path.aabb().inflate(radius);
         for w in env.walls_near(&q) {
-            if segment_segment(&path, w).distance <= 0.0 {
+            if segments_cross(&path, w) {
                 return Err(format!("disc {i} crossed a wall"));
             }
         }
@@ -725,23 +725,74 @@ fn solve_active(
     Err("disc Newton did not converge".into())
 }
 
+/// Whether two segments intersect (touching counts), by exact orientation tests.
+fn segments_cross(p: &Segment, q: &Segment) -> bool {
+    let orient = |a: Vec2, b: Vec2, c: Vec2| {
+        let v = (b - a).perp(&(c - a));
+        if v > 0.0 {
+            1
+        } else if v < 0.0 {
+            -1
+        } else {
+            0
+        }
+    };
+    let on = |a: Vec2, b: Vec2, c: Vec2| {
+        c.x >= a.x.min(b.x) && c.x <= a.x.max(b.x) && c.y >= a.y.min(b.y) && c.y <= a.y.max(b.y)
+    };
+    let (d1, d2) = (orient(q.a, q.b, p.a), orient(q.a, q.b, p.b));
+    let (d3, d4) = (orient(p.a, p.b, q.a), orient(p.a, p.b, q.b));
+    if d1 * d2 < 0 && d3 * d4 < 0 {
+        return true;
+    }
+    (d1 == 0 && on(q.a, q.b, p.a))
+        || (d2 == 0 && on(q.a, q.b, p.b))
+        || (d3 == 0 && on(p.a, p.b, q.a))
+        || (d4 == 0 && on(p.a, p.b, q.b))
+}
+
+/// Cores closer than this (ℓ) count as met: far beyond any physical penetration, and it catches
+/// the nearly collinear overlaps that exact orientation tests miss by round-off.
+const CORE_MET: f64 = 1e-9;
+
+/// Whether two segments cross or (nearly) touch.
+fn segments_meet(p: &Segment, q: &Segment) -> bool {
+    segments_cross(p, q) || segment_segment(p, q).distance < CORE_MET
+}
+
 /// Rejects a bot configuration that a wall cuts: a microbot's core on or across a wall, a beam
-/// element crossing one, or a centre / node path crossing one.
+/// element crossing one, or a centre / node path crossing one; two microbots whose cores touch;
+/// a microbot whose core reaches a disc's centre.
 pub(crate) fn check_bots(
     env: &Environment,
     old_caps: &[Capsule],
     new_caps: &[Capsule],
     old_nodes: &[Vec<Vec2>],
     new_nodes: &[Vec<Vec2>],
+    discs: &[Disc],
 ) -> Result<(), String> {
+    for (i, a) in new_caps.iter().enumerate() {
+        for (k, b) in new_caps.iter().enumerate().skip(i + 1) {
+            if a.aabb().overlaps(&b.aabb()) && segments_meet(&a.axis(), &b.axis()) {
+                return Err(format!("the cores of microbots {i} and {k} met"));
+            }
+        }
+        for (k, d) in discs.iter().enumerate() {
+            if d.aabb().overlaps(&a.aabb())
+                && bucklebot_contact::geometry::point_segment(d.center, &a.axis()).distance < CORE_MET
+            {
+                return Err(format!("microbot {i}'s core reached the centre of disc {k}"));
+            }
+        }
+    }
     for (i, (a, b)) in old_caps.iter().zip(new_caps).enumerate() {
         let q = b.aabb().union(&a.aabb());
         let path = Segment::new(a.center, b.center);
         for w in env.walls_near(&q) {
-            if capsule_segment(b, w).depth >= b.radius {
+            if segments_meet(&b.axis(), w) {
                 return Err(format!("microbot {i}'s core reached a wall"));
             }
-            if segment_segment(&path, w).distance <= 0.0 {
+            if segments_cross(&path, w) {
                 return Err(format!("microbot {i} crossed a wall"));
             }
         }
@@ -757,10 +808,10 @@ pub(crate) fn check_bots(
             let seg = Segment::new(new[k], new[(k + 1).min(m - 2)]);
             let q = seg.aabb().union(&path.aabb());
             for w in env.walls_near(&q) {
-                if k + 1 < m - 1 && segment_segment(&seg, w).distance <= 0.0 {
+                if k + 1 < m - 1 && segments_meet(&seg, w) {
                     return Err(format!("beam {bi} element {k} crosses a wall"));
                 }
-                if segment_segment(&path, w).distance <= 0.0 {
+                if segments_cross(&path, w) {
                     return Err(format!("beam {bi} node {k} crossed a wall"));
                 }
             }

@@ -537,7 +537,7 @@ impl Stepper {
             new_nodes.push(nodes);
         }
         let new_caps: Vec<Capsule> = bots.iter().map(|(c, _)| *c).collect();
-        contact::check_bots(env, &old_caps, &new_caps, &self.old_nodes, &new_nodes)?;
+        contact::check_bots(env, &old_caps, &new_caps, &self.old_nodes, &new_nodes, &self.old_discs)?;
         if env.world().discs.is_empty() {
             return Ok((Vec::new(), Vec::new()));
         }
@@ -787,14 +787,6 @@ impl NewtonSystem for StepSystem<'_> {
 
     fn residual_and_factor(&mut self, x: &[f64], r: &mut [f64]) -> bool {
         self.ctx.eval(x, r, Some(self.lu.data_mut()));
-        if std::env::var("BB_DEBUG").is_ok() {
-            let nan_j = self.lu.data_mut().iter().filter(|v| !v.is_finite()).count();
-            let nan_r = r.iter().filter(|v| !v.is_finite()).count();
-            let nan_x = x.iter().filter(|v| !v.is_finite()).count();
-            if nan_j + nan_r + nan_x > 0 {
-                eprintln!("non-finite: J {nan_j} r {nan_r} x {nan_x}; dt {}", self.ctx.dt);
-            }
-        }
         self.lu.factor()
     }
 
