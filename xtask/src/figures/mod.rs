@@ -81,7 +81,9 @@ macro_rules! registry {
     };
 }
 
-registry![fig2a, fig2bc, fig2d, fig3b_model, fig_s];
+pub mod arena;
+
+registry![fig2a, fig2bc, fig2d, fig3b_model, fig_s, fig1, fig4a, fig4b];
 
 /// The figure with identifier `id`.
 pub fn find(id: &str) -> Option<&'static Figure> {
