@@ -7,7 +7,7 @@ use std::process::{Command, Output};
 use std::sync::OnceLock;
 
 /// Every figure of the default run.
-const ALL: [&str; 5] = ["fig2a", "fig2bc", "fig2d", "fig3b-model", "figS"];
+const ALL: [&str; 8] = ["fig2a", "fig2bc", "fig2d", "fig3b-model", "figS", "fig1", "fig4a", "fig4b"];
 
 fn xtask(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_xtask")).args(args).output().expect("run xtask")
@@ -303,4 +303,83 @@ fn fig3b_model_fits_finite_exponents_and_finds_the_onset() {
     assert!(header.iter().any(|h| h == "time_l_over_vf"));
     let (_, stability) = read_csv(&out.join("fig3b-model/stability.csv"));
     assert!(!stability.is_empty());
+}
+
+/// The outcome labels the maze and path figures may write.
+const OUTCOMES: [&str; 8] = [
+    "exited",
+    "escaped_elsewhere",
+    "back",
+    "left_early",
+    "did_not_enter",
+    "time_cap",
+    "tangled",
+    "solver_failed",
+];
+
+#[test]
+fn fig1_checks_the_mazes_and_writes_one_row_per_run() {
+    let results = &meta("fig1")["results"];
+    let check = &results["maze_check"];
+    assert_eq!(check["shipped_maze"]["fits"], false, "{check}");
+    assert_eq!(check["used_maze"]["fits"], true, "{check}");
+    assert_eq!(check["used_maze"]["solution_cells"], 12);
+    let width = check["bucklebot_steady_width_mm"].as_f64().unwrap();
+    assert!(width > 50.0 && width < 120.0, "steady width {width} mm");
+    let (header, rows) = read_csv(&quick_run().0.join("fig1/exits.csv"));
+    assert_eq!(
+        header,
+        [
+            "robot",
+            "run",
+            "outcome",
+            "exit_time_s",
+            "time_s",
+            "travelled_mm",
+            "cells_visited",
+            "steps",
+            "redone_steps",
+            "contact_rejections",
+            "bridged_steps",
+            "detail"
+        ]
+    );
+    assert_eq!(rows.len(), 2, "one bucklebot and one single microbot in quick mode");
+    for row in &rows {
+        assert!(OUTCOMES.contains(&&row[2]), "{row:?}");
+        // A run that did not exit has no exit time; one that did, its end time.
+        assert_eq!(row[2] == *"exited", !row[3].is_empty(), "{row:?}");
+    }
+}
+
+#[test]
+fn fig4a_and_fig4b_summaries_are_consistent_with_their_runs() {
+    let out = &quick_run().0;
+    let (header, rows) = read_csv(&out.join("fig4a/runs.csv"));
+    let outcome = header.iter().position(|h| h == "outcome").unwrap();
+    assert!(rows.iter().all(|r| OUTCOMES.contains(&&r[outcome])), "{rows:?}");
+    let (sh, summary) = read_csv(&out.join("fig4a/summary.csv"));
+    assert_eq!(summary.len(), 2, "single microbot and one bucklebot in quick mode");
+    let runs = column(&sh, &summary, "runs");
+    assert_eq!(runs.iter().sum::<f64>() as usize, rows.len());
+    let ideal = column(&sh, &summary, "ideal_ratio");
+    assert!(ideal.iter().all(|r| *r > 0.8 && *r < 1.0), "{ideal:?}");
+    let width = column(&sh, &summary, "steady_width_mm");
+    assert!((width[0] - 15.0).abs() < 1e-9, "a single microbot is W = 15 mm wide: {}", width[0]);
+    let (header, rows) = read_csv(&out.join("fig4b/runs.csv"));
+    assert_eq!(rows.len(), 2);
+    let paths: Vec<&str> = rows.iter().map(|r| &r[0]).collect();
+    assert!(paths.contains(&"short") && paths.contains(&"long"), "{paths:?}");
+    let outcome = header.iter().position(|h| h == "outcome").unwrap();
+    assert!(rows.iter().all(|r| OUTCOMES.contains(&&r[outcome])));
+    let (sh, summary) = read_csv(&out.join("fig4b/summary.csv"));
+    let ideal = column(&sh, &summary, "ideal_return_s");
+    // Round trips of 2 m and 3.6 m at about 150 mm/s.
+    assert!(ideal[0] > 10.0 && ideal[0] < 15.0 && ideal[1] > 20.0 && ideal[1] < 27.0, "{ideal:?}");
+    for id in ["fig4a", "fig4b", "fig1"] {
+        let svg =
+            std::fs::read_to_string(out.join(id).join(if id == "fig1" { "plot.svg" } else { "scene.svg" }))
+                .unwrap();
+        assert!(svg.contains("50 mm") && svg.contains("t (s)"), "{id}");
+    }
 }

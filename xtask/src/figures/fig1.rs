@@ -6,18 +6,17 @@
 //! collars are about ½ℓ apart, plus a microbot width), and it could only squeeze through 50 mm
 //! over short constrictions (δ_min = π ℓ/√𝓕 ≈ 30 mm is the beam's own limit; the microbots' bodies
 //! add to it). The figure therefore runs `worlds/maze_bucklebot.toml`, a 5 × 4 perfect maze of
-//! 120 mm cells (600 × 480 mm, the paper's scale of 50 mm scale bars), entrance on the left of
-//! the bottom row, exit on the right of the top row, a 12-cell solution with 9 turns and an
-//! 8-cell dead-end pocket. The figure checks both: `results.maze_check`.
+//! 120 mm cells (600 × 480 mm, the paper's scale of 50 mm scale bars): the start is the
+//! bottom-left cell, closed on the left so that the only way out is the exit on the right of the
+//! top row; a 12-cell solution with 9 turns and an 8-cell dead-end pocket entered from the second
+//! cell. The figure checks both mazes against the bucklebot: `results.maze_check`.
 //!
-//! **Runs.** Each robot starts outside the entrance, on the bottom row's axis, its front
-//! [`START_GAP_MM`] short of the maze, heading in (+x): the bucklebot on its noise-free steady
-//! arch, the single microbot at rest; both with each microbot's random torque (D_r = 1/τ,
-//! τ = 1.3 s; see [`super::arena`]). A run ends when the centre has *exited* (beyond the maze's
-//! right side by [`EXIT_BEYOND_MM`], in the top row), has *left through the entrance* (back out
-//! [`Trip`](super::arena::Trip)`::AWAY_MM` beyond its start), at the cap ("did not exit within
-//! T"), or when the arena's guards give up (tangled beam, failed step). Time to exit is counted
-//! from the start.
+//! **Runs.** Each robot starts with its centre at the centre of the start cell, heading +x (into
+//! the maze): the bucklebot on its noise-free steady arch (it fits in a cell), the single
+//! microbot at rest; both with each microbot's random torque (D_r = 1/τ, τ = 1.3 s; see
+//! [`super::arena`]). A run ends when the centre has *exited* (crossed the exit line, the maze's
+//! right side in the top row), at the cap ("did not exit within T"), or when the arena's guards
+//! give up (tangled beam, failed step). Time to exit is counted from the start.
 //!
 //! Files: `exits.csv` (one row per run), `plot.svg` (the maze with the centre paths of a
 //! bucklebot and of a single microbot, coloured by time), `times.svg` (exit times per run).
@@ -47,10 +46,9 @@ pub const FIGURE: Figure = Figure {
 const SEED: u64 = 0x1c00;
 /// Target 𝓕 of the bucklebot.
 pub const FORCE: f64 = 160.0;
-/// Gap between the robot's front and the maze at the start, mm.
-pub const START_GAP_MM: f64 = 10.0;
-/// The centre has exited when it is this far beyond the maze's right side, mm.
-pub const EXIT_BEYOND_MM: f64 = 60.0;
+/// Slack below the exit's lower edge for a centre crossing the exit line, mm (the centre of a
+/// robot sliding out along the exit's lower wall stays above it by half its width).
+const EXIT_SLACK_MM: f64 = 1.0;
 /// The paper's time for the bucklebot to solve its maze, s.
 const PAPER_EXIT_S: f64 = 25.0;
 /// Step, in units of ℓ/V_f.
@@ -90,13 +88,16 @@ fn maze_of(name: &str) -> Result<(Maze, f64, Vec2)> {
     Ok((Maze::parse(&spec.layout)?, spec.cell, Vec2::new(spec.origin[0], spec.origin[1])))
 }
 
+/// One maze run: (robot, run), the result, the exit label, the cells the centre visited.
+type MazeRun = ((usize, usize), arena::RunResult, &'static str, BTreeSet<(i64, i64)>);
+
 /// Summary of one robot's runs.
 #[derive(Debug, Clone, Serialize)]
 struct Summary {
     robot: &'static str,
     runs: usize,
     exited: usize,
-    left_through_entrance: usize,
+    escaped_elsewhere: usize,
     time_cap: usize,
     tangled: usize,
     solver_failed: usize,
@@ -113,7 +114,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     let plan = if ctx.quick {
         Plan { bucklebot_runs: 1, single_runs: 1, bucklebot_cap_s: 1.0, single_cap_s: 2.0 }
     } else {
-        Plan { bucklebot_runs: 6, single_runs: 8, bucklebot_cap_s: 90.0, single_cap_s: 180.0 }
+        Plan { bucklebot_runs: 8, single_runs: 8, bucklebot_cap_s: 90.0, single_cap_s: 180.0 }
     };
     let world = arena::shipped_world("maze_bucklebot")?;
     let (maze, cell, origin) = maze_of("maze_bucklebot")?;
@@ -141,30 +142,32 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     if cell < width_mm {
         return Err(format!("maze_bucklebot.toml: corridors of {cell} mm are narrower than the bucklebot ({width_mm:.0} mm)").into());
     }
-    let robots: [(&'static str, Robot, usize, f64, f64); 2] = [
-        ("bucklebot", bucklebot, plan.bucklebot_runs, plan.bucklebot_cap_s, depth_mm),
-        ("single microbot", single, plan.single_runs, plan.single_cap_s, crate::paper::microbot().length_m * 1e3),
+    if depth_mm >= cell {
+        return Err(format!("the bucklebot ({depth_mm:.0} mm deep) does not fit in a {cell} mm start cell").into());
+    }
+    let robots: [(&'static str, Robot, usize, f64); 2] = [
+        ("bucklebot", bucklebot, plan.bucklebot_runs, plan.bucklebot_cap_s),
+        ("single microbot", single, plan.single_runs, plan.single_cap_s),
     ];
     let tasks: Vec<(usize, usize)> = (0..2).flat_map(|k| (0..robots[k].2).map(move |r| (k, r))).collect();
     let progress = Progress::new("fig1 runs", tasks.len());
     let sim = Instant::now();
-    let entrance_y = origin.y + 0.5 * cell; // axis of the bottom row
+    let start = origin + Vec2::new(0.5 * cell, 0.5 * cell); // centre of the start cell
     let results = tasks
         .par_iter()
-        .map(|&(k, r)| -> Result<((usize, usize), arena::RunResult, &'static str, BTreeSet<(i64, i64)>)> {
-            let (_, robot, _, cap_s, depth) = robots[k];
-            let start_x = origin.x - (0.5 * depth + START_GAP_MM);
+        .map(|&(k, r)| -> Result<MazeRun> {
+            let (_, robot, _, cap_s) = robots[k];
             let spec = RunSpec {
                 world_mm: &world,
                 robot,
-                start_mm: Vec2::new(start_x, entrance_y),
+                start_mm: start,
                 heading: 0.0,
                 seed: SEED + k as u64,
                 run: r as u64,
                 dt_travel: DT_TRAVEL,
                 cap_s,
                 sample_every: 4,
-                frame_every_s: (r == 0 && k == 0).then_some(2.0),
+                frame_every_s: (k == 0).then_some(2.0),
             };
             let mut label = "";
             let mut cells = BTreeSet::new();
@@ -172,16 +175,12 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
                 let c = p.center_mm - origin;
                 if c.x >= 0.0 && c.x < maze_w && c.y >= 0.0 && c.y < maze_h {
                     cells.insert(((c.y / cell).floor() as i64, (c.x / cell).floor() as i64));
+                    return false;
                 }
-                if c.x > maze_w + EXIT_BEYOND_MM {
-                    label = "exited";
-                    return true;
-                }
-                if p.center_mm.x < start_x - arena::Trip::AWAY_MM {
-                    label = "left_through_entrance";
-                    return true;
-                }
-                false
+                // Outside the maze: past the exit line (the only opening), or — were a wall
+                // crossed — anywhere else.
+                label = if c.x > maze_w && c.y > maze_h - cell - EXIT_SLACK_MM { "exited" } else { "escaped_elsewhere" };
+                true
             })
             .map_err(|e| format!("{} run {r}: {e}", robots[k].0))?;
             progress.inc(1);
@@ -200,7 +199,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
 
     let mut rows = Vec::new();
     let mut summaries = Vec::new();
-    for (k, (name, _, _, cap_s, _)) in robots.iter().enumerate() {
+    for (k, (name, _, _, cap_s)) in robots.iter().enumerate() {
         let mut times = Vec::new();
         let mut counts = [0usize; 5];
         let mut visited = Vec::new();
@@ -209,7 +208,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
                 Outcome::Done => *label,
                 other => other.label(),
             };
-            let slot = ["exited", "left_through_entrance", "time_cap", "tangled", "solver_failed"]
+            let slot = ["exited", "escaped_elsewhere", "time_cap", "tangled", "solver_failed"]
                 .iter()
                 .position(|s| *s == outcome)
                 .unwrap_or(4);
@@ -242,7 +241,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             robot: name,
             runs: by_robot[k].len(),
             exited: counts[0],
-            left_through_entrance: counts[1],
+            escaped_elsewhere: counts[1],
             time_cap: counts[2],
             tangled: counts[3],
             solver_failed: counts[4],
@@ -270,8 +269,13 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         let m = crate::paper::microbot();
         (m.length_m * 1e3, m.width_m * 1e3)
     };
-    let t_max = by_robot.iter().filter_map(|runs| runs.first()).map(|r| r.1.time_s).fold(1e-9, f64::max);
-    for (k, runs) in by_robot.iter().enumerate() {
+    // Shown: the first bucklebot run that exited (else run 0) and single-microbot run 0.
+    let shown: Vec<Option<&(usize, arena::RunResult, &'static str, usize)>> = vec![
+        by_robot[0].iter().find(|r| r.2 == "exited" && r.1.outcome == Outcome::Done).or(by_robot[0].first()),
+        by_robot[1].first(),
+    ];
+    let t_max = shown.iter().flatten().map(|r| r.1.time_s).fold(1e-9, f64::max);
+    for (k, run) in shown.iter().enumerate() {
         let off = if k == 0 { Vec2::zeros() } else { shift };
         for w in &world.walls {
             shapes.push(Shape::Line {
@@ -280,7 +284,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
                 width: 3,
             });
         }
-        if let Some((_, res, _, _)) = runs.first() {
+        if let Some((_, res, _, _)) = run {
             let path: Vec<(f64, f64, f64)> = res.path.iter().map(|p| (p.0, p.1 + off.x, p.2 + off.y)).collect();
             shapes.extend(arena::path_shapes(&path, t_max, 2));
             for f in &res.frames {
@@ -288,14 +292,15 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             }
         }
     }
+    let shown_run = |k: usize| shown[k].map_or("none".to_string(), |r| format!("run {}", r.0));
     let describe = |s: &Summary| match s.exited {
         0 => format!("{}: none of {} exited within {:.0} s", s.robot, s.runs, s.cap_s),
         n => format!("{}: {n}/{} exited, median {:.1} s", s.robot, s.runs, s.exit_median_s),
     };
     let scene = plot::scene(
         &Scene {
-            title: format!("(c) bucklebot 𝓕 = {:.0} (left, frames every 2 s) · (b) single microbot (right) — {}; {}",
-                beam.groups.force, describe(&summaries[0]), describe(&summaries[1])),
+            title: format!("(c) bucklebot 𝓕 = {:.0}, {} (left, frames every 2 s) · (b) single microbot, {} (right) — {}; {}",
+                beam.groups.force, shown_run(0), shown_run(1), describe(&summaries[0]), describe(&summaries[1])),
             shapes,
             scale_bar: Some((50.0, "50 mm".to_string())),
             colour_bar: Some(("t (s)".to_string(), (0.0, t_max))),
@@ -335,11 +340,11 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             b.exit_median_s,
             format!(
                 "{} of {} bucklebots (𝓕 = {:.0}, ℓ = {:.0} mm, {:.0} mm wide) exited, in {:.1}–{:.1} s (mean {:.1} ± {:.1}); \
-                 {} hit the {:.0} s cap, {} tangled, {} failed, {} left through the entrance. Our maze is our own design (the \
+                 {} hit the {:.0} s cap, {} tangled, {} failed. Our maze is our own design (the \
                  paper gives no layout): a 12-cell solution of {:.2} m takes {:.1} s at the steady speed, the rest is spent at \
                  walls and in the dead-end pocket",
                 b.exited, b.runs, beam.groups.force, beam.length_m * 1e3, width_mm, b.exit_min_s, b.exit_max_s,
-                b.exit_mean_s, b.exit_sd_s, b.time_cap, b.cap_s, b.tangled, b.solver_failed, b.left_through_entrance,
+                b.exit_mean_s, b.exit_sd_s, b.time_cap, b.cap_s, b.tangled, b.solver_failed,
                 solution.len() as f64 * cell / 1e3,
                 solution.len() as f64 * cell / (crate::paper::microbot().free_speed_m_s * 1e3 * steady_v(&beam)?),
             ),
@@ -350,10 +355,9 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             Some(0.0),
             m.exited as f64 / m.runs.max(1) as f64,
             format!(
-                "{} of {} single microbots exited within {:.0} s (median {:.1} s of those), {} left back through the \
-                 entrance, {} were still inside at the cap; they visited {:.1} of the maze's {} cells on average (the \
-                 bucklebots {:.1})",
-                m.exited, m.runs, m.cap_s, m.exit_median_s, m.left_through_entrance, m.time_cap, m.cells_visited_mean,
+                "{} of {} single microbots exited within {:.0} s (median {:.1} s of those), {} were still inside at the \
+                 cap; they visited {:.1} of the maze's {} cells on average (the bucklebots {:.1})",
+                m.exited, m.runs, m.cap_s, m.exit_median_s, m.time_cap, m.cells_visited_mean,
                 maze.rows * maze.cols, b.cells_visited_mean
             ),
         ),
@@ -376,9 +380,8 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             "maze": { "cols": maze.cols, "rows": maze.rows, "cell_mm": cell, "origin_mm": [origin.x, origin.y],
                       "entrance": "left of the bottom row", "exit": "right of the top row" },
             "beam": beam,
-            "start": "outside the entrance on the bottom row's axis, front START_GAP_MM short of the maze, heading +x",
-            "start_gap_mm": START_GAP_MM,
-            "exit_beyond_mm": EXIT_BEYOND_MM,
+            "start": "centre of the start cell (bottom left, closed on the left), heading +x",
+            "exit": "the centre crosses the exit line (x = maze width, in the top row)",
             "dt_l_over_vf": DT_TRAVEL,
             "seed": SEED,
             "noise": "each microbot: random torque giving a free microbot D_r = 1/τ, τ = 1.3 s (BodyParams::from_groups)",
@@ -423,9 +426,10 @@ mod tests {
         assert_eq!(maze.reachable((3, 0)), 20);
         let path = maze.path((3, 0), (0, 4)).ok_or("no path")?;
         assert_eq!(path.len(), 12);
-        // Entrance and exit are open, the rest of the outer wall closed.
-        assert!(!maze.vertical[3][0] && !maze.vertical[0][5]);
-        assert!((0..3).all(|r| maze.vertical[r][0]) && (1..4).all(|r| maze.vertical[r][5]));
+        // Only the exit is open in the outer wall.
+        assert!(!maze.vertical[0][5]);
+        assert!((0..4).all(|r| maze.vertical[r][0]) && (1..4).all(|r| maze.vertical[r][5]));
+        assert!(maze.horizontal[0].iter().chain(&maze.horizontal[4]).all(|&w| w));
         Ok(())
     }
 }

@@ -23,7 +23,7 @@
 //! below 1; `ideal_ratio` in `summary.csv` is 2 (L_p − d)/2 L_p with d the robot's half depth.
 //!
 //! **Beams.** All bucklebots are on the paper's thinnest shim (0.102 mm); 𝓕 is varied by the
-//! length, ℓ = √(𝓕B/F) rounded to a millimetre (𝓕 ≈ 40–640: ℓ ≈ 59–238 mm, λ ≈ 0.76–0.19). Their
+//! length, ℓ = √(𝓕B/F) rounded to a millimetre (𝓕 ≈ 80–640: ℓ ≈ 84–238 mm, λ ≈ 0.54–0.19). Their
 //! steady width grows with ℓ and is given beside the path's 120 mm (`summary.csv`): the widest
 //! squeeze into the path.
 //!
@@ -77,10 +77,10 @@ impl Plan {
             Self { forces: vec![160.0], bucklebot_runs: 1, single_runs: 2, bucklebot_cap_s: 1.0, single_cap_s: 3.0 }
         } else {
             Self {
-                forces: logspace(40.0, 640.0, 5),
-                bucklebot_runs: 6,
+                forces: logspace(80.0, 640.0, 4),
+                bucklebot_runs: 8,
                 single_runs: 16,
-                bucklebot_cap_s: 40.0,
+                bucklebot_cap_s: 30.0,
                 single_cap_s: 150.0,
             }
         }
@@ -171,7 +171,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         tasks.extend((0..n).map(|i| (k, i)));
     }
     // Bucklebots first (the long jobs), highest 𝓕 first.
-    tasks.sort_by(|a, b| b.0.cmp(&a.0));
+    tasks.sort_by_key(|t| std::cmp::Reverse(t.0));
     let progress = Progress::new("fig4a runs", tasks.len());
     let sim = Instant::now();
     let results = tasks

@@ -163,7 +163,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
                 dt_travel: DT_TRAVEL,
                 cap_s: plan.cap_s,
                 sample_every: 4,
-                frame_every_s: (r == 0).then_some(2.0),
+                frame_every_s: Some(2.0),
             };
             let mut trip = Trip::new(path.end(), END_REACH_MM, start_x);
             let result = arena::run(&spec, &mut |probe| trip.update(probe))
@@ -280,24 +280,34 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     )?;
     ctx.out.write_svg("plot.svg", &svg)?;
 
-    // Scene: run 0 of each path, centre path and frames.
+    // Scene: on each path the first run that came back (else run 0), centre path and frames.
+    let shown: Vec<&(usize, arena::RunResult, Trip)> = by_path
+        .iter()
+        .filter_map(|runs| runs.iter().find(|r| r.2.label() == "back" && r.1.outcome == Outcome::Done).or(runs.first()))
+        .collect();
     let mut shapes = arena::wall_shapes(&world);
-    let t_scene = by_path.iter().filter_map(|runs| runs.first()).map(|r| r.1.time_s).fold(1e-9, f64::max);
+    let t_scene = shown.iter().map(|r| r.1.time_s).fold(1e-9, f64::max);
     let (l_mm, w_mm) = {
         let m = paper::microbot();
         (m.length_m * 1e3, m.width_m * 1e3)
     };
-    for runs in &by_path {
-        if let Some((_, res, _)) = runs.first() {
-            shapes.extend(arena::path_shapes(&res.path, t_scene, 2));
-            for f in &res.frames {
-                shapes.extend(arena::frame_shapes(f, l_mm, w_mm, t_scene));
-            }
+    for (_, res, _) in &shown {
+        shapes.extend(arena::path_shapes(&res.path, t_scene, 2));
+        for f in &res.frames {
+            shapes.extend(arena::frame_shapes(f, l_mm, w_mm, t_scene));
         }
     }
+    let caption: Vec<String> = shown
+        .iter()
+        .zip(&paths)
+        .map(|((r, res, trip), p)| {
+            let label = if res.outcome == Outcome::Done { trip.label() } else { res.outcome.label() };
+            format!("{} path run {r} ({label})", p.name)
+        })
+        .collect();
     let scene = plot::scene(
         &Scene {
-            title: "run 0 on each path: centre path and frames every 2 s, coloured by time".into(),
+            title: format!("{}: centre path and frames every 2 s, coloured by time", caption.join(", ")),
             shapes,
             scale_bar: Some((50.0, "50 mm".to_string())),
             colour_bar: Some(("t (s)".to_string(), (0.0, t_scene))),
