@@ -15,6 +15,7 @@
 //! | [`Stepper`], [`StepperConfig`] | backward-Euler step (monolithic Newton, dense faer LU), adaptive advance |
 //! | [`observables`] | center of mass, orientation, speed, bending angle, beam shape |
 //! | [`release`] | the noise-free release of a bucklebot from a straight beam (Fig. 2a) |
+//! | [`clusters`] | clusters of movable discs (union–find over a grid), the coagulation fit N₀/(1 + t/τ_c) |
 //! | [`contact`], [`Environment`] | walls, slits, mazes and movable discs in the step (contact crate) |
 //! | [`launch`] | a bucklebot settled in free space, placed and aimed ([`State::transformed`], [`Stepper::adopt`]) |
 //! | [`tail`] | the single tail: time for ψ to go from α to π, onset and period of self-oscillation |
@@ -27,6 +28,7 @@
 //! # Ok::<(), bucklebot_sim::SimError>(())
 //! ```
 
+pub mod clusters;
 pub mod contact;
 pub mod error;
 pub mod launch;
