@@ -9,6 +9,7 @@
 //! | [`ONSET_LAMBDAS`] | λ values for `steady/onset` |
 //! | [`PEER_FORCES`], [`PEER_LAMBDAS`] | the single solves compared with scipy |
 //! | [`log_space`], [`median_seconds`], [`exact`] | helpers |
+//! | [`DiscRoom`] | a noisy bucklebot among the 50 discs of `worlds/room_50_discs.toml` (Fig. 4c–d) for `sim/disc_room` |
 //!
 //! All quantities are dimensionless: 𝓕 = Fℓ²/B, λ = L/ℓ.
 
@@ -118,6 +119,89 @@ pub fn paper_bucklebot(force: f64) -> (bucklebot_sim::BodyParams, bucklebot_micr
     let length = (force * b / spec.active_force_n).sqrt();
     let groups = spec.groups(length, b).unwrap_or_else(|e| panic!("paper groups: {e}"));
     (bucklebot_sim::BodyParams::from_groups(&groups), groups)
+}
+
+/// Target 𝓕 of the disc-room case (the paper's Fig. 4c–d bucklebot).
+pub const DISC_ROOM_FORCE: f64 = 380.0;
+/// Physical time step of the disc-room case, s (the step of `xtask reproduce fig4cd`).
+pub const DISC_ROOM_DT_S: f64 = 5e-3;
+
+/// A noisy bucklebot of the paper's microbots among the 50 movable discs of
+/// `worlds/room_50_discs.toml` (600 × 600 mm), set up as `xtask reproduce fig4cd` does: the
+/// thinnest shim (0.102 mm) with ℓ = √(𝓕B/F) rounded to a mm (the shim `paper::beam_for_force`
+/// picks at 𝓕 ≈ 380), discs with the drag and mass given here, the bucklebot settled on its arch
+/// and started at the room's centre.
+#[derive(Debug)]
+pub struct DiscRoom {
+    /// The stepper (noise stream `(seed, 0)`), in the room.
+    pub stepper: bucklebot_sim::Stepper,
+    /// The state.
+    pub state: bucklebot_sim::State,
+    /// Time step, T_o.
+    pub dt: f64,
+    /// The groups (T_o in seconds etc.).
+    pub groups: bucklebot_microbot::Groups,
+}
+
+impl DiscRoom {
+    /// The case at `force` with disc drag `disc_drag` (in units of the microbot drag γ) and disc
+    /// mass `disc_mass` (in units of the microbot mass M, converted to the stepper's γT_o by
+    /// ζ⁻²), noise seed `seed`, heading `heading` (rad).
+    pub fn new(
+        force: f64,
+        disc_drag: f64,
+        disc_mass: f64,
+        seed: u64,
+        heading: f64,
+    ) -> Result<Self, Box<dyn std::error::Error>> {
+        let spec = bucklebot_microbot::MicrobotSpec::paper();
+        let thickness = bucklebot_elastica::beam::PAPER_THICKNESSES_M[0];
+        let b = bucklebot_elastica::beam::YOUNGS_MODULUS_PA
+            * bucklebot_elastica::beam::BEAM_WIDTH_M
+            * thickness.powi(3)
+            / 12.0;
+        let length_mm = ((force * b / spec.active_force_n).sqrt() * 1e3).round();
+        let groups = spec.groups(length_mm * 1e-3, b)?;
+        let world = bucklebot_contact::paper::room_50_discs()?.in_beam_lengths(length_mm)?;
+        Self::in_world(groups, world, bucklebot_sim::StepperConfig::default(), disc_drag, disc_mass, seed, heading)
+    }
+
+    /// The case with the groups, world (beam lengths) and stepper settings given (the discs'
+    /// drag and mass are set as in [`DiscRoom::new`]).
+    #[allow(clippy::too_many_arguments)]
+    pub fn in_world(
+        groups: bucklebot_microbot::Groups,
+        mut world: bucklebot_contact::World,
+        config: bucklebot_sim::StepperConfig,
+        disc_drag: f64,
+        disc_mass: f64,
+        seed: u64,
+        heading: f64,
+    ) -> Result<Self, Box<dyn std::error::Error>> {
+        let body = bucklebot_sim::BodyParams::from_groups(&groups);
+        let length_mm = groups.beam_length_m * 1e3;
+        let mass = disc_mass / (groups.zeta * groups.zeta);
+        for d in &mut world.discs {
+            d.drag = disc_drag;
+            d.mass = mass;
+        }
+        let env = bucklebot_sim::Environment::for_lambda(world, groups.lambda)?;
+        let center = nalgebra::Vector2::new(300.0, 300.0) / length_mm;
+        let settled = bucklebot_sim::launch::settled_bucklebot(body, config, 30.0, center, heading)?;
+        let stepper = bucklebot_sim::Stepper::new(bucklebot_sim::System::bucklebot(body), config, Some((seed, 0)))?
+            .with_environment(env);
+        let state = stepper.adopt(settled);
+        Ok(Self { stepper, state, dt: DISC_ROOM_DT_S / groups.t_overdamped_s, groups })
+    }
+
+    /// Advances by `seconds` of physical time in fixed noisy steps.
+    pub fn run(&mut self, seconds: f64) -> Result<(), bucklebot_sim::SimError> {
+        let steps = (seconds / (self.groups.t_overdamped_s * self.dt)).round() as usize;
+        for _ in 0..steps {
+            self.stepper.step(&mut self.state, self.dt)?;
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]

@@ -17,9 +17,12 @@
 //! saturate. [`fit_saturating`] fits N(t) = N∞ + (N₀ − N∞)/(1 + t/τ), whose N∞ is the model's
 //! own late-time value, the same way (for fixed τ the model is linear in N∞ and N₀ − N∞).
 
+use crate::contact::{cumulative_matrix, state_nodes};
 use crate::error::SimError;
+use crate::stepper::Stepper;
+use crate::system::State;
 use bucklebot_contact::broadphase::UniformGrid;
-use bucklebot_contact::geometry::Disc;
+use bucklebot_contact::geometry::{capsule_disc, disc_disc, disc_segment, point_segment, Disc, Segment};
 use serde::Serialize;
 
 /// Disjoint sets over `0..n` with union by size and path halving.
@@ -144,6 +147,65 @@ pub fn clusters(discs: &[Disc], gap: f64) -> Result<Clusters, SimError> {
         labels.push(label);
     }
     Ok(Clusters { labels, sizes })
+}
+
+/// The deepest overlaps of the movable discs in a state, by kind of pair (ℓ; 0 where nothing
+/// overlaps): how far the penalty contact lets shapes interpenetrate.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct DiscOverlaps {
+    /// Two discs.
+    pub disc_disc: f64,
+    /// A disc and a wall.
+    pub disc_wall: f64,
+    /// A disc and a microbot's capsule.
+    pub disc_microbot: f64,
+    /// A disc and a beam's contact chain (its interior nodes and the elements between them,
+    /// swollen by the beam radius, as the contact model sees the beam).
+    pub disc_beam: f64,
+}
+
+impl DiscOverlaps {
+    /// The deepest of all.
+    pub fn max(&self) -> f64 {
+        self.disc_disc.max(self.disc_wall).max(self.disc_microbot).max(self.disc_beam)
+    }
+}
+
+/// The deepest overlaps of the discs of `stepper`'s environment at `state` (all pairs, brute
+/// force: for observables and tests, not for the step). Without an environment, all zero.
+pub fn disc_overlaps(stepper: &Stepper, state: &State) -> DiscOverlaps {
+    let mut out = DiscOverlaps::default();
+    let Some(env) = stepper.environment() else { return out };
+    let discs = env.discs(state);
+    let system = stepper.system();
+    let capsules: Vec<_> =
+        system.bodies.iter().zip(&state.poses).map(|(body, pose)| env.capsule(body, pose)).collect();
+    let cum = cumulative_matrix(stepper.cheb());
+    let chains = state_nodes(system, &cum, state);
+    for (i, d) in discs.iter().enumerate() {
+        for other in &discs[i + 1..] {
+            out.disc_disc = out.disc_disc.max(disc_disc(d, other).depth);
+        }
+        for wall in &env.world().walls {
+            out.disc_wall = out.disc_wall.max(disc_segment(d, wall).depth);
+        }
+        for cap in &capsules {
+            out.disc_microbot = out.disc_microbot.max(capsule_disc(cap, d).depth);
+        }
+        for nodes in &chains {
+            let m = nodes.len();
+            if m < 3 {
+                continue;
+            }
+            let interior = &nodes[1..m - 1];
+            for e in interior.windows(2) {
+                let p = point_segment(d.center, &Segment::new(e[0], e[1])).point;
+                let depth = d.radius + env.beam_radius - (d.center - p).norm();
+                out.disc_beam = out.disc_beam.max(depth);
+            }
+        }
+    }
+    out
 }
 
 /// A least-squares fit of N(t) = N₀/(1 + t/τ_c).
