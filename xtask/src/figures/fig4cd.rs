@@ -1,0 +1,663 @@
+//! Fig. 4c–d: "storing" a room. A bucklebot at 𝓕 ≈ 380 and, for contrast, two free microbots
+//! among the 50 movable discs of `worlds/room_50_discs.toml` (600 × 600 mm, discs of radius
+//! 12.5 mm); the number N(t) of single discs plus clusters, its coagulation fit
+//! N(t) = N₀/(1 + t/τ_c) and the stored fraction 1 − N∞/N₀.
+//!
+//! **Runs.** The bucklebot is `System::bucklebot` on the beam [`paper::beam_for_force`] picks for
+//! 𝓕 ≈ 380 (the 0.102 mm shim, ℓ = 183 mm, λ = 0.246), settled on its noise-free arch
+//! (`launch::settled_bucklebot`) and placed at the room's centre (inside the discs' 80 mm
+//! keep-out circle) with a heading drawn from the run's seed. The two microbots are the same
+//! microbots without a beam (`System { bodies: [b, b], beams: [] }`, the same groups and time
+//! unit), placed 30 mm either side of the centre along a random direction with independent random
+//! headings. Both are noisy (D_r = 1/1.3 s per microbot, `BodyParams::from_groups`), stepped with
+//! `Stepper::step` at a fixed physical step; run r of curve k draws from the noise streams
+//! `(SEED + k, r, body)` and its initial conditions from SplitMix64(SEED + 64 k + r), so the
+//! figure does not depend on the number of threads (runs are independent rayon tasks).
+//!
+//! **Discs.** [`DISC_DRAG`] and [`DISC_MASS`] (see there): overdamped discs with half the
+//! microbot's drag. The world file's own `drag`/`mass` are replaced by these (its mass would be
+//! read by the stepper in units of γT_o, not of the microbot's M).
+//!
+//! **Clusters and fit** (`bucklebot_sim::clusters`): two discs belong to one cluster when the gap
+//! between their surfaces is below [`CLUSTER_GAP_MM`]; N counts the connected components. The
+//! ensemble mean N̄(t) is fitted by least squares over the whole run with N(t) = N₀/(1 + t/τ_c)
+//! (N₀ free). **N∞ is the late-time mean**: the mean of N̄ over the last quarter of the run
+//! ([`LATE_FRACTION`]); the stored fraction is 1 − N∞/N(0) with N(0) = 50, the measured initial
+//! count. The saturating form N∞ + (N₀ − N∞)/(1 + t/τ) is fitted too and its N∞ reported beside.
+//!
+//! Files: `n_t.csv` (every run, every sample), `mean.csv` (ensemble mean, spread and both fits),
+//! `fits.csv` (one row per curve and per run), `plot.svg` (N(t) and fits), `scene.svg` (the room
+//! at the end of the first bucklebot run and of the first microbot run, clusters coloured).
+
+use super::{Comparison, Ctx, Figure, FigureReport};
+use crate::output::{workspace_root, Result};
+use crate::paper::{self, PhysicalBeam};
+use crate::plot::{self, Axis, LegendPosition, Panel, Scene, Series, Shape, Style, PALETTE, REFERENCE};
+use bucklebot_contact::rng::SplitMix64;
+use bucklebot_contact::World;
+use bucklebot_microbot::Pose;
+use bucklebot_sim::clusters::{clusters, disc_overlaps, fit_coagulation, fit_saturating, Clusters};
+use bucklebot_sim::launch::settled_bucklebot;
+use bucklebot_sim::observables::beam_shape;
+use bucklebot_sim::{BodyParams, Environment, State, Stepper, StepperConfig, System};
+use nalgebra::Vector2;
+use rayon::prelude::*;
+use serde::Serialize;
+use serde_json::json;
+use std::f64::consts::PI;
+use std::time::Instant;
+
+/// The figure's registry entry.
+pub const FIGURE: Figure = Figure {
+    id: "fig4cd",
+    description: "storing a room: clusters N(t) of 50 movable discs pushed by a bucklebot (𝓕 ≈ 380) and by two microbots, coagulation fit and stored fraction",
+    run,
+};
+
+/// Seed of the figure (noise streams and initial conditions).
+const SEED: u64 = 0x4cd0;
+/// Target 𝓕 of the bucklebot (the paper's Fig. 4c–d).
+const TARGET_FORCE: f64 = 380.0;
+/// Two discs are in one cluster when their surfaces are closer than this, mm (our choice: a
+/// sixth of a disc radius, well above the penalty contact's penetration, ≪ the 5 mm initial
+/// spacing).
+pub const CLUSTER_GAP_MM: f64 = 2.0;
+/// Disc–floor drag in units of the microbot drag γ = F/V_f (**our choice**, the world file's
+/// default): a microbot pushing one disc alone moves at V_f/(1 + 0.5) ≈ 2/3 V_f.
+pub const DISC_DRAG: f64 = 0.5;
+/// Disc mass in units of the microbot mass M (**our choice**: 0, overdamped). Sliding on the
+/// floor a light cylinder stops within v/(μg) ≈ 50 ms (v ≈ 150 mm/s, μ ≈ 0.3), a few steps; an
+/// overdamped disc at rest is also exactly at rest in the stepper (no active-set cost).
+pub const DISC_MASS: f64 = 0.0;
+/// N∞ is the mean of N̄(t) over this last fraction of the run.
+pub const LATE_FRACTION: f64 = 0.25;
+/// Distance of each microbot from the room's centre at the start, mm.
+const MICROBOT_OFFSET_MM: f64 = 30.0;
+
+/// Sizes of the computation.
+#[derive(Debug, Clone, Serialize)]
+struct Plan {
+    /// Time step, s.
+    dt_s: f64,
+    /// Simulated time per run, s.
+    duration_s: f64,
+    /// Runs per curve.
+    runs: usize,
+    /// A sample every this many steps.
+    sample_every: usize,
+}
+
+impl Plan {
+    fn new(quick: bool) -> Self {
+        if let Ok(d) = std::env::var("FIG4CD_EXPLORE") {
+            let v: Vec<f64> = d.split(',').filter_map(|x| x.parse().ok()).collect();
+            return Self { dt_s: v[0], duration_s: v[1], runs: v[2] as usize, sample_every: v[3] as usize };
+        }
+        if quick {
+            Self { dt_s: 5e-3, duration_s: 3.0, runs: 1, sample_every: 20 }
+        } else {
+            Self { dt_s: 5e-3, duration_s: 150.0, runs: 5, sample_every: 40 }
+        }
+    }
+
+    fn sample_s(&self) -> f64 {
+        self.dt_s * self.sample_every as f64
+    }
+
+    fn samples(&self) -> usize {
+        (self.duration_s / self.sample_s()).round() as usize
+    }
+}
+
+/// The two curves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+enum Kind {
+    Bucklebot,
+    TwoMicrobots,
+}
+
+impl Kind {
+    fn label(self) -> &'static str {
+        match self {
+            Kind::Bucklebot => "bucklebot",
+            Kind::TwoMicrobots => "two microbots",
+        }
+    }
+
+    fn index(self) -> u64 {
+        match self {
+            Kind::Bucklebot => 0,
+            Kind::TwoMicrobots => 1,
+        }
+    }
+}
+
+/// What every run shares.
+struct Setup {
+    beam: PhysicalBeam,
+    body: BodyParams,
+    env: Environment,
+    room_mm: (Vector2<f64>, Vector2<f64>),
+    gap: f64,
+    l_mm: f64,
+}
+
+/// One sample of a run.
+#[derive(Debug, Clone, Serialize)]
+struct Sample {
+    curve: &'static str,
+    run: usize,
+    t_s: f64,
+    n: usize,
+    largest: usize,
+    clustered: usize,
+    /// Deepest overlap of a disc with anything, mm.
+    max_overlap_mm: f64,
+}
+
+/// One run.
+struct Record {
+    samples: Vec<Sample>,
+    final_state: State,
+    clusters: Clusters,
+    /// Deepest overlap over the samples, mm.
+    max_overlap_mm: f64,
+    /// Largest distance of a disc's edge beyond the room's walls over the samples, mm (≤ 0: inside).
+    max_outside_mm: f64,
+    steps: usize,
+    bridged: usize,
+    rejections: usize,
+    wall_s: f64,
+}
+
+fn load_setup() -> Result<Setup> {
+    let beam = paper::beam_for_force(TARGET_FORCE)?;
+    let g = &beam.groups;
+    let l_mm = beam.length_m * 1e3;
+    let file = World::from_file(workspace_root().join("worlds/room_50_discs.toml"))?;
+    let room_mm = file
+        .bounds()
+        .map(|b| (b.min, b.max))
+        .ok_or("worlds/room_50_discs.toml has no walls")?;
+    let mut world = file.in_beam_lengths(l_mm)?;
+    for d in &mut world.discs {
+        d.drag = DISC_DRAG;
+        d.mass = DISC_MASS / (g.zeta * g.zeta);
+    }
+    let env = Environment::for_lambda(world, g.lambda)?;
+    Ok(Setup { beam, body: BodyParams::from_groups(g), env, room_mm, gap: CLUSTER_GAP_MM / l_mm, l_mm })
+}
+
+/// Disc clusters of a state.
+fn state_clusters(setup: &Setup, state: &State) -> Result<Clusters> {
+    Ok(clusters(&setup.env.discs(state), setup.gap)?)
+}
+
+/// Largest distance of a disc's edge beyond the room, mm (negative: all inside).
+fn outside_mm(setup: &Setup, state: &State) -> f64 {
+    let (lo, hi) = setup.room_mm;
+    setup
+        .env
+        .discs(state)
+        .iter()
+        .map(|d| {
+            let (c, r) = (d.center * setup.l_mm, d.radius * setup.l_mm);
+            [lo.x - (c.x - r), (c.x + r) - hi.x, lo.y - (c.y - r), (c.y + r) - hi.y].into_iter().fold(f64::MIN, f64::max)
+        })
+        .fold(f64::MIN, f64::max)
+}
+
+fn simulate(setup: &Setup, kind: Kind, run: usize, plan: &Plan) -> Result<Record> {
+    let g = &setup.beam.groups;
+    let config = StepperConfig::default();
+    let center_mm = 0.5 * (setup.room_mm.0 + setup.room_mm.1);
+    let center = center_mm / setup.l_mm;
+    let mut rng = SplitMix64::new(SEED + 64 * kind.index() + run as u64);
+    let noise = Some((SEED + kind.index(), run as u64));
+    let (mut stepper, mut state) = match kind {
+        Kind::Bucklebot => {
+            let heading = rng.uniform(-PI, PI);
+            let settled = settled_bucklebot(setup.body, config, 30.0, center, heading)?;
+            let stepper = Stepper::new(System::bucklebot(setup.body), config, noise)?.with_environment(setup.env.clone());
+            let state = stepper.adopt(settled);
+            (stepper, state)
+        }
+        Kind::TwoMicrobots => {
+            let system = System { bodies: vec![setup.body; 2], beams: Vec::new() };
+            let mut stepper = Stepper::new(system, config, noise)?.with_environment(setup.env.clone());
+            let axis = rng.uniform(-PI, PI);
+            let offset = MICROBOT_OFFSET_MM / setup.l_mm * Vector2::new(axis.cos(), axis.sin());
+            let poses = vec![
+                Pose { position: center + offset, angle: rng.uniform(-PI, PI) },
+                Pose { position: center - offset, angle: rng.uniform(-PI, PI) },
+            ];
+            let state = stepper.initial_state(poses)?;
+            (stepper, state)
+        }
+    };
+    let dt = plan.dt_s / g.t_overdamped_s;
+    let start = Instant::now();
+    let mut samples = Vec::with_capacity(plan.samples() + 1);
+    let (mut max_overlap_mm, mut max_outside_mm) = (0.0f64, f64::MIN);
+    let mut record = |state: &State, stepper: &Stepper, k: usize| -> Result<()> {
+        let c = state_clusters(setup, state)?;
+        let overlap = disc_overlaps(stepper, state).max() * setup.l_mm;
+        max_overlap_mm = max_overlap_mm.max(overlap);
+        max_outside_mm = max_outside_mm.max(outside_mm(setup, state));
+        samples.push(Sample {
+            curve: kind.label(),
+            run,
+            t_s: k as f64 * plan.sample_s(),
+            n: c.count(),
+            largest: c.largest(),
+            clustered: c.clustered(),
+            max_overlap_mm: overlap,
+        });
+        Ok(())
+    };
+    record(&state, &stepper, 0)?;
+    for k in 1..=plan.samples() {
+        for _ in 0..plan.sample_every {
+            stepper.step(&mut state, dt).map_err(|e| {
+                format!("{} run {run} failed at t = {:.3} s: {e}", kind.label(), state.time * g.t_overdamped_s)
+            })?;
+        }
+        record(&state, &stepper, k)?;
+    }
+    let wall_s = start.elapsed().as_secs_f64();
+    let clusters = state_clusters(setup, &state)?;
+    Ok(Record {
+        samples,
+        clusters,
+        max_overlap_mm,
+        max_outside_mm,
+        steps: stepper.steps,
+        bridged: stepper.bridged_steps(),
+        rejections: stepper.contact_rejections(),
+        wall_s,
+        final_state: state,
+    })
+}
+
+/// One row of `mean.csv`.
+#[derive(Debug, Clone, Serialize)]
+struct MeanRow {
+    curve: &'static str,
+    t_s: f64,
+    n_mean: f64,
+    n_sd: f64,
+    runs: usize,
+    fit: f64,
+    saturating_fit: f64,
+}
+
+/// One row of `fits.csv`: the ensemble mean (`run` empty) or one run.
+#[derive(Debug, Clone, Serialize)]
+struct FitRow {
+    curve: &'static str,
+    run: Option<usize>,
+    n_initial: f64,
+    n0_fit: f64,
+    tau_c_s: f64,
+    fit_rms: f64,
+    n_inf_late_mean: f64,
+    stored_fraction: f64,
+    saturating_n0: f64,
+    saturating_n_inf: f64,
+    saturating_tau_s: f64,
+    saturating_rms: f64,
+    final_largest_cluster: usize,
+}
+
+/// The analysis of one curve.
+struct Curve {
+    kind: Kind,
+    rows: Vec<MeanRow>,
+    mean: FitRow,
+    per_run: Vec<FitRow>,
+    tau_runs_sd: f64,
+    stored_runs_sd: f64,
+}
+
+fn fit_row(kind: Kind, run: Option<usize>, t: &[f64], n: &[f64], largest: usize) -> Result<FitRow> {
+    let pure = fit_coagulation(t, n)?;
+    let sat = fit_saturating(t, n)?;
+    let late_from = t.last().copied().unwrap_or(0.0) * (1.0 - LATE_FRACTION);
+    let late: Vec<f64> = t.iter().zip(n).filter(|(ti, _)| **ti >= late_from - 1e-9).map(|(_, v)| *v).collect();
+    let n_inf = late.iter().sum::<f64>() / late.len().max(1) as f64;
+    let n_initial = n.first().copied().unwrap_or(f64::NAN);
+    Ok(FitRow {
+        curve: kind.label(),
+        run,
+        n_initial,
+        n0_fit: pure.n0,
+        tau_c_s: pure.tau,
+        fit_rms: pure.rms,
+        n_inf_late_mean: n_inf,
+        stored_fraction: 1.0 - n_inf / n_initial,
+        saturating_n0: sat.n0,
+        saturating_n_inf: sat.n_inf,
+        saturating_tau_s: sat.tau,
+        saturating_rms: sat.rms,
+        final_largest_cluster: largest,
+    })
+}
+
+fn sd(v: &[f64]) -> f64 {
+    if v.len() < 2 {
+        return f64::NAN;
+    }
+    let m = v.iter().sum::<f64>() / v.len() as f64;
+    (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
+}
+
+fn analyse(kind: Kind, records: &[&Record]) -> Result<Curve> {
+    let m = records.iter().map(|r| r.samples.len()).min().unwrap_or(0);
+    let t: Vec<f64> = records.first().map(|r| r.samples[..m].iter().map(|s| s.t_s).collect()).unwrap_or_default();
+    let mut mean = Vec::with_capacity(m);
+    let mut spread = Vec::with_capacity(m);
+    for k in 0..m {
+        let v: Vec<f64> = records.iter().map(|r| r.samples[k].n as f64).collect();
+        mean.push(v.iter().sum::<f64>() / v.len() as f64);
+        spread.push(sd(&v));
+    }
+    let largest = records.first().map_or(0, |r| r.clusters.largest());
+    let mean_fit = fit_row(kind, None, &t, &mean, largest)?;
+    let pure = fit_coagulation(&t, &mean)?;
+    let sat = fit_saturating(&t, &mean)?;
+    let mut per_run = Vec::new();
+    for (r, rec) in records.iter().enumerate() {
+        let n: Vec<f64> = rec.samples[..m].iter().map(|s| s.n as f64).collect();
+        per_run.push(fit_row(kind, Some(r), &t, &n, rec.clusters.largest())?);
+    }
+    let rows = (0..m)
+        .map(|k| MeanRow {
+            curve: kind.label(),
+            t_s: t[k],
+            n_mean: mean[k],
+            n_sd: spread[k],
+            runs: records.len(),
+            fit: pure.eval(t[k]),
+            saturating_fit: sat.eval(t[k]),
+        })
+        .collect();
+    let taus: Vec<f64> = per_run.iter().map(|f| f.tau_c_s).filter(|x| x.is_finite()).collect();
+    let stored: Vec<f64> = per_run.iter().map(|f| f.stored_fraction).collect();
+    Ok(Curve { kind, rows, mean: mean_fit, per_run, tau_runs_sd: sd(&taus), stored_runs_sd: sd(&stored) })
+}
+
+/// A disc as a polygon (mm, drawing coordinates).
+fn circle(center: Vector2<f64>, radius: f64) -> Vec<(f64, f64)> {
+    (0..24)
+        .map(|k| {
+            let a = 2.0 * PI * k as f64 / 24.0;
+            (center.x + radius * a.cos(), center.y + radius * a.sin())
+        })
+        .collect()
+}
+
+/// The room at the end of a run: walls, discs (clusters in colour, single discs grey), the bots.
+fn scene_shapes(setup: &Setup, stepper_system: &System, record: &Record, offset_x: f64) -> Result<Vec<Shape>> {
+    let mut shapes = Vec::new();
+    let l = setup.l_mm;
+    let shift = |p: Vector2<f64>| (p.x * l + offset_x, p.y * l);
+    for w in &setup.env.world().walls {
+        shapes.push(Shape::Line { points: vec![shift(w.a), shift(w.b)], color: REFERENCE, width: 2 });
+    }
+    let discs = setup.env.discs(&record.final_state);
+    let mut cluster_index = vec![usize::MAX; record.clusters.count()];
+    let mut next = 0;
+    for (d, &label) in discs.iter().zip(&record.clusters.labels) {
+        let (color, opacity) = if record.clusters.sizes[label] > 1 {
+            if cluster_index[label] == usize::MAX {
+                cluster_index[label] = next;
+                next += 1;
+            }
+            (PALETTE[2 + cluster_index[label] % 4], 0.6)
+        } else {
+            (plotters::style::RGBColor(150, 150, 150), 0.25)
+        };
+        let pts = circle(d.center * l, d.radius * l).into_iter().map(|(x, y)| (x + offset_x, y)).collect();
+        shapes.push(Shape::Polygon { points: pts, color, opacity });
+    }
+    let width = setup.env.microbot_width;
+    for (body, pose) in stepper_system.bodies.iter().zip(&record.final_state.poses) {
+        let cap = setup.env.capsule(body, pose);
+        let e = cap.direction();
+        let n = Vector2::new(-e.y, e.x);
+        let half = cap.half_length + cap.radius;
+        let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+            .iter()
+            .map(|&(a, b)| shift(pose.position + a * half * e + b * 0.5 * width * n))
+            .collect();
+        shapes.push(Shape::Polygon { points: corners, color: PALETTE[0], opacity: 0.5 });
+        shapes.push(Shape::Line { points: vec![shift(pose.position), shift(cap.front())], color: PALETTE[0], width: 3 });
+    }
+    Ok(shapes)
+}
+
+fn run(ctx: &Ctx) -> Result<FigureReport> {
+    let plan = Plan::new(ctx.quick);
+    let setup = load_setup()?;
+    let g = setup.beam.groups;
+    let kinds = [Kind::Bucklebot, Kind::TwoMicrobots];
+    let tasks: Vec<(Kind, usize)> = kinds.iter().flat_map(|&k| (0..plan.runs).map(move |r| (k, r))).collect();
+    let start = Instant::now();
+    let results: Vec<Result<Record>> = tasks.par_iter().map(|&(k, r)| simulate(&setup, k, r, &plan)).collect();
+    let simulation_s = start.elapsed().as_secs_f64();
+    let mut records: Vec<(Kind, Record)> = Vec::with_capacity(tasks.len());
+    for (&(k, _), res) in tasks.iter().zip(results) {
+        records.push((k, res?));
+    }
+    let of = |kind: Kind| -> Vec<&Record> { records.iter().filter(|(k, _)| *k == kind).map(|(_, r)| r).collect() };
+    let mut curves = Vec::new();
+    for kind in kinds {
+        curves.push(analyse(kind, &of(kind))?);
+    }
+    let samples: Vec<&Sample> = records.iter().flat_map(|(_, r)| r.samples.iter()).collect();
+    ctx.out.write_csv("n_t.csv", &samples)?;
+    let mean_rows: Vec<&MeanRow> = curves.iter().flat_map(|c| c.rows.iter()).collect();
+    ctx.out.write_csv("mean.csv", &mean_rows)?;
+    let fit_rows: Vec<&FitRow> = curves.iter().flat_map(|c| std::iter::once(&c.mean).chain(c.per_run.iter())).collect();
+    ctx.out.write_csv("fits.csv", &fit_rows)?;
+
+    // N(t): ensemble mean ± sd and the fits.
+    let mut series = Vec::new();
+    for (i, c) in curves.iter().enumerate() {
+        let color = PALETTE[i];
+        let f = &c.mean;
+        series.push(Series::new(
+            format!("{} (mean of {} runs)", c.kind.label(), c.per_run.len()),
+            c.rows.iter().map(|r| (r.t_s, r.n_mean)).collect(),
+            Style::Line,
+            color,
+        ));
+        if c.per_run.len() > 1 {
+            for sign in [-1.0, 1.0] {
+                series.push(Series {
+                    label: None,
+                    points: c.rows.iter().map(|r| (r.t_s, r.n_mean + sign * r.n_sd)).collect(),
+                    style: Style::Dashed,
+                    color,
+                });
+            }
+        }
+        series.push(Series::new(
+            format!("N₀/(1 + t/τ_c): N₀ = {:.1}, τ_c = {:.1} s", f.n0_fit, f.tau_c_s),
+            c.rows.iter().map(|r| (r.t_s, r.fit)).collect(),
+            Style::Dashed,
+            REFERENCE,
+        ));
+        series.push(Series::new(
+            format!("{}: N∞ = {:.1} (last {:.0} %), stored {:.0} %", c.kind.label(), f.n_inf_late_mean, 100.0 * LATE_FRACTION, 100.0 * f.stored_fraction),
+            vec![(plan.duration_s * (1.0 - LATE_FRACTION), f.n_inf_late_mean), (plan.duration_s, f.n_inf_late_mean)],
+            Style::Points,
+            color,
+        ));
+    }
+    let svg = plot::line_panels(
+        &[Panel {
+            title: format!(
+                "(d) number of single discs and clusters, 50 discs in a 600 mm room (gap < {CLUSTER_GAP_MM} mm; ± sd dashed)"
+            ),
+            x: Axis::linear("t (s)", 0.0, plan.duration_s),
+            y: Axis::linear("N", 0.0, 52.0),
+            series,
+            legend: LegendPosition::UpperRight,
+        }],
+        (1000, 600),
+    )?;
+    ctx.out.write_svg("plot.svg", &svg)?;
+
+    // The scene: end of the first run of each curve, side by side.
+    let first = |kind: Kind| records.iter().find(|(k, _)| *k == kind).map(|(_, r)| r);
+    let mut shapes = Vec::new();
+    let room_w = setup.room_mm.1.x - setup.room_mm.0.x;
+    if let Some(r) = first(Kind::Bucklebot) {
+        shapes.extend(scene_shapes(&setup, &System::bucklebot(setup.body), r, 0.0)?);
+        let bstepper = Stepper::new(System::bucklebot(setup.body), StepperConfig::default(), None)?;
+        let beam: Vec<(f64, f64)> = beam_shape(&bstepper, &r.final_state, 0, 41)
+            .iter()
+            .map(|p| (p.x * setup.l_mm, p.y * setup.l_mm))
+            .collect();
+        shapes.push(Shape::Line { points: beam, color: PALETTE[1], width: 2 });
+    }
+    if let Some(r) = first(Kind::TwoMicrobots) {
+        let system = System { bodies: vec![setup.body; 2], beams: Vec::new() };
+        shapes.extend(scene_shapes(&setup, &system, r, 1.15 * room_w)?);
+    }
+    let scene = plot::scene(
+        &Scene {
+            title: format!(
+                "(c) after {:.0} s, run 0: bucklebot 𝓕 = {:.0} (left), two microbots (right); clusters in colour, single discs grey",
+                plan.duration_s, g.force
+            ),
+            shapes,
+            scale_bar: Some((50.0, "50 mm".into())),
+            colour_bar: None,
+        },
+        (1200, 600),
+    )?;
+    ctx.out.write_svg("scene.svg", &scene)?;
+
+    // Comparison with the paper.
+    let (bb, mb) = (&curves[0], &curves[1]);
+    let quick_note = if ctx.quick { " (quick mode: a few seconds, one run — not comparable)" } else { "" };
+    let stored_note = |c: &Curve, paper: f64| {
+        format!(
+            "{}: N∞ = {:.1} is the mean of N̄ over the last {:.0} % of {:.0} s runs (runs' stored fractions ± {:.2} sd); the saturating fit gives N∞ = {:.1} (τ = {:.1} s). Discs: drag {DISC_DRAG} γ, overdamped, cluster gap {CLUSTER_GAP_MM} mm{quick_note}",
+            if (c.mean.stored_fraction - paper).abs() < 0.1 { "agrees within 0.1" } else { "differs" },
+            c.mean.n_inf_late_mean,
+            100.0 * LATE_FRACTION,
+            plan.duration_s,
+            c.stored_runs_sd,
+            c.mean.saturating_n_inf,
+            c.mean.saturating_tau_s
+        )
+    };
+    let tau_note = |c: &Curve, paper: f64| {
+        format!(
+            "{}: least squares of N₀/(1 + t/τ_c) on the mean of {} runs over [0, {:.0} s] (N₀ = {:.1} fitted; runs' τ_c ± {:.1} s sd). The paper's fit window is not stated{quick_note}",
+            if (c.mean.tau_c_s / paper - 1.0).abs() < 0.3 { "agrees within 30 %" } else { "differs" },
+            c.per_run.len(),
+            plan.duration_s,
+            c.mean.n0_fit,
+            c.tau_runs_sd
+        )
+    };
+    let comparison = vec![
+        Comparison::new("stored fraction 1 − N∞/N₀, bucklebot 𝓕 ≈ 380", "76 %", Some(0.76), bb.mean.stored_fraction, stored_note(bb, 0.76)),
+        Comparison::new("stored fraction 1 − N∞/N₀, two microbots", "38 %", Some(0.38), mb.mean.stored_fraction, stored_note(mb, 0.38)),
+        Comparison::new("coagulation time τ_c, bucklebot, s", "τ = 23.3 s", Some(23.3), bb.mean.tau_c_s, tau_note(bb, 23.3)),
+        Comparison::new("coagulation time τ_c, two microbots, s", "τ = 49 s", Some(49.0), mb.mean.tau_c_s, tau_note(mb, 49.0)),
+        Comparison::new(
+            "τ_c(two microbots) / τ_c(bucklebot)",
+            "49 / 23.3 ≈ 2.1: the bucklebot gathers faster",
+            Some(49.0 / 23.3),
+            mb.mean.tau_c_s / bb.mean.tau_c_s,
+            format!("ratio of the two fitted τ_c above{quick_note}"),
+        ),
+    ];
+
+    let all: Vec<&Record> = records.iter().map(|(_, r)| r).collect();
+    let physical_s = plan.duration_s;
+    let per_curve = |kind: Kind| {
+        let recs = of(kind);
+        let wall: f64 = recs.iter().map(|r| r.wall_s).sum();
+        json!({
+            "runs": recs.len(),
+            "steps": recs.iter().map(|r| r.steps).sum::<usize>(),
+            "bridged_steps": recs.iter().map(|r| r.bridged).sum::<usize>(),
+            "contact_rejections": recs.iter().map(|r| r.rejections).sum::<usize>(),
+            "wall_ms_per_physical_second": 1e3 * wall / (physical_s * recs.len().max(1) as f64),
+            "max_overlap_mm": recs.iter().map(|r| r.max_overlap_mm).fold(0.0, f64::max),
+            "max_disc_outside_room_mm": recs.iter().map(|r| r.max_outside_mm).fold(f64::MIN, f64::max),
+        })
+    };
+    Ok(FigureReport {
+        parameters: json!({
+            "plan": plan,
+            "sample_interval_s": plan.sample_s(),
+            "seed": SEED,
+            "world": "worlds/room_50_discs.toml",
+            "discs": setup.env.world().discs.len(),
+            "disc_radius_mm": setup.env.world().discs.first().map(|d| d.disc.radius * setup.l_mm),
+            "disc_drag_over_microbot_drag": DISC_DRAG,
+            "disc_mass_over_microbot_mass": DISC_MASS,
+            "cluster_gap_mm": CLUSTER_GAP_MM,
+            "late_fraction": LATE_FRACTION,
+            "n_inf": "mean of the ensemble-mean N over the last LATE_FRACTION of the run; stored fraction = 1 − N∞/N(0)",
+            "fit": "least squares on N of N₀/(1 + t/τ_c) over the whole run, N₀ and τ_c free (bucklebot_sim::clusters::fit_coagulation); also N∞ + (N₀ − N∞)/(1 + t/τ) (fit_saturating)",
+            "beam": setup.beam,
+            "target_force": TARGET_FORCE,
+            "microbot_offset_mm": MICROBOT_OFFSET_MM,
+            "initial_conditions": "bucklebot: settled noise-free arch at the room's centre, heading uniform in (−π, π]; microbots: ±30 mm from the centre along a uniform direction, independent uniform headings (SplitMix64(SEED + 64k + r))",
+            "noise": "D_r = 1/1.3 s per microbot (BodyParams::from_groups), streams (SEED + k, r, body)",
+            "contact": setup.env.world().params,
+        }),
+        solver: json!({
+            "stepper_config": StepperConfig::default(),
+            "method": "Stepper::step (backward Euler, monolithic Newton for the bots, then the discs' implicit solve) at a fixed physical step; failed steps split by the Brownian bridge",
+            "dt_s": plan.dt_s,
+            "dt_t_o": plan.dt_s / g.t_overdamped_s,
+            "threads": rayon::current_num_threads(),
+            "build_profile": if cfg!(debug_assertions) { "debug" } else { "release" },
+        }),
+        results: json!({
+            "fits": fit_rows,
+            "bucklebot": per_curve(Kind::Bucklebot),
+            "two_microbots": per_curve(Kind::TwoMicrobots),
+            "simulation_time_s": simulation_s,
+            "max_overlap_mm": all.iter().map(|r| r.max_overlap_mm).fold(0.0, f64::max),
+            "max_disc_outside_room_mm": all.iter().map(|r| r.max_outside_mm).fold(f64::MIN, f64::max),
+        }),
+        comparison,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn late_mean_and_stored_fraction() {
+        let t: Vec<f64> = (0..=100).map(f64::from).collect();
+        let n: Vec<f64> = t.iter().map(|&x| 12.0 + 38.0 / (1.0 + x / 10.0)).collect();
+        let row = fit_row(Kind::Bucklebot, None, &t, &n, 7).expect("fit");
+        // N(0) = 50 and the late mean over t ∈ [75, 100].
+        let late: Vec<f64> = n[75..].to_vec();
+        let expect = late.iter().sum::<f64>() / late.len() as f64;
+        assert!((row.n_inf_late_mean - expect).abs() < 1e-12);
+        assert!((row.stored_fraction - (1.0 - expect / 50.0)).abs() < 1e-12);
+        assert!((row.saturating_n_inf - 12.0).abs() < 1e-4 && (row.saturating_tau_s - 10.0).abs() < 1e-4);
+        assert_eq!(row.final_largest_cluster, 7);
+    }
+
+    #[test]
+    fn plan_samples_cover_the_run() {
+        for quick in [true, false] {
+            let p = Plan::new(quick);
+            assert!((p.samples() as f64 * p.sample_s() - p.duration_s).abs() < 1e-9);
+        }
+    }
+}
