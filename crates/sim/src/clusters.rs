@@ -159,13 +159,17 @@ pub struct DiscOverlaps {
     pub disc_wall: f64,
     /// A disc and a microbot's capsule.
     pub disc_microbot: f64,
-    /// A disc and a beam's contact chain (its interior nodes and the elements between them,
-    /// swollen by the beam radius, as the contact model sees the beam).
+    /// A disc and a beam node, as the contact model sees the beam: each interior node of the
+    /// Chebyshev grid is a disc of the beam's contact radius (`Environment::beam_radius`).
     pub disc_beam: f64,
+    /// A disc and the beam's chord polyline through its interior nodes (swollen by the contact
+    /// radius): between two nodes, where the contact model does not look, a disc can sag into the
+    /// chain by up to r − √(r² − h²/4) for a node spacing h.
+    pub disc_beam_chord: f64,
 }
 
 impl DiscOverlaps {
-    /// The deepest of all.
+    /// The deepest overlap the contact model sees (every field but `disc_beam_chord`).
     pub fn max(&self) -> f64 {
         self.disc_disc.max(self.disc_wall).max(self.disc_microbot).max(self.disc_beam)
     }
@@ -182,6 +186,7 @@ pub fn disc_overlaps(stepper: &Stepper, state: &State) -> DiscOverlaps {
         system.bodies.iter().zip(&state.poses).map(|(body, pose)| env.capsule(body, pose)).collect();
     let cum = cumulative_matrix(stepper.cheb());
     let chains = state_nodes(system, &cum, state);
+    let rb = env.beam_radius;
     for (i, d) in discs.iter().enumerate() {
         for other in &discs[i + 1..] {
             out.disc_disc = out.disc_disc.max(disc_disc(d, other).depth);
@@ -198,10 +203,12 @@ pub fn disc_overlaps(stepper: &Stepper, state: &State) -> DiscOverlaps {
                 continue;
             }
             let interior = &nodes[1..m - 1];
+            for p in interior {
+                out.disc_beam = out.disc_beam.max(d.radius + rb - (d.center - p).norm());
+            }
             for e in interior.windows(2) {
                 let p = point_segment(d.center, &Segment::new(e[0], e[1])).point;
-                let depth = d.radius + env.beam_radius - (d.center - p).norm();
-                out.disc_beam = out.disc_beam.max(depth);
+                out.disc_beam_chord = out.disc_beam_chord.max(d.radius + rb - (d.center - p).norm());
             }
         }
     }

@@ -38,7 +38,7 @@ use bucklebot_contact::World;
 use bucklebot_microbot::Pose;
 use bucklebot_sim::clusters::{clusters, disc_overlaps, fit_coagulation, fit_saturating, Clusters};
 use bucklebot_sim::launch::settled_bucklebot;
-use bucklebot_sim::observables::beam_shape;
+use bucklebot_sim::observables::{beam_shape, center_of_mass};
 use bucklebot_sim::{BodyParams, Environment, State, Stepper, StepperConfig, System};
 use nalgebra::Vector2;
 use rayon::prelude::*;
@@ -71,6 +71,11 @@ pub const DISC_DRAG: f64 = 0.5;
 pub const DISC_MASS: f64 = 0.0;
 /// N∞ is the mean of N̄(t) over this last fraction of the run.
 pub const LATE_FRACTION: f64 = 0.25;
+/// Chebyshev degree of the beam (**our choice**, above the default 14): beam–disc contact acts
+/// at the nodes, and the widest node spacing, ≈ π/(2·degree) ℓ at mid-beam, must not exceed a
+/// disc's radius (12.5 mm = 0.068 ℓ) or a disc can sit between two nodes with the beam's chord
+/// through it (up to 5 mm deep at degree 14) and be pushed through the beam: π/(2·24) = 0.065 ℓ.
+pub const BEAM_DEGREE: usize = 24;
 /// Distance of each microbot from the room's centre at the start, mm.
 const MICROBOT_OFFSET_MM: f64 = 30.0;
 
@@ -90,13 +95,13 @@ struct Plan {
 impl Plan {
     fn new(quick: bool) -> Self {
         if let Ok(d) = std::env::var("FIG4CD_EXPLORE") {
-            let v: Vec<f64> = d.split(',').filter_map(|x| x.parse().ok()).collect();
+            let v: Vec<f64> = d.split(',').filter_map(|x: &str| x.parse().ok()).collect();
             return Self { dt_s: v[0], duration_s: v[1], runs: v[2] as usize, sample_every: v[3] as usize };
         }
         if quick {
             Self { dt_s: 5e-3, duration_s: 3.0, runs: 1, sample_every: 20 }
         } else {
-            Self { dt_s: 5e-3, duration_s: 150.0, runs: 5, sample_every: 40 }
+            Self { dt_s: 5e-3, duration_s: 120.0, runs: 5, sample_every: 40 }
         }
     }
 
@@ -153,6 +158,12 @@ struct Sample {
     clustered: usize,
     /// Deepest overlap of a disc with anything, mm.
     max_overlap_mm: f64,
+    /// Whether a microbot touches a wall.
+    at_wall: bool,
+    /// Mean of the microbot centres, mm.
+    x_mm: f64,
+    /// Mean of the microbot centres, mm.
+    y_mm: f64,
 }
 
 /// One run.
@@ -160,14 +171,21 @@ struct Record {
     samples: Vec<Sample>,
     final_state: State,
     clusters: Clusters,
-    /// Deepest overlap over the samples, mm.
+    /// Deepest overlap over the samples (as the contact model sees the shapes), mm.
     max_overlap_mm: f64,
+    /// Deepest overlap of a disc with the beam's chord between nodes over the samples, mm.
+    max_chord_mm: f64,
     /// Largest distance of a disc's edge beyond the room's walls over the samples, mm (≤ 0: inside).
     max_outside_mm: f64,
     steps: usize,
     bridged: usize,
     rejections: usize,
     wall_s: f64,
+    /// Physical time simulated, s (less than the plan's if the run failed).
+    simulated_s: f64,
+    /// Why the run stopped early: a step failed even split down to Δt·2⁻²⁰ (the samples up to
+    /// then are kept).
+    failure: Option<String>,
 }
 
 fn load_setup() -> Result<Setup> {
@@ -180,12 +198,21 @@ fn load_setup() -> Result<Setup> {
         .map(|b| (b.min, b.max))
         .ok_or("worlds/room_50_discs.toml has no walls")?;
     let mut world = file.in_beam_lengths(l_mm)?;
+    let knob = |name: &str, default: f64| std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(default);
     for d in &mut world.discs {
-        d.drag = DISC_DRAG;
-        d.mass = DISC_MASS / (g.zeta * g.zeta);
+        d.drag = knob("FIG4CD_DRAG", DISC_DRAG);
+        d.mass = knob("FIG4CD_MASS", DISC_MASS) / (g.zeta * g.zeta);
     }
+    let f = &mut world.params.friction;
+    f.beam_disc = knob("FIG4CD_MU_BD", f.beam_disc);
+    f.microbot_disc = knob("FIG4CD_MU_MD", f.microbot_disc);
     let env = Environment::for_lambda(world, g.lambda)?;
     Ok(Setup { beam, body: BodyParams::from_groups(g), env, room_mm, gap: CLUSTER_GAP_MM / l_mm, l_mm })
+}
+
+/// The stepper settings of every run: the default with [`BEAM_DEGREE`].
+fn stepper_config() -> StepperConfig {
+    StepperConfig { degree: BEAM_DEGREE, ..StepperConfig::default() }
 }
 
 /// Disc clusters of a state.
@@ -209,7 +236,7 @@ fn outside_mm(setup: &Setup, state: &State) -> f64 {
 
 fn simulate(setup: &Setup, kind: Kind, run: usize, plan: &Plan) -> Result<Record> {
     let g = &setup.beam.groups;
-    let config = StepperConfig::default();
+    let config = stepper_config();
     let center_mm = 0.5 * (setup.room_mm.0 + setup.room_mm.1);
     let center = center_mm / setup.l_mm;
     let mut rng = SplitMix64::new(SEED + 64 * kind.index() + run as u64);
@@ -238,12 +265,17 @@ fn simulate(setup: &Setup, kind: Kind, run: usize, plan: &Plan) -> Result<Record
     let dt = plan.dt_s / g.t_overdamped_s;
     let start = Instant::now();
     let mut samples = Vec::with_capacity(plan.samples() + 1);
-    let (mut max_overlap_mm, mut max_outside_mm) = (0.0f64, f64::MIN);
+    let (mut max_overlap_mm, mut max_outside_mm, mut max_chord_mm) = (0.0f64, f64::MIN, 0.0f64);
     let mut record = |state: &State, stepper: &Stepper, k: usize| -> Result<()> {
         let c = state_clusters(setup, state)?;
-        let overlap = disc_overlaps(stepper, state).max() * setup.l_mm;
+        let o = disc_overlaps(stepper, state);
+        let overlap = o.max() * setup.l_mm;
         max_overlap_mm = max_overlap_mm.max(overlap);
+        max_chord_mm = max_chord_mm.max(o.disc_beam_chord * setup.l_mm);
         max_outside_mm = max_outside_mm.max(outside_mm(setup, state));
+        let system = stepper.system();
+        let at_wall = system.bodies.iter().zip(&state.poses).any(|(b, p)| setup.env.touches_wall(b, p));
+        let com = center_of_mass(state) * setup.l_mm;
         samples.push(Sample {
             curve: kind.label(),
             run,
@@ -252,29 +284,38 @@ fn simulate(setup: &Setup, kind: Kind, run: usize, plan: &Plan) -> Result<Record
             largest: c.largest(),
             clustered: c.clustered(),
             max_overlap_mm: overlap,
+            at_wall,
+            x_mm: com.x,
+            y_mm: com.y,
         });
         Ok(())
     };
     record(&state, &stepper, 0)?;
-    for k in 1..=plan.samples() {
+    let mut failure = None;
+    'run: for k in 1..=plan.samples() {
         for _ in 0..plan.sample_every {
-            stepper.step(&mut state, dt).map_err(|e| {
-                format!("{} run {run} failed at t = {:.3} s: {e}", kind.label(), state.time * g.t_overdamped_s)
-            })?;
+            if let Err(e) = stepper.step(&mut state, dt) {
+                failure = Some(format!("failed at t = {:.3} s: {e}", state.time * g.t_overdamped_s));
+                break 'run;
+            }
         }
         record(&state, &stepper, k)?;
     }
     let wall_s = start.elapsed().as_secs_f64();
+    let simulated_s = state.time * g.t_overdamped_s;
     let clusters = state_clusters(setup, &state)?;
     Ok(Record {
         samples,
         clusters,
         max_overlap_mm,
+        max_chord_mm,
         max_outside_mm,
         steps: stepper.steps,
         bridged: stepper.bridged_steps(),
         rejections: stepper.contact_rejections(),
         wall_s,
+        simulated_s,
+        failure,
         final_state: state,
     })
 }
@@ -351,15 +392,22 @@ fn sd(v: &[f64]) -> f64 {
     (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
 }
 
-fn analyse(kind: Kind, records: &[&Record]) -> Result<Curve> {
-    let m = records.iter().map(|r| r.samples.len()).min().unwrap_or(0);
-    let t: Vec<f64> = records.first().map(|r| r.samples[..m].iter().map(|s| s.t_s).collect()).unwrap_or_default();
+fn analyse(kind: Kind, records: &[&Record], plan: &Plan) -> Result<Curve> {
+    // Sample k of every run that reached it (a failed run stops early).
+    let m = plan.samples() + 1;
+    let mut t = Vec::with_capacity(m);
     let mut mean = Vec::with_capacity(m);
     let mut spread = Vec::with_capacity(m);
+    let mut counts = Vec::with_capacity(m);
     for k in 0..m {
-        let v: Vec<f64> = records.iter().map(|r| r.samples[k].n as f64).collect();
+        let v: Vec<f64> = records.iter().filter_map(|r| r.samples.get(k)).map(|s| s.n as f64).collect();
+        if v.is_empty() {
+            break;
+        }
+        t.push(k as f64 * plan.sample_s());
         mean.push(v.iter().sum::<f64>() / v.len() as f64);
         spread.push(sd(&v));
+        counts.push(v.len());
     }
     let largest = records.first().map_or(0, |r| r.clusters.largest());
     let mean_fit = fit_row(kind, None, &t, &mean, largest)?;
@@ -367,16 +415,19 @@ fn analyse(kind: Kind, records: &[&Record]) -> Result<Curve> {
     let sat = fit_saturating(&t, &mean)?;
     let mut per_run = Vec::new();
     for (r, rec) in records.iter().enumerate() {
-        let n: Vec<f64> = rec.samples[..m].iter().map(|s| s.n as f64).collect();
-        per_run.push(fit_row(kind, Some(r), &t, &n, rec.clusters.largest())?);
+        let tr: Vec<f64> = rec.samples.iter().map(|s| s.t_s).collect();
+        let n: Vec<f64> = rec.samples.iter().map(|s| s.n as f64).collect();
+        if tr.len() >= 3 {
+            per_run.push(fit_row(kind, Some(r), &tr, &n, rec.clusters.largest())?);
+        }
     }
-    let rows = (0..m)
+    let rows = (0..t.len())
         .map(|k| MeanRow {
             curve: kind.label(),
             t_s: t[k],
             n_mean: mean[k],
             n_sd: spread[k],
-            runs: records.len(),
+            runs: counts[k],
             fit: pure.eval(t[k]),
             saturating_fit: sat.eval(t[k]),
         })
@@ -384,6 +435,24 @@ fn analyse(kind: Kind, records: &[&Record]) -> Result<Curve> {
     let taus: Vec<f64> = per_run.iter().map(|f| f.tau_c_s).filter(|x| x.is_finite()).collect();
     let stored: Vec<f64> = per_run.iter().map(|f| f.stored_fraction).collect();
     Ok(Curve { kind, rows, mean: mean_fit, per_run, tau_runs_sd: sd(&taus), stored_runs_sd: sd(&stored) })
+}
+
+/// Fraction of the samples at which a microbot touches a wall.
+fn wall_fraction(records: &[&Record]) -> f64 {
+    let (at, all) = records.iter().flat_map(|r| &r.samples).fold((0usize, 0usize), |(a, n), s| (a + s.at_wall as usize, n + 1));
+    at as f64 / all.max(1) as f64
+}
+
+/// Mean speed of the microbots' centre over the samples, mm/s.
+fn mean_speed(records: &[&Record], sample_s: f64) -> f64 {
+    let (mut sum, mut count) = (0.0, 0usize);
+    for r in records {
+        for w in r.samples.windows(2) {
+            sum += ((w[1].x_mm - w[0].x_mm).powi(2) + (w[1].y_mm - w[0].y_mm).powi(2)).sqrt() / sample_s;
+            count += 1;
+        }
+    }
+    sum / count.max(1) as f64
 }
 
 /// A disc as a polygon (mm, drawing coordinates).
@@ -452,7 +521,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     let of = |kind: Kind| -> Vec<&Record> { records.iter().filter(|(k, _)| *k == kind).map(|(_, r)| r).collect() };
     let mut curves = Vec::new();
     for kind in kinds {
-        curves.push(analyse(kind, &of(kind))?);
+        curves.push(analyse(kind, &of(kind), &plan)?);
     }
     let samples: Vec<&Sample> = records.iter().flat_map(|(_, r)| r.samples.iter()).collect();
     ctx.out.write_csv("n_t.csv", &samples)?;
@@ -515,7 +584,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     let room_w = setup.room_mm.1.x - setup.room_mm.0.x;
     if let Some(r) = first(Kind::Bucklebot) {
         shapes.extend(scene_shapes(&setup, &System::bucklebot(setup.body), r, 0.0)?);
-        let bstepper = Stepper::new(System::bucklebot(setup.body), StepperConfig::default(), None)?;
+        let bstepper = Stepper::new(System::bucklebot(setup.body), stepper_config(), None)?;
         let beam: Vec<(f64, f64)> = beam_shape(&bstepper, &r.final_state, 0, 41)
             .iter()
             .map(|p| (p.x * setup.l_mm, p.y * setup.l_mm))
@@ -542,7 +611,12 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
 
     // Comparison with the paper.
     let (bb, mb) = (&curves[0], &curves[1]);
-    let quick_note = if ctx.quick { " (quick mode: a few seconds, one run — not comparable)" } else { "" };
+    let failed: usize = records.iter().filter(|(_, r)| r.failure.is_some()).count();
+    let quick_note = format!(
+        "{}{}",
+        if failed > 0 { format!("; {failed} run(s) stopped early on a failed step, their samples kept up to then (results.*.failed_runs)") } else { String::new() },
+        if ctx.quick { " (quick mode: a few seconds, one run — not comparable)" } else { "" }
+    );
     let stored_note = |c: &Curve, paper: f64| {
         format!(
             "{}: N∞ = {:.1} is the mean of N̄ over the last {:.0} % of {:.0} s runs (runs' stored fractions ± {:.2} sd); the saturating fit gives N∞ = {:.1} (τ = {:.1} s). Discs: drag {DISC_DRAG} γ, overdamped, cluster gap {CLUSTER_GAP_MM} mm{quick_note}",
@@ -580,7 +654,6 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     ];
 
     let all: Vec<&Record> = records.iter().map(|(_, r)| r).collect();
-    let physical_s = plan.duration_s;
     let per_curve = |kind: Kind| {
         let recs = of(kind);
         let wall: f64 = recs.iter().map(|r| r.wall_s).sum();
@@ -589,9 +662,13 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             "steps": recs.iter().map(|r| r.steps).sum::<usize>(),
             "bridged_steps": recs.iter().map(|r| r.bridged).sum::<usize>(),
             "contact_rejections": recs.iter().map(|r| r.rejections).sum::<usize>(),
-            "wall_ms_per_physical_second": 1e3 * wall / (physical_s * recs.len().max(1) as f64),
+            "wall_ms_per_physical_second": 1e3 * wall / recs.iter().map(|r| r.simulated_s).sum::<f64>().max(1e-12),
+            "failed_runs": recs.iter().filter_map(|r| r.failure.as_ref().map(|f| format!("{}: {f}", r.samples.first().map_or(0, |s| s.run)))).collect::<Vec<_>>(),
             "max_overlap_mm": recs.iter().map(|r| r.max_overlap_mm).fold(0.0, f64::max),
+            "max_beam_chord_overlap_mm": recs.iter().map(|r| r.max_chord_mm).fold(0.0, f64::max),
             "max_disc_outside_room_mm": recs.iter().map(|r| r.max_outside_mm).fold(f64::MIN, f64::max),
+            "wall_contact_fraction": wall_fraction(&recs),
+            "mean_speed_mm_s": mean_speed(&recs, plan.sample_s()),
         })
     };
     Ok(FigureReport {
@@ -616,7 +693,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             "contact": setup.env.world().params,
         }),
         solver: json!({
-            "stepper_config": StepperConfig::default(),
+            "stepper_config": stepper_config(),
             "method": "Stepper::step (backward Euler, monolithic Newton for the bots, then the discs' implicit solve) at a fixed physical step; failed steps split by the Brownian bridge",
             "dt_s": plan.dt_s,
             "dt_t_o": plan.dt_s / g.t_overdamped_s,
