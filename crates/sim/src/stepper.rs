@@ -470,7 +470,15 @@ impl Stepper {
     fn solve_step(&mut self, state: &mut State, dt: f64) -> Result<SolverStats, StepFailure> {
         if let Some(env) = &self.env {
             self.old_nodes = contact::state_nodes(&self.system, &self.cum, state);
+            // The bots see each disc where its last velocity takes it: a disc held at its old
+            // position would stall a bot pushing it (the penalty force balances the drive and the
+            // disc then moves by the penetration only, 𝓕/k per step: a push at 0.5 % of
+            // 𝓕/(1 + γ_d) at 𝓕 = 60, k = 4·10⁶, Δt = 0.01/𝓕). With the prediction a steady push
+            // runs at 𝓕/(1 + γ_d), reached over about kΔt/(1 + γ_d) steps.
             self.old_discs = env.discs(state);
+            for (d, v) in self.old_discs.iter_mut().zip(&state.disc_velocities) {
+                d.center += dt * v;
+            }
         }
         let options = NewtonOptions {
             tol: self.config.tol,
