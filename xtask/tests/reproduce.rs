@@ -7,7 +7,7 @@ use std::process::{Command, Output};
 use std::sync::OnceLock;
 
 /// Every figure of the default run.
-const ALL: [&str; 5] = ["fig2a", "fig2bc", "fig2d", "fig3b-model", "figS"];
+const ALL: [&str; 6] = ["fig2a", "fig2bc", "fig2d", "fig3b-model", "figS", "fig4cd"];
 
 fn xtask(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_xtask")).args(args).output().expect("run xtask")
@@ -303,4 +303,36 @@ fn fig3b_model_fits_finite_exponents_and_finds_the_onset() {
     assert!(header.iter().any(|h| h == "time_l_over_vf"));
     let (_, stability) = read_csv(&out.join("fig3b-model/stability.csv"));
     assert!(!stability.is_empty());
+}
+
+#[test]
+fn fig4cd_counts_clusters_of_50_discs_and_fits_both_curves() {
+    let out = &quick_run().0;
+    let (header, rows) = read_csv(&out.join("fig4cd/n_t.csv"));
+    for name in ["curve", "run", "t_s", "n", "largest", "clustered", "max_overlap_mm", "at_wall"] {
+        assert!(header.iter().any(|h| h == name), "n_t.csv lacks {name}: {header:?}");
+    }
+    let n = column(&header, &rows, "n");
+    let t = column(&header, &rows, "t_s");
+    assert!(n.iter().all(|&v| (1.0..=50.0).contains(&v)), "{n:?}");
+    // Every run starts from the 50 separate discs of the world file.
+    for (ti, ni) in t.iter().zip(&n) {
+        if *ti == 0.0 {
+            assert_eq!(*ni, 50.0);
+        }
+    }
+    let (header, rows) = read_csv(&out.join("fig4cd/fits.csv"));
+    let curves: Vec<&str> = rows.iter().map(|r| r.get(0).unwrap()).collect();
+    assert!(curves.contains(&"bucklebot") && curves.contains(&"two microbots"), "{curves:?}");
+    let stored = column(&header, &rows, "stored_fraction");
+    assert!(stored.iter().all(|s| (0.0..=1.0).contains(s)), "{stored:?}");
+    let results = &meta("fig4cd")["results"];
+    for curve in ["bucklebot", "two_microbots"] {
+        let r = &results[curve];
+        assert!(r["max_overlap_mm"].as_f64().is_some_and(|d| (0.0..2.0).contains(&d)), "{curve}: {r}");
+        assert!(r["max_disc_outside_room_mm"].as_f64().is_some_and(|d| d < 0.2), "{curve}: {r}");
+        assert!(r["wall_ms_per_physical_second"].as_f64().is_some_and(|v| v > 0.0), "{curve}: {r}");
+    }
+    let svg = std::fs::read_to_string(out.join("fig4cd/scene.svg")).unwrap();
+    assert!(svg.contains("50 mm") && svg.contains("<polygon"));
 }

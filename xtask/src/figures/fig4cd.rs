@@ -10,13 +10,18 @@
 //! microbots without a beam (`System { bodies: [b, b], beams: [] }`, the same groups and time
 //! unit), placed 30 mm either side of the centre along a random direction with independent random
 //! headings. Both are noisy (D_r = 1/1.3 s per microbot, `BodyParams::from_groups`), stepped with
-//! `Stepper::step` at a fixed physical step; run r of curve k draws from the noise streams
+//! `Stepper::step` at a fixed physical step of 5 ms; run r of curve k draws from the noise streams
 //! `(SEED + k, r, body)` and its initial conditions from SplitMix64(SEED + 64 k + r), so the
-//! figure does not depend on the number of threads (runs are independent rayon tasks).
+//! figure does not depend on the number of threads (runs are independent rayon tasks). The beam
+//! has degree [`BEAM_DEGREE`] (24, see there). A run whose step fails even when split down to
+//! Δt·2⁻²⁰ stops there; its samples up to then are kept, the ensemble mean at a time averages the
+//! runs that reached it, and `meta.json` lists the failures.
 //!
 //! **Discs.** [`DISC_DRAG`] and [`DISC_MASS`] (see there): overdamped discs with half the
-//! microbot's drag. The world file's own `drag`/`mass` are replaced by these (its mass would be
-//! read by the stepper in units of γT_o, not of the microbot's M).
+//! microbot's drag, not calibrated on the paper. The world file's own `drag`/`mass` are replaced
+//! by these (its mass would be read by the stepper in units of γT_o, not of the microbot's M:
+//! ζ⁻² converts). The bots see a disc where its last velocity takes it (the stepper's
+//! prediction), so a pushed disc moves with its pusher at 𝓕/(1 + γ_d).
 //!
 //! **Clusters and fit** (`bucklebot_sim::clusters`): two discs belong to one cluster when the gap
 //! between their surfaces is below [`CLUSTER_GAP_MM`]; N counts the connected components. The
@@ -24,6 +29,13 @@
 //! (N₀ free). **N∞ is the late-time mean**: the mean of N̄ over the last quarter of the run
 //! ([`LATE_FRACTION`]); the stored fraction is 1 − N∞/N(0) with N(0) = 50, the measured initial
 //! count. The saturating form N∞ + (N₀ − N∞)/(1 + t/τ) is fitted too and its N∞ reported beside.
+//! Each run is fitted alone as well (spread of τ_c and of the stored fraction).
+//!
+//! **Checks and diagnostics** (`results` of `meta.json`): the deepest overlap any disc has with a
+//! disc, wall, microbot or beam node, and with the beam's chord between nodes, at the samples;
+//! how far a disc's edge gets beyond the walls; the bots' mean speed and the fraction of samples
+//! with a microbot at a wall; steps, split steps, contact rejections and the wall time per
+//! physical second.
 //!
 //! Files: `n_t.csv` (every run, every sample), `mean.csv` (ensemble mean, spread and both fits),
 //! `fits.csv` (one row per curve and per run), `plot.svg` (N(t) and fits), `scene.svg` (the room
@@ -94,10 +106,6 @@ struct Plan {
 
 impl Plan {
     fn new(quick: bool) -> Self {
-        if let Ok(d) = std::env::var("FIG4CD_EXPLORE") {
-            let v: Vec<f64> = d.split(',').filter_map(|x: &str| x.parse().ok()).collect();
-            return Self { dt_s: v[0], duration_s: v[1], runs: v[2] as usize, sample_every: v[3] as usize };
-        }
         if quick {
             Self { dt_s: 5e-3, duration_s: 3.0, runs: 1, sample_every: 20 }
         } else {
@@ -198,14 +206,10 @@ fn load_setup() -> Result<Setup> {
         .map(|b| (b.min, b.max))
         .ok_or("worlds/room_50_discs.toml has no walls")?;
     let mut world = file.in_beam_lengths(l_mm)?;
-    let knob = |name: &str, default: f64| std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(default);
     for d in &mut world.discs {
-        d.drag = knob("FIG4CD_DRAG", DISC_DRAG);
-        d.mass = knob("FIG4CD_MASS", DISC_MASS) / (g.zeta * g.zeta);
+        d.drag = DISC_DRAG;
+        d.mass = DISC_MASS / (g.zeta * g.zeta);
     }
-    let f = &mut world.params.friction;
-    f.beam_disc = knob("FIG4CD_MU_BD", f.beam_disc);
-    f.microbot_disc = knob("FIG4CD_MU_MD", f.microbot_disc);
     let env = Environment::for_lambda(world, g.lambda)?;
     Ok(Setup { beam, body: BodyParams::from_groups(g), env, room_mm, gap: CLUSTER_GAP_MM / l_mm, l_mm })
 }
@@ -617,21 +621,31 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         if failed > 0 { format!("; {failed} run(s) stopped early on a failed step, their samples kept up to then (results.*.failed_runs)") } else { String::new() },
         if ctx.quick { " (quick mode: a few seconds, one run — not comparable)" } else { "" }
     );
+    let motion = |kind: Kind| {
+        let recs = of(kind);
+        format!(
+            "the {} moved at {:.0} mm/s on average (centre of the microbots) with a microbot at a wall in {:.0} % of the samples",
+            kind.label(),
+            mean_speed(&recs, plan.sample_s()),
+            100.0 * wall_fraction(&recs)
+        )
+    };
     let stored_note = |c: &Curve, paper: f64| {
         format!(
-            "{}: N∞ = {:.1} is the mean of N̄ over the last {:.0} % of {:.0} s runs (runs' stored fractions ± {:.2} sd); the saturating fit gives N∞ = {:.1} (τ = {:.1} s). Discs: drag {DISC_DRAG} γ, overdamped, cluster gap {CLUSTER_GAP_MM} mm{quick_note}",
+            "{}: N∞ = {:.1} is the mean of N̄ over the last {:.0} % of {:.0} s runs (runs' stored fractions ± {:.2} sd); the saturating fit gives N∞ = {:.1} (τ = {:.1} s). {}. Discs: drag {DISC_DRAG} γ, overdamped, cluster gap {CLUSTER_GAP_MM} mm; not calibrated on the paper{quick_note}",
             if (c.mean.stored_fraction - paper).abs() < 0.1 { "agrees within 0.1" } else { "differs" },
             c.mean.n_inf_late_mean,
             100.0 * LATE_FRACTION,
             plan.duration_s,
             c.stored_runs_sd,
             c.mean.saturating_n_inf,
-            c.mean.saturating_tau_s
+            c.mean.saturating_tau_s,
+            motion(c.kind)
         )
     };
     let tau_note = |c: &Curve, paper: f64| {
         format!(
-            "{}: least squares of N₀/(1 + t/τ_c) on the mean of {} runs over [0, {:.0} s] (N₀ = {:.1} fitted; runs' τ_c ± {:.1} s sd). The paper's fit window is not stated{quick_note}",
+            "{}: least squares of N₀/(1 + t/τ_c) on the mean of {} runs over [0, {:.0} s] (N₀ = {:.1} fitted; runs' τ_c ± {:.1} s sd); the paper's fit window is not stated. Our bots gather much more slowly than the paper's; what the model sets by default and may matter: the beam slides on discs without friction (μ = 0, the stepper's default for conditioning), so discs slide off the convex front of the arch instead of being carried; discs stop the moment they are let go (overdamped); microbot–disc μ = 0.2; the paper's criterion for 'connected' is not stated{quick_note}",
             if (c.mean.tau_c_s / paper - 1.0).abs() < 0.3 { "agrees within 30 %" } else { "differs" },
             c.per_run.len(),
             plan.duration_s,
@@ -649,7 +663,10 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             "49 / 23.3 ≈ 2.1: the bucklebot gathers faster",
             Some(49.0 / 23.3),
             mb.mean.tau_c_s / bb.mean.tau_c_s,
-            format!("ratio of the two fitted τ_c above{quick_note}"),
+            format!(
+                "{}: ratio of the two fitted τ_c above{quick_note}",
+                if mb.mean.tau_c_s > bb.mean.tau_c_s { "the order agrees (the bucklebot gathers faster)" } else { "the order differs" }
+            ),
         ),
     ];
 
