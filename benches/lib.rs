@@ -125,12 +125,15 @@ pub fn paper_bucklebot(force: f64) -> (bucklebot_sim::BodyParams, bucklebot_micr
 pub const DISC_ROOM_FORCE: f64 = 380.0;
 /// Physical time step of the disc-room case, s (the step of `xtask reproduce fig4cd`).
 pub const DISC_ROOM_DT_S: f64 = 5e-3;
+/// Chebyshev degree of the beam in the disc room (as `xtask reproduce fig4cd`: the widest node
+/// spacing, π/(2·24) ℓ, below the disc radius, 0.068 ℓ).
+pub const DISC_ROOM_DEGREE: usize = 24;
 
 /// A noisy bucklebot of the paper's microbots among the 50 movable discs of
 /// `worlds/room_50_discs.toml` (600 × 600 mm), set up as `xtask reproduce fig4cd` does: the
 /// thinnest shim (0.102 mm) with ℓ = √(𝓕B/F) rounded to a mm (the shim `paper::beam_for_force`
-/// picks at 𝓕 ≈ 380), discs with the drag and mass given here, the bucklebot settled on its arch
-/// and started at the room's centre.
+/// picks at 𝓕 ≈ 380), beam degree [`DISC_ROOM_DEGREE`], discs with the drag and mass given here,
+/// the bucklebot settled on its arch and started at the room's centre.
 #[derive(Debug)]
 pub struct DiscRoom {
     /// The stepper (noise stream `(seed, 0)`), in the room.
@@ -163,7 +166,8 @@ impl DiscRoom {
         let length_mm = ((force * b / spec.active_force_n).sqrt() * 1e3).round();
         let groups = spec.groups(length_mm * 1e-3, b)?;
         let world = bucklebot_contact::paper::room_50_discs()?.in_beam_lengths(length_mm)?;
-        Self::in_world(groups, world, bucklebot_sim::StepperConfig::default(), disc_drag, disc_mass, seed, heading)
+        let config = bucklebot_sim::StepperConfig { degree: DISC_ROOM_DEGREE, ..Default::default() };
+        Self::in_world(groups, world, config, disc_drag, disc_mass, seed, heading)
     }
 
     /// The case with the groups, world (beam lengths) and stepper settings given (the discs'
@@ -188,10 +192,26 @@ impl DiscRoom {
         let env = bucklebot_sim::Environment::for_lambda(world, groups.lambda)?;
         let center = nalgebra::Vector2::new(300.0, 300.0) / length_mm;
         let settled = bucklebot_sim::launch::settled_bucklebot(body, config, 30.0, center, heading)?;
-        let stepper = bucklebot_sim::Stepper::new(bucklebot_sim::System::bucklebot(body), config, Some((seed, 0)))?
-            .with_environment(env);
+        let stepper =
+            bucklebot_sim::Stepper::new(bucklebot_sim::System::bucklebot(body), config, Some((seed, 0)))?
+                .with_environment(env);
         let state = stepper.adopt(settled);
         Ok(Self { stepper, state, dt: DISC_ROOM_DT_S / groups.t_overdamped_s, groups })
+    }
+
+    /// The default case ([`DISC_ROOM_FORCE`], disc drag 0.5 γ, overdamped discs, heading 0.3)
+    /// with noise seed `seed`, run for `warm_up_s` seconds; if a step fails, the next seed is
+    /// tried (up to 20 seeds). Returns the room and the seed used.
+    pub fn warmed(seed: u64, warm_up_s: f64) -> Result<(Self, u64), Box<dyn std::error::Error>> {
+        let mut last = String::new();
+        for s in seed..seed + 20 {
+            let mut room = Self::new(DISC_ROOM_FORCE, 0.5, 0.0, s, 0.3)?;
+            match room.run(warm_up_s) {
+                Ok(()) => return Ok((room, s)),
+                Err(e) => last = e.to_string(),
+            }
+        }
+        Err(format!("20 seeds from {seed} failed during the warm-up; last: {last}").into())
     }
 
     /// Advances by `seconds` of physical time in fixed noisy steps.

@@ -3,11 +3,16 @@
 //! * `sim/step`: one backward-Euler step of a bucklebot with the paper's microbots at 𝓕 = 40
 //!   (beam 0.191 mm × 10 mm, ℓ from 𝓕), Δt = 1 ms of physical time, with and without noise;
 //! * `sim/one_second`: one second of physical time of the same noisy bucklebot (1000 steps);
+//! * `sim/disc_room`: one second of physical time of a noisy bucklebot at 𝓕 ≈ 380 among the 50
+//!   movable discs of `worlds/room_50_discs.toml` ([`bucklebot_benches::DiscRoom`], the setup
+//!   of `xtask reproduce fig4cd`: Δt = 5 ms, 200 steps), after 10 s of warm-up so that discs
+//!   are being pushed; a run that fails a step is rebuilt (outside the timing);
 //! * `clamped/warm`: one warm-started clamped solve per discretization.
 //!
-//! Issue targets: one step with noise ≤ 10 µs (median); one physical second ≤ 10 ms.
+//! Issue targets: one step with noise ≤ 10 µs (median); one physical second ≤ 10 ms; one
+//! physical second in the disc room ≤ 50 ms.
 
-use bucklebot_benches::paper_bucklebot;
+use bucklebot_benches::{paper_bucklebot, DiscRoom};
 use bucklebot_elastica::{
     solve_steady, ClampedConfig, ClampedProblem, ClampedSolver, Discretization, SteadyConfig, SteadyProblem,
 };
@@ -52,6 +57,27 @@ fn sim_second(c: &mut Criterion) {
     group.finish();
 }
 
+fn sim_disc_room(c: &mut Criterion) {
+    let mut group = c.benchmark_group("sim/disc_room");
+    group.sample_size(10);
+    let (mut room, mut seed) = DiscRoom::warmed(1, 10.0).expect("warm-up");
+    group.bench_function("bucklebot_F380_50_discs_one_second", |b| {
+        b.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            for _ in 0..iters {
+                let start = std::time::Instant::now();
+                let ok = room.run(1.0).is_ok();
+                total += start.elapsed();
+                if !ok {
+                    (room, seed) = DiscRoom::warmed(seed + 1, 10.0).expect("warm-up");
+                }
+            }
+            total
+        })
+    });
+    group.finish();
+}
+
 fn clamped_warm(c: &mut Criterion) {
     let steady = solve_steady(&SteadyProblem::new(100.0, 0.3), &SteadyConfig::default()).expect("steady");
     let problem =
@@ -86,6 +112,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = dynamics;
     config = config();
-    targets = sim_step, sim_second, clamped_warm
+    targets = sim_step, sim_second, sim_disc_room, clamped_warm
 }
 criterion_main!(dynamics);

@@ -317,8 +317,8 @@ fn fig4cd_counts_clusters_of_50_discs_and_fits_both_curves() {
     assert!(n.iter().all(|&v| (1.0..=50.0).contains(&v)), "{n:?}");
     // Every run starts from the 50 separate discs of the world file.
     for (ti, ni) in t.iter().zip(&n) {
-        if *ti == 0.0 {
-            assert_eq!(*ni, 50.0);
+        if ti.abs() < 1e-12 {
+            assert!((ni - 50.0).abs() < 0.5, "N(0) = {ni}");
         }
     }
     let (header, rows) = read_csv(&out.join("fig4cd/fits.csv"));

@@ -97,7 +97,11 @@ impl Clusters {
 /// unit as the discs, finite and ≥ 0); see the module docs.
 pub fn clusters(discs: &[Disc], gap: f64) -> Result<Clusters, SimError> {
     if !(gap.is_finite() && gap >= 0.0) {
-        return Err(SimError::InvalidParameter { name: "gap", value: gap, reason: "must be finite and >= 0" });
+        return Err(SimError::InvalidParameter {
+            name: "gap",
+            value: gap,
+            reason: "must be finite and >= 0",
+        });
     }
     for d in discs {
         if !(d.center.x.is_finite() && d.center.y.is_finite()) {
@@ -283,7 +287,11 @@ fn check_series(t: &[f64], n: &[f64], min_points: usize) -> Result<f64, SimError
     }
     for (&ti, &ni) in t.iter().zip(n) {
         if !(ti.is_finite() && ti >= 0.0) {
-            return Err(SimError::InvalidParameter { name: "time", value: ti, reason: "must be finite and >= 0" });
+            return Err(SimError::InvalidParameter {
+                name: "time",
+                value: ti,
+                reason: "must be finite and >= 0",
+            });
         }
         if !ni.is_finite() {
             return Err(SimError::InvalidParameter { name: "count", value: ni, reason: "must be finite" });
@@ -496,7 +504,11 @@ mod tests {
             }
             for i in 0..discs.len() {
                 for j in 0..discs.len() {
-                    assert_eq!(c.labels[i] == c.labels[j], sets.find(i) == sets.find(j), "gap {gap}: {i}, {j}");
+                    assert_eq!(
+                        c.labels[i] == c.labels[j],
+                        sets.find(i) == sets.find(j),
+                        "gap {gap}: {i}, {j}"
+                    );
                 }
             }
             assert_eq!(c.sizes.iter().sum::<usize>(), discs.len());

@@ -56,7 +56,9 @@ fn a_disc_pushed_straight_by_a_microbot_moves_with_it() {
 /// The paper's microbots on the thinnest shim at 𝓕 ≈ 380 (ℓ = 183 mm), as in `xtask reproduce
 /// fig4cd`.
 fn paper_body() -> (BodyParams, bucklebot_microbot::Groups) {
-    let b = bucklebot_elastica::beam::YOUNGS_MODULUS_PA * bucklebot_elastica::beam::BEAM_WIDTH_M * (0.102e-3f64).powi(3)
+    let b = bucklebot_elastica::beam::YOUNGS_MODULUS_PA
+        * bucklebot_elastica::beam::BEAM_WIDTH_M
+        * (0.102e-3f64).powi(3)
         / 12.0;
     let groups = MicrobotSpec::paper().groups(0.183, b).unwrap();
     (BodyParams::from_groups(&groups), groups)
@@ -83,7 +85,8 @@ fn a_bucklebot_gathers_discs_without_penetrating_them_or_losing_them() {
     let env = Environment::for_lambda(world, groups.lambda).unwrap();
     let config = StepperConfig { degree: 24, ..StepperConfig::default() };
     let settled = settled_bucklebot(body, config, 30.0, 0.5 * (lo + hi), 0.3).unwrap();
-    let mut st = Stepper::new(System::bucklebot(body), config, Some((7, 0))).unwrap().with_environment(env.clone());
+    let mut st =
+        Stepper::new(System::bucklebot(body), config, Some((7, 0))).unwrap().with_environment(env.clone());
     let mut s = st.adopt(settled);
     let start = s.discs.clone();
     let n0 = clusters(&env.discs(&s), GAP).unwrap().count();
@@ -97,7 +100,12 @@ fn a_bucklebot_gathers_discs_without_penetrating_them_or_losing_them() {
         chord = chord.max(o.disc_beam_chord);
         for d in env.discs(&s) {
             let c = d.center;
-            let edge = [lo.x - (c.x - d.radius), c.x + d.radius - hi.x, lo.y - (c.y - d.radius), c.y + d.radius - hi.y];
+            let edge = [
+                lo.x - (c.x - d.radius),
+                c.x + d.radius - hi.x,
+                lo.y - (c.y - d.radius),
+                c.y + d.radius - hi.y,
+            ];
             outside = outside.max(edge.into_iter().fold(f64::MIN, f64::max));
         }
     }
