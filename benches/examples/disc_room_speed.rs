@@ -3,27 +3,29 @@
 //! fig4cd`, [`bucklebot_benches::DiscRoom`]), target ≤ 50 ms. Prints the median over one-second
 //! batches after a 10 s warm-up, and where the steps went.
 //!
-//! `cargo run --release -p bucklebot-benches --example disc_room_speed [-- SECONDS]`
+//! `cargo run --release -p bucklebot-benches --example disc_room_speed [-- BATCHES]` (default 30)
 
 use bucklebot_benches::DiscRoom;
 use std::time::Instant;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let batches: usize = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(30);
+    let batches: usize = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(30).max(1);
     let (mut room, seed) = DiscRoom::warmed(1, 10.0)?;
-    let (steps0, bridged0, rejected0) =
-        (room.stepper.steps, room.stepper.bridged_steps(), room.stepper.contact_rejections());
+    let (mut steps, mut rejected) = (0usize, 0usize);
     let mut times = Vec::with_capacity(batches);
     let mut failures = 0;
     let mut current = seed;
     let mut split = Vec::with_capacity(batches);
     let mut iterations = Vec::with_capacity(batches);
     for _ in 0..batches {
-        let (b0, i0, s0) = (room.stepper.bridged_steps(), room.stepper.stats.iterations, room.stepper.steps);
+        let st = &room.stepper;
+        let (b0, i0, s0, r0) = (st.bridged_steps(), st.stats.iterations, st.steps, st.contact_rejections());
         let start = Instant::now();
         let ok = room.run(1.0).is_ok();
         times.push(start.elapsed().as_secs_f64());
         split.push(room.stepper.bridged_steps() - b0);
+        steps += room.stepper.steps - s0;
+        rejected += room.stepper.contact_rejections() - r0;
         iterations
             .push((room.stepper.stats.iterations - i0) as f64 / (room.stepper.steps - s0).max(1) as f64);
         if !ok {
@@ -42,6 +44,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             0.5 * (v[n / 2 - 1] + v[n / 2])
         }
     };
+    let ms = |t: f64| if t.is_finite() { format!("{:.1} ms", 1e3 * t) } else { "none".to_string() };
     let mut clean: Vec<f64> = times.iter().zip(&split).filter(|(_, &b)| b == 0).map(|(t, _)| *t).collect();
     let mut dirty: Vec<f64> = times.iter().zip(&split).filter(|(_, &b)| b > 0).map(|(t, _)| *t).collect();
     let (n_clean, n_dirty) = (clean.len(), dirty.len());
@@ -60,16 +63,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         1e3 * sorted[n - 1]
     );
     println!(
-        "batches without a split step: {n_clean}, median {:.1} ms; with one or more ({splits} splits in all): {n_dirty}, median {:.1} ms; Newton iterations per accepted step (median over batches) {:.2}",
-        1e3 * median(&mut clean),
-        1e3 * median(&mut dirty),
+        "batches without a split step: {n_clean} (median {}); with one or more ({splits} splits in all): {n_dirty} (median {}); Newton iterations per accepted step (median over batches) {:.2}",
+        ms(median(&mut clean)),
+        ms(median(&mut dirty)),
         median(&mut its)
     );
     println!(
-        "seed {seed}; accepted steps {} (incl. split halves), bridged {}, rejected by contact checks {}, runs that failed a step {failures}",
-        room.stepper.steps - steps0,
-        room.stepper.bridged_steps() - bridged0,
-        room.stepper.contact_rejections() - rejected0
+        "seed {seed}; accepted steps {} (incl. split halves), split steps {}, rejected by contact checks {}, one-second batches that failed a step (room rebuilt with the next seed) {failures}",
+        steps,
+        split.iter().sum::<usize>(),
+        rejected
     );
     Ok(())
 }
