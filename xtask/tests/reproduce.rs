@@ -7,7 +7,8 @@ use std::process::{Command, Output};
 use std::sync::OnceLock;
 
 /// Every figure of the default run.
-const ALL: [&str; 9] = ["fig2a", "fig2bc", "fig2d", "fig3b-model", "figS", "fig1", "fig4a", "fig4b", "fig4cd"];
+const ALL: [&str; 9] =
+    ["fig2a", "fig2bc", "fig2d", "fig3b-model", "figS", "fig1", "fig4a", "fig4b", "fig4cd"];
 
 fn xtask(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_xtask")).args(args).output().expect("run xtask")
@@ -382,6 +383,8 @@ fn fig4a_and_fig4b_summaries_are_consistent_with_their_runs() {
                 .unwrap();
         assert!(svg.contains("50 mm") && svg.contains("t (s)"), "{id}");
     }
+}
+
 #[test]
 fn fig4cd_counts_clusters_of_50_discs_and_fits_both_curves() {
     let out = &quick_run().0;

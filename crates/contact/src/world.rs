@@ -47,9 +47,10 @@ pub const DEFAULT_DISC_MASS: f64 = 0.5;
 
 /// A movable disc: its shape and how the floor resists it.
 ///
-/// `drag` is the disc–floor drag coefficient (force per speed) and `mass` its mass, in the
-/// stepper's units. World files give both relative to the microbot (γ and M), which are exactly
-/// the dimensionless units of the stepper (in T_o units the microbot drag is 1).
+/// `drag` is the disc–floor drag coefficient (force per speed) relative to the microbot's γ,
+/// and `mass` its mass relative to the microbot's M. In the stepper's units (T_o) the microbot's
+/// drag is 1 and its mass term is ζ⁻² (`BodyParams::inertia`), so a disc's drag enters as is
+/// and its mass as `mass · ζ⁻²`: with overdamped microbots (ζ⁻² = 0) the discs are overdamped too.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct DiscBody {
     /// Shape and initial position.

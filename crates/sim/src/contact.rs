@@ -94,8 +94,12 @@ impl Environment {
             return Err(invalid("beam_radius", beam_radius, "must be finite and > 0"));
         }
         for d in &world.discs {
-            if d.drag + d.mass <= 0.0 {
-                return Err(invalid("disc drag + mass", d.drag + d.mass, "a disc needs drag or mass > 0"));
+            if d.drag <= 0.0 {
+                return Err(invalid(
+                    "disc drag",
+                    d.drag,
+                    "a disc needs drag > 0 (its mass is relative to the microbot's)",
+                ));
             }
         }
         let cell = world.discs.iter().map(|d| 2.0 * d.disc.radius).fold(0.25_f64, f64::max);
@@ -673,6 +677,7 @@ pub(crate) fn step_discs(
     old: &State,
     bots: &BotsAfter,
     dt: f64,
+    inertia: f64,
 ) -> Result<(Vec<Vec2>, Vec<Vec2>), String> {
     let nd = env.world.discs.len();
     let old_pos: Vec<Vec2> = (0..nd).map(|i| old.discs[i]).collect();
@@ -707,7 +712,7 @@ pub(crate) fn step_discs(
         if idx.is_empty() {
             break;
         }
-        solve_active(env, &idx, &old_pos, &old_vel, &mut pos, &mut vel, bots, dt)?;
+        solve_active(env, &idx, &old_pos, &old_vel, &mut pos, &mut vel, bots, dt, inertia)?;
         // Resting neighbours of the moved discs that now feel a force join.
         let mut grew = false;
         for i in 0..nd {
@@ -756,6 +761,7 @@ fn solve_active(
     vel: &mut [Vec2],
     bots: &BotsAfter,
     dt: f64,
+    inertia: f64,
 ) -> Result<(), String> {
     let na = idx.len();
     let mut slot = vec![usize::MAX; pos.len()];
@@ -772,10 +778,12 @@ fn solve_active(
         for (a, &i) in idx.iter().enumerate() {
             let d = env.world.discs[i];
             let (f, dp, dv, couple, _) = disc_force(env, i, pos, vel, bots);
-            let res = d.mass * (vel[i] - old_vel[i]) + d.drag * (pos[i] - old_pos[i]) - dt * f;
+            // Mass relative to the microbot's M: the mass term is mass · ζ⁻² (DiscBody docs).
+            let mass = d.mass * inertia;
+            let res = mass * (vel[i] - old_vel[i]) + d.drag * (pos[i] - old_pos[i]) - dt * f;
             rhs[2 * a] = -res.x;
             rhs[2 * a + 1] = -res.y;
-            let diag = d.mass / dt + d.drag;
+            let diag = mass / dt + d.drag;
             for p in 0..2 {
                 jac[(2 * a + p, 2 * a + p)] += diag;
                 for q in 0..2 {

@@ -622,7 +622,14 @@ impl Stepper {
             })
             .collect();
         let boxes: Vec<_> = bots.iter().map(|(c, _)| c.aabb()).collect();
-        contact::step_discs(env, state, &BotsAfter { capsules: &bots, boxes: &boxes, beams: &beams }, dt)
+        let inertia = self.system.bodies.iter().map(|b| b.inertia).fold(0.0, f64::max);
+        contact::step_discs(
+            env,
+            state,
+            &BotsAfter { capsules: &bots, boxes: &boxes, beams: &beams },
+            dt,
+            inertia,
+        )
     }
 
     /// End moments and forces of beam `b` in `state`: (n, m(0), m(1)).

@@ -19,8 +19,8 @@
 //!
 //! **Discs.** [`DISC_DRAG`] and [`DISC_MASS`] (see there): overdamped discs with half the
 //! microbot's drag, not calibrated on the paper. The world file's own `drag`/`mass` are replaced
-//! by these (its mass would be read by the stepper in units of γT_o, not of the microbot's M:
-//! ζ⁻² converts). The bots see a disc where its last velocity takes it (the stepper's
+//! by these (relative to the microbot's γ and M; with overdamped microbots the stepper treats the
+//! discs as overdamped whatever their mass). The bots see a disc where its last velocity takes it (the stepper's
 //! prediction), so a pushed disc moves with its pusher at 𝓕/(1 + γ_d).
 //!
 //! **Clusters and fit** (`bucklebot_sim::clusters`): two discs belong to one cluster when the gap
@@ -208,7 +208,7 @@ fn load_setup() -> Result<Setup> {
     let mut world = file.in_beam_lengths(l_mm)?;
     for d in &mut world.discs {
         d.drag = DISC_DRAG;
-        d.mass = DISC_MASS / (g.zeta * g.zeta);
+        d.mass = DISC_MASS;
     }
     let env = Environment::for_lambda(world, g.lambda)?;
     Ok(Setup { beam, body: BodyParams::from_groups(g), env, room_mm, gap: CLUSTER_GAP_MM / l_mm, l_mm })
