@@ -51,6 +51,23 @@ pub struct ScenarioFile {
     /// `[stepper]`.
     #[serde(default)]
     pub stepper: StepperSection,
+    /// `[world]`: walls, slits, mazes and discs from a world file.
+    pub world: Option<WorldSection>,
+}
+
+/// `[world]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldSection {
+    /// The world file (TOML, see `worlds/`), relative to the scenario file.
+    pub file: String,
+    /// Where the structure's centre of mass starts, in the world file's unit (mm or ℓ).
+    #[serde(default)]
+    pub center: [f64; 2],
+    /// Rotation of the initial structure about its centre of mass (rad); a bucklebot released
+    /// from `tilt` travels along +y before the rotation.
+    #[serde(default)]
+    pub rotation: f64,
 }
 
 /// Which system.
@@ -207,6 +224,8 @@ pub struct OutputSection {
     pub frames: Option<String>,
     /// Summary file name; default `summary.json`.
     pub summary: Option<String>,
+    /// Discs file name (with a `[world]` that has discs); default `discs.csv`.
+    pub discs: Option<String>,
 }
 
 /// `[stepper]`: the knobs of `bucklebot_sim::StepperConfig` (defaults there).
@@ -349,6 +368,10 @@ pub struct Plan {
     pub frames_file: String,
     /// Summary file name.
     pub summary_file: String,
+    /// The world to run in, as written (loaded by `simulate`, which knows the file's folder).
+    pub world: Option<WorldSection>,
+    /// Discs file name (disc centres at the frame times).
+    pub discs_file: String,
 }
 
 impl Plan {
@@ -593,10 +616,25 @@ fn resolve(file: ScenarioFile, overrides: Overrides) -> Result<Plan, String> {
         trajectory_file: file_name("trajectory", out.trajectory, "trajectory.csv")?,
         frames_file: file_name("frames", out.frames, "frames.csv")?,
         summary_file: file_name("summary", out.summary, "summary.json")?,
+        world: match file.world {
+            Some(w) => {
+                finite("[world] center[0]", w.center[0])?;
+                finite("[world] center[1]", w.center[1])?;
+                finite("[world] rotation", w.rotation)?;
+                if w.file.trim().is_empty() {
+                    return Err("[world] file must name a world file".into());
+                }
+                Some(w)
+            }
+            None => None,
+        },
+        discs_file: file_name("discs", out.discs, "discs.csv")?,
     };
-    let names = [&plan.trajectory_file, &plan.frames_file, &plan.summary_file];
-    if names[0] == names[1] || names[0] == names[2] || names[1] == names[2] {
-        return Err("[output] trajectory, frames and summary must be different files".into());
+    let names = [&plan.trajectory_file, &plan.frames_file, &plan.summary_file, &plan.discs_file];
+    for (i, a) in names.iter().enumerate() {
+        if names[i + 1..].contains(a) {
+            return Err("[output] trajectory, frames, summary and discs must be different files".into());
+        }
     }
     plan.system().validate().map_err(|e| e.to_string())?;
     Ok(plan)

@@ -18,10 +18,12 @@ use crate::args::SimulateArgs;
 use crate::output::{write_atomic, RowWriter};
 use crate::run::{number, sim, usage, Error, Failure};
 use crate::scenario::{self, Initial, Kind, Overrides, Plan, Units};
+use bucklebot_contact::world::LengthUnit;
+use bucklebot_contact::World;
 use bucklebot_elastica::BeamSpec;
 use bucklebot_microbot::{Groups, MicrobotSpec, Pose};
 use bucklebot_sim::observables::{beam_shape, center_of_mass, center_velocity, wrap_angle};
-use bucklebot_sim::{release, tail, BodyParams, SimError, State, Stepper, StepperConfig};
+use bucklebot_sim::{release, tail, BodyParams, Environment, SimError, State, Stepper, StepperConfig};
 use nalgebra::Vector2;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -74,10 +76,15 @@ pub fn simulate(args: &SimulateArgs) -> Result<String, Error> {
         )));
     }
     let plan = scenario::parse(&name, &text, Overrides { duration: args.duration, seed: args.seed })?;
+    let world = load_world(&plan, &args.file, &name)?;
+    let world = world.as_ref();
     // Builds one stepper and initial state up front, so that a bad parameter is a usage error
     // before any file is written.
-    let mut probe = new_stepper(&plan, 0).map_err(sim)?;
-    initial_state(&plan, &mut probe).map_err(sim)?;
+    let mut probe = new_stepper(&plan, 0, world).map_err(sim)?;
+    let start = initial_state(&plan, &mut probe, world).map_err(sim)?;
+    if let Some(w) = world {
+        check_start(&plan, w, &start, &name)?;
+    }
     drop(probe);
     let out_dir = match &args.out {
         Some(dir) => dir.clone(),
@@ -102,9 +109,9 @@ pub fn simulate(args: &SimulateArgs) -> Result<String, Error> {
             scope.spawn(move || report_progress(plan, progress, done, started, every));
         }
         let reports = if plan.runs == 1 {
-            vec![run_one(&plan, 0, &out_dir, &progress[0])]
+            vec![run_one(&plan, 0, &out_dir, &progress[0], world)]
         } else {
-            (0..plan.runs).into_par_iter().map(|k| run_one(&plan, k, &out_dir, &progress[k])).collect()
+            (0..plan.runs).into_par_iter().map(|k| run_one(&plan, k, &out_dir, &progress[k], world)).collect()
         };
         done.store(true, Ordering::SeqCst);
         reports
@@ -155,13 +162,86 @@ fn write_summary(path: &Path, summary: &Summary) -> Result<(), Error> {
     write_atomic(path, &(text + "\n")).map_err(|e| io_error(path, &e))
 }
 
-fn new_stepper(plan: &Plan, run: usize) -> Result<Stepper, SimError> {
-    let noise = plan.noise.then_some((plan.seed, run as u64));
-    Stepper::new(plan.system(), plan.stepper, noise)
+/// The plan's world, loaded and in beam lengths, with the start of the structure (ℓ).
+#[derive(Debug)]
+struct Placed {
+    env: Environment,
+    center: Vector2<f64>,
+    rotation: f64,
 }
 
-/// The initial state of the plan's system.
-fn initial_state(plan: &Plan, stepper: &mut Stepper) -> Result<State, SimError> {
+/// Loads `[world] file` (relative to the scenario's folder) and converts it to beam lengths: a
+/// world in mm needs a physical scenario (its beam length).
+fn load_world(plan: &Plan, scenario: &Path, name: &str) -> Result<Option<Placed>, Error> {
+    let Some(w) = &plan.world else { return Ok(None) };
+    let folder = scenario.parent().unwrap_or_else(|| Path::new("."));
+    let path = folder.join(&w.file);
+    let world = World::from_file(&path)
+        .map_err(|e| usage(format!("{name}: [world] file {}: {e}", path.display())))?;
+    let scale = match (world.unit, &plan.units) {
+        (LengthUnit::BeamLength, _) => 1.0,
+        (LengthUnit::Millimetre, Units::Physical { .. }) => plan.units.length_scale(),
+        (LengthUnit::Millimetre, Units::Dimensionless) => {
+            return Err(usage(format!(
+                "{name}: [world] {} is in mm; a [dimensionless] scenario needs a world with unit = \"beam_length\" (or use [physical])",
+                path.display()
+            )))
+        }
+    };
+    let world = world
+        .in_beam_lengths(scale)
+        .map_err(|e| usage(format!("{name}: [world] file {}: {e}", path.display())))?;
+    let env = Environment::for_lambda(world, plan.body.lambda)
+        .map_err(|e| usage(format!("{name}: [world]: {e}")))?;
+    Ok(Some(Placed { env, center: Vector2::new(w.center[0], w.center[1]) / scale, rotation: w.rotation }))
+}
+
+/// A structure must not start overlapping a wall or a disc.
+fn check_start(plan: &Plan, world: &Placed, state: &State, name: &str) -> Result<(), Error> {
+    let system = plan.system();
+    let discs = world.env.discs(state);
+    for (i, pose) in state.poses.iter().enumerate() {
+        let cap = world.env.capsule(&system.bodies[i], pose);
+        let on_disc = discs.iter().any(|d| {
+            (cap.center - d.center).norm() < cap.half_length + cap.radius + d.radius
+                && bucklebot_contact::geometry::capsule_disc(&cap, d).is_touching()
+        });
+        if world.env.touches_wall(&system.bodies[i], pose) || on_disc {
+            let ls = plan.units.length_scale();
+            return Err(usage(format!(
+                "{name}: [world] microbot {i} starts overlapping a wall or disc (at x = {}, y = {} {}); move [world] center",
+                number(pose.position.x * ls),
+                number(pose.position.y * ls),
+                plan.units.length_unit()
+            )));
+        }
+    }
+    Ok(())
+}
+
+fn new_stepper(plan: &Plan, run: usize, world: Option<&Placed>) -> Result<Stepper, SimError> {
+    let noise = plan.noise.then_some((plan.seed, run as u64));
+    let stepper = Stepper::new(plan.system(), plan.stepper, noise)?;
+    Ok(match world {
+        Some(w) => stepper.with_environment(w.env.clone()),
+        None => stepper,
+    })
+}
+
+/// The initial state of the plan's system, placed in the world if there is one.
+fn initial_state(plan: &Plan, stepper: &mut Stepper, world: Option<&Placed>) -> Result<State, SimError> {
+    let state = base_state(plan, stepper)?;
+    Ok(match world {
+        Some(w) => {
+            let com = center_of_mass(&state);
+            stepper.adopt(state.transformed(com, w.rotation, w.center - com))
+        }
+        None => state,
+    })
+}
+
+/// The initial state of the plan's system, in free space.
+fn base_state(plan: &Plan, stepper: &mut Stepper) -> Result<State, SimError> {
     match (plan.kind, plan.initial) {
         (Kind::Bucklebot, Initial::Tilt(tilt)) => release::release_state(stepper, tilt),
         (Kind::Tail, Initial::Alpha(alpha)) => tail::initial_state(stepper, alpha),
@@ -340,18 +420,23 @@ struct RunReport {
     time_reached: f64,
     rows: usize,
     frames: usize,
+    /// Steps the contact checks rejected and redid smaller (with a `[world]`).
+    contact_rejections: usize,
     trajectory: String,
     frames_file: Option<String>,
+    discs_file: Option<String>,
     error: Option<String>,
     #[serde(skip)]
     failure: Option<Error>,
 }
 
 /// Runs number `run` of the plan and writes its files; never panics, reports its failure.
-fn run_one(plan: &Plan, run: usize, dir: &Path, progress: &AtomicU64) -> RunReport {
+fn run_one(plan: &Plan, run: usize, dir: &Path, progress: &AtomicU64, world: Option<&Placed>) -> RunReport {
     let trajectory = run_file_name(&plan.trajectory_file, run, plan.runs);
     let frames_file = (plan.beams() > 0 && !plan.frame_times.is_empty())
         .then(|| run_file_name(&plan.frames_file, run, plan.runs));
+    let discs_file = (world.is_some_and(|w| !w.env.world().discs.is_empty()) && !plan.frame_times.is_empty())
+        .then(|| run_file_name(&plan.discs_file, run, plan.runs));
     let mut report = RunReport {
         run,
         status: "finished",
@@ -361,15 +446,19 @@ fn run_one(plan: &Plan, run: usize, dir: &Path, progress: &AtomicU64) -> RunRepo
         time_reached: 0.0,
         rows: 0,
         frames: 0,
+        contact_rejections: 0,
         trajectory: trajectory.clone(),
         frames_file: frames_file.clone(),
+        discs_file: discs_file.clone(),
         error: None,
         failure: None,
     };
     let mut stepper = None;
-    let result =
-        execute(plan, run, dir, &trajectory, frames_file.as_deref(), progress, &mut report, &mut stepper);
+    let files =
+        RunFiles { trajectory: &trajectory, frames: frames_file.as_deref(), discs: discs_file.as_deref() };
+    let result = execute(plan, run, dir, files, progress, &mut report, &mut stepper, world);
     if let Some(stepper) = &stepper {
+        report.contact_rejections = stepper.contact_rejections();
         report.steps = stepper.steps;
         report.newton_iterations = stepper.stats.iterations;
     }
@@ -388,19 +477,37 @@ fn run_one(plan: &Plan, run: usize, dir: &Path, progress: &AtomicU64) -> RunRepo
     report
 }
 
+/// The files of one run.
+#[derive(Debug, Clone, Copy)]
+struct RunFiles<'a> {
+    trajectory: &'a str,
+    frames: Option<&'a str>,
+    discs: Option<&'a str>,
+}
+
 #[allow(clippy::too_many_arguments)]
 fn execute(
     plan: &Plan,
     run: usize,
     dir: &Path,
-    trajectory: &str,
-    frames_file: Option<&str>,
+    files: RunFiles,
     progress: &AtomicU64,
     report: &mut RunReport,
     stepper_slot: &mut Option<Stepper>,
+    world: Option<&Placed>,
 ) -> Result<(), Error> {
-    let stepper = stepper_slot.insert(new_stepper(plan, run).map_err(sim)?);
-    let mut state = initial_state(plan, stepper).map_err(sim)?;
+    let (trajectory, frames_file) = (files.trajectory, files.frames);
+    let stepper = stepper_slot.insert(new_stepper(plan, run, world).map_err(sim)?);
+    let mut state = initial_state(plan, stepper, world).map_err(sim)?;
+    let mut discs = match files.discs {
+        Some(name) => {
+            let path = dir.join(name);
+            let (tu, lu) = (plan.units.time_unit(), plan.units.length_unit());
+            let header = format!("frame,time_{tu},disc,x_{lu},y_{lu}");
+            Some(RowWriter::create(&path, &header).map_err(|e| io_error(&path, &e))?)
+        }
+        None => None,
+    };
     let path = dir.join(trajectory);
     let mut traj = RowWriter::create(&path, &trajectory_header(plan)).map_err(|e| io_error(&path, &e))?;
     let mut frames = match frames_file {
@@ -429,8 +536,10 @@ fn execute(
                 break 'events;
             }
             progress.store((state.time / plan.duration).clamp(0.0, 1.0).to_bits(), Ordering::Relaxed);
-            let flushed =
-                traj.maybe_flush().and_then(|()| frames.as_mut().map_or(Ok(()), RowWriter::maybe_flush));
+            let flushed = traj
+                .maybe_flush()
+                .and_then(|()| frames.as_mut().map_or(Ok(()), RowWriter::maybe_flush))
+                .and_then(|()| discs.as_mut().map_or(Ok(()), RowWriter::maybe_flush));
             if let Err(e) = flushed {
                 outcome = Err(io_error(traj.path(), &e));
                 break 'events;
@@ -469,6 +578,16 @@ fn execute(
             }
             report.frames += 1;
         }
+        if let (Some(f), Some(writer)) = (event.frame, discs.as_mut()) {
+            for (k, p) in state.discs.iter().enumerate() {
+                let line =
+                    format!("{f},{},{k},{},{}", number(event.time_user), number(p.x * ls), number(p.y * ls));
+                if let Err(e) = writer.row(&line) {
+                    outcome = Err(io_error(writer.path(), &e));
+                    break 'events;
+                }
+            }
+        }
         report.time_reached = event.time_user;
     }
     // Whatever happened, what was computed reaches the files.
@@ -477,7 +596,7 @@ fn execute(
         Ok(rows) => rows,
         Err(e) => return outcome.and(Err(e)),
     };
-    if let Some(writer) = frames {
+    for writer in [frames, discs].into_iter().flatten() {
         let path = writer.path().to_path_buf();
         if let Err(e) = writer.finish() {
             return outcome.and(Err(io_error(&path, &e)));

@@ -13,6 +13,13 @@ pub trait NewtonSystem {
     fn residual_and_factor(&mut self, x: &[f64], r: &mut [f64]) -> bool;
     /// Solves `J dx = rhs` in place with the last factorization; `false` if not finite.
     fn solve(&mut self, rhs: &mut [f64]) -> bool;
+    /// Whether the iterate may move from `from` to `to` (default: always). A system with
+    /// one-sided constraints (contact with thin walls) refuses moves that jump across them; Newton
+    /// then halves the update until the move is admissible, so that it cannot converge onto a
+    /// spurious root on the far side.
+    fn admissible(&mut self, _from: &[f64], _to: &[f64]) -> bool {
+        true
+    }
 }
 
 /// Scratch vectors for [`newton`].
@@ -104,6 +111,13 @@ pub fn newton_with<S: NewtonSystem>(
         loop {
             for i in 0..m {
                 scratch.trial[i] = x[i] - alpha * scratch.dx[i];
+            }
+            if !system.admissible(x, &scratch.trial) {
+                if alpha < 1e-6 {
+                    return Err(ElasticaError::NewtonDiverged { iterations: iteration + 1, residual: norm });
+                }
+                alpha *= 0.5;
+                continue;
             }
             if alpha < 1.0 / 64.0 || step * alpha < options.trust {
                 break;

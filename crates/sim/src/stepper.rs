@@ -448,6 +448,15 @@ impl Stepper {
             use_existing_factorization: false,
         };
         self.load_guess(state, dt, true);
+        if self.env.is_some() {
+            // A predicted guess that jumps a wall is replaced by the start of the step.
+            let guess = self.x.clone();
+            self.load_guess(state, dt, false);
+            let start = self.x.clone();
+            if self.guess_admissible(state, dt, &start, &guess) {
+                self.x.copy_from_slice(&guess);
+            }
+        }
         let stats = match self.run_newton(state, dt, &options) {
             Ok(stats) => stats,
             Err(_) if self.config.reuse_jacobian => {
@@ -497,6 +506,26 @@ impl Stepper {
         self.steps += 1;
         self.stats.accumulate(&stats);
         Ok(stats)
+    }
+
+    fn guess_admissible(&self, state: &State, dt: f64, from: &[f64], to: &[f64]) -> bool {
+        let Some(env) = &self.env else { return true };
+        let ctx = StepContext {
+            system: &self.system,
+            cheb: &self.cheb,
+            old: state,
+            dt,
+            drag: self.config.beam_drag,
+            kicks: &self.kicks,
+            contact: Some(ContactFrame {
+                env,
+                discs: &self.old_discs,
+                old_nodes: &self.old_nodes,
+                cum: &self.cum,
+                weights: &self.cheb.weights,
+            }),
+        };
+        ctx.admissible(from, to)
     }
 
     /// After the bots' solve: the tunnelling guard, then the discs' step.
@@ -626,6 +655,49 @@ impl JacAdd for Jac<'_> {
 }
 
 impl StepContext<'_> {
+    /// Microbot capsules and beam nodes of the unknowns `x` (with an environment).
+    fn geometry(&self, env: &Environment, x: &[f64], cum: &[f64]) -> (Vec<Capsule>, Vec<Vec<Vector2<f64>>>) {
+        let np = self.cheb.degree + 1;
+        let caps = (0..self.system.bodies.len())
+            .map(|i| {
+                let o = self.body_offset(i);
+                let pose = Pose { position: Vector2::new(x[o], x[o + 1]), angle: x[o + 2] };
+                env.capsule(&self.system.bodies[i], &pose)
+            })
+            .collect();
+        let nodes = self
+            .system
+            .beams
+            .iter()
+            .enumerate()
+            .map(|(b, link)| {
+                let ob = b * (np + 2);
+                let sc: Vec<(f64, f64)> = x[ob..ob + np].iter().map(|t| t.sin_cos()).collect();
+                let origin = match link.start {
+                    Anchor::Body(i) => {
+                        let o = self.body_offset(i);
+                        let half = 0.5 * self.system.bodies[i].lambda;
+                        Vector2::new(x[o], x[o + 1]) + half * Vector2::new(x[o + 2].cos(), x[o + 2].sin())
+                    }
+                    Anchor::Fixed { position, .. } => position,
+                };
+                let mut out = Vec::with_capacity(np);
+                contact::beam_nodes(cum, origin, &sc, &mut out);
+                out
+            })
+            .collect();
+        (caps, nodes)
+    }
+
+    /// Whether moving the unknowns from `from` to `to` keeps every microbot, beam node and path
+    /// on its side of the walls (see [`contact`]'s tunnelling guard).
+    fn admissible(&self, from: &[f64], to: &[f64]) -> bool {
+        let Some(frame) = &self.contact else { return true };
+        let (caps_a, nodes_a) = self.geometry(frame.env, from, frame.cum);
+        let (caps_b, nodes_b) = self.geometry(frame.env, to, frame.cum);
+        contact::check_bots(frame.env, &caps_a, &caps_b, &nodes_a, &nodes_b, frame.discs).is_ok()
+    }
+
     fn body_offset(&self, i: usize) -> usize {
         self.system.beams.len() * (self.cheb.degree + 3) + 3 * i
     }
@@ -792,6 +864,10 @@ impl NewtonSystem for StepSystem<'_> {
 
     fn solve(&mut self, rhs: &mut [f64]) -> bool {
         self.lu.solve(rhs)
+    }
+
+    fn admissible(&mut self, from: &[f64], to: &[f64]) -> bool {
+        self.ctx.admissible(from, to)
     }
 }
 

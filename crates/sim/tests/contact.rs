@@ -67,8 +67,8 @@ fn two_microbots_head_on_stop_nose_to_nose_then_turn_side_by_side() {
 }
 
 /// No tunnelling: a fast microbot aimed at a wall with steps far longer than the wall is thin
-/// (10 body lengths per step) never ends a step across it; the guard rejects such steps and the
-/// stepper redoes them smaller.
+/// (10 body lengths per step) never ends a step across it: Newton refuses updates that jump a wall
+/// (`NewtonSystem::admissible`), and the guard would reject a step that ended across.
 #[test]
 fn fast_microbot_never_tunnels_through_a_wall() {
     let (force, lambda) = (1000.0, 0.3);
@@ -83,6 +83,7 @@ fn fast_microbot_never_tunnels_through_a_wall() {
         let mut s =
             st.initial_state(vec![Pose { position: Vector2::new(0.0, -0.5), angle: 1.3 }]).expect("s");
         let dt = 3.0 / force;
+        let mut closest = f64::NEG_INFINITY;
         for _ in 0..20 {
             if noisy {
                 st.step(&mut s, dt).expect("step");
@@ -92,8 +93,10 @@ fn fast_microbot_never_tunnels_through_a_wall() {
             }
             let p = s.poses[0];
             assert!(p.position.y < 0.0, "centre crossed the wall: {p:?}");
+            closest = closest.max(p.position.y);
         }
-        assert!(st.contact_rejections() > 0, "the guard never had to act (noisy = {noisy})");
+        // It did reach the wall (its centre within half a length of it) and stayed on its side.
+        assert!(closest > -0.5 * lambda - 1e-3, "never reached the wall: y ≤ {closest} (noisy = {noisy})");
     }
 }
 
