@@ -16,6 +16,7 @@
 //! | [`observables`] | center of mass, orientation, speed, bending angle, beam shape |
 //! | [`release`] | the noise-free release of a bucklebot from a straight beam (Fig. 2a) |
 //! | [`contact`], [`Environment`] | walls, slits, mazes and movable discs in the step (contact crate) |
+//! | [`encounter`] | a microbot or bucklebot launched at a wall or a slit, run until the outcome is decided (Fig. 3) |
 //! | [`launch`] | a bucklebot settled in free space, placed and aimed ([`State::transformed`], [`Stepper::adopt`]) |
 //! | [`tail`] | the single tail: time for ψ to go from α to π, onset and period of self-oscillation |
 //!
@@ -28,6 +29,7 @@
 //! ```
 
 pub mod contact;
+pub mod encounter;
 pub mod error;
 pub mod launch;
 pub mod observables;

@@ -1,0 +1,92 @@
+//! Scan of wall / slit encounters over seeds (exploration and calibration of μ).
+//!
+//! `cargo run --release -p bucklebot-sim --example encounter_scan -- wall FORCE LAMBDA ALPHA_DEG MU DR_PER_TRAVEL RUNS [single]`
+//! `cargo run --release -p bucklebot-sim --example encounter_scan -- slit FORCE LAMBDA GAP MU DR_PER_TRAVEL RUNS`
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+use bucklebot_sim::encounter::{EncounterConfig, Launcher, Structure};
+use bucklebot_sim::BodyParams;
+use rayon::prelude::*;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let a: Vec<String> = std::env::args().collect();
+    let f = |i: usize, d: f64| a.get(i).map_or(d, |s| s.parse::<f64>().unwrap());
+    let mode = a.get(1).cloned().unwrap_or_else(|| "wall".into());
+    let (force, lambda, x, mu, dr, runs) =
+        (f(2, 60.0), f(3, 0.3), f(4, 60.0), f(5, 0.5), f(6, 0.93), f(7, 8.0) as u64);
+    let single = a.get(8).is_some_and(|s| s == "single");
+    let mut body = BodyParams::new(force, lambda);
+    body.rot_diffusion = dr * force;
+    let mut config = EncounterConfig { microbot_wall: mu, ..EncounterConfig::default() };
+    if let Ok(dt) = std::env::var("DT") {
+        config.dt = dt.parse()?;
+    }
+    if let Ok(v) = std::env::var("START") {
+        config.start_distance = v.parse()?;
+    }
+    if let Ok(v) = std::env::var("MAXA") {
+        config.max_approach = v.parse()?;
+    }
+    if let Ok(v) = std::env::var("DRAG") {
+        config.stepper.beam_drag = v.parse()?;
+    }
+    if let Ok(v) = std::env::var("MAXIT") {
+        config.stepper.max_iter = v.parse()?;
+    }
+    if let Ok(v) = std::env::var("REUSE") {
+        config.stepper.reuse_jacobian = v == "1";
+    }
+    if let Ok(v) = std::env::var("VEPS") {
+        config.slip_velocity = v.parse()?;
+    }
+    if let Ok(v) = std::env::var("MAXC") {
+        config.max_contact = v.parse()?;
+    }
+    let structure = if single { Structure::Single } else { Structure::Bucklebot };
+    let launcher = Launcher::new(structure, body, config)?;
+    let t0 = std::time::Instant::now();
+    let noise = |r: u64| if dr > 0.0 { Some((7, r)) } else { None };
+    if mode == "wall" {
+        let out: Vec<_> =
+            (0..runs).into_par_iter().map(|r| launcher.wall(x.to_radians(), noise(r)).unwrap()).collect();
+        for e in &out {
+            println!(
+                "{:?} t0={:.2} tau={:.2} beta={:.1} follow_t={:.2} follow_d={:.2} minpsi={:.2} psi1={:.2} dur={:.1} steps={} rej={} br={} it={} {}",
+                e.outcome,
+                e.first_contact.unwrap_or(f64::NAN),
+                e.residence_time.unwrap_or(f64::NAN),
+                e.beta.map_or(f64::NAN, f64::to_degrees),
+                e.following_time,
+                e.follow_distance,
+                e.min_bending_angle,
+                e.final_bending_angle,
+                e.duration,
+                e.steps,
+                e.contact_rejections,
+                e.bridged_steps,
+                e.newton_iterations,
+                e.failure.clone().unwrap_or_default().chars().take(60).collect::<String>()
+            );
+        }
+    } else {
+        let out: Vec<_> =
+            (0..runs).into_par_iter().map(|r| launcher.slit(x, 0.0, noise(r)).unwrap()).collect();
+        for e in &out {
+            println!(
+                "{:?} touched={} t0={:.2} dur={:.2} minpsi={:.2} psi1={:.2} steps={} rej={} br={} it={} {}",
+                e.outcome,
+                e.touched,
+                e.first_contact.unwrap_or(f64::NAN),
+                e.duration,
+                e.min_bending_angle,
+                e.final_bending_angle,
+                e.steps,
+                e.contact_rejections,
+                e.bridged_steps,
+                e.newton_iterations,
+                e.failure.clone().unwrap_or_default().chars().take(60).collect::<String>()
+            );
+        }
+    }
+    eprintln!("{:.2?}", t0.elapsed());
+    Ok(())
+}

@@ -1,0 +1,618 @@
+//! Encounters with a flat wall and with a slit (Fig. 3 of the paper): a single microbot or a
+//! settled bucklebot is launched, stepped until the outcome is decided, and measured.
+//!
+//! Units: lengths in the beam length ℓ, times in **ℓ/V_f** (the time a free microbot takes to
+//! travel one beam length, `T_o/𝓕`), speeds in V_f. The stepper itself runs in T_o.
+//!
+//! **Wall** ([`Launcher::wall`]). The wall is the segment `y = 0`, long enough never to be
+//! reached at its ends. The structure starts with its centre of mass (COM) at
+//! `(0, −start_distance)`, travelling along `(cos α, sin α)`: α ∈ (0, π/2] is the approach angle
+//! between its heading and the wall, with the along-wall direction `+x`. Definitions:
+//!
+//! * **in contact**: some part of the structure — a microbot's capsule or the beam's
+//!   centreline with its contact radius — is within `contact_tolerance` of a wall;
+//! * **first / last contact** t₀, t₁: the first and the last step in contact;
+//! * **left**: after t₁ the COM has reached `leave_distance` from the wall, or `leave_time`
+//!   has passed, without touching it again; the launch ends there ([`WallOutcome::Left`]);
+//! * **residence time** τ_r = t₁ − t₀;
+//! * **reflection angle** β: the angle between `+x` and the COM's displacement from t₁ to the
+//!   moment it left, β = atan2(−Δy, Δx) ∈ (0, π) (β = α is a mirror reflection, β = π/2 leaves
+//!   straight away from the wall);
+//! * **following time**: after the first contact, the time, counted in sampling intervals of
+//!   `sample` ℓ/V_f, during which the COM lies within `follow_band` of the wall at both ends of
+//!   the interval and moves along it (`+x` or `−x`) faster than `follow_speed` V_f over the
+//!   interval. A structure pinned at the wall (however long) accumulates none; one sliding
+//!   along it accumulates about τ_r.
+//! * **follow distance**: the COM's along-wall displacement between t₀ and t₁.
+//!
+//! A bucklebot whose bending angle stays below `fold_angle` in magnitude for `fold_time` has
+//! lost its arch (its microbots face each other along their chord, jammed at the wall or
+//! spinning in place): [`WallOutcome::Folded`]. A launch undecided `max_contact` ℓ/V_f after t₀ ends as
+//! [`WallOutcome::Stuck`] (τ_r is then the censored time so far), one that never touches within
+//! `max_approach` as [`WallOutcome::Missed`], and one whose step fails as
+//! [`WallOutcome::Failed`] (a step failure is data, not an error of the call).
+//!
+//! **Slit** ([`Launcher::slit`]). The wall `y = 0` with a clear gap δ centred at `x = 0`
+//! ([`bucklebot_contact::generate::slit_wall`]); the structure starts at
+//! `(offset, −start_distance)` heading `+y`, straight at the gap. It has **passed** when every
+//! part (capsules and beam) is beyond the wall line, `y > 0`; it has **bounced** when, after
+//! touching, its COM is on the near side (`y < 0`) farther than `leave_distance` from the gap's
+//! centre; it is **stuck** if neither happens within `max_contact` ℓ/V_f of the first contact.
+//!
+//! Noise: with `noise = Some((seed, run))` the stepper draws each microbot's kicks from the
+//! stream `(seed, run, body)` and takes fixed steps of `dt`; without, it advances noise-free
+//! (adaptive, steps of at most `dt`).
+
+use crate::contact::Environment;
+use crate::error::SimError;
+use crate::launch::settled_bucklebot;
+use crate::observables::{bending_angle, center_of_mass};
+use crate::stepper::{Stepper, StepperConfig};
+use crate::system::{BodyParams, State, System};
+use bucklebot_contact::geometry::{capsule_segment, point_segment, Segment, Vec2};
+use bucklebot_contact::world::LengthUnit;
+use bucklebot_contact::World;
+use bucklebot_microbot::Pose;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::FRAC_PI_2;
+
+/// What is launched.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Structure {
+    /// One free microbot.
+    Single,
+    /// Two microbots joined by the beam, settled on their steady arch before the launch.
+    Bucklebot,
+}
+
+/// Knobs of a launch (lengths in ℓ, times in ℓ/V_f, speeds in V_f).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EncounterConfig {
+    /// Time step (the fixed step with noise, the largest step without). Default 0.004.
+    pub dt: f64,
+    /// COM distance from the wall line at the launch. Default 1.0.
+    pub start_distance: f64,
+    /// COM distance from the wall (slit: from the gap's centre) at which the structure has
+    /// left (bounced). Default 1.0.
+    pub leave_distance: f64,
+    /// Time without contact after which a structure that touched the wall has left it, even if
+    /// its COM is still nearer than `leave_distance` (a departure almost parallel to the wall).
+    /// Default 2.
+    pub leave_time: f64,
+    /// |ψ| below which a bucklebot counts as folded (rad). Default 0.3.
+    pub fold_angle: f64,
+    /// How long |ψ| must stay below `fold_angle` for the launch to end as folded. Default 1.
+    pub fold_time: f64,
+    /// Longest approach before the first contact. Default 10.
+    pub max_approach: f64,
+    /// Longest time after the first contact. Default 40.
+    pub max_contact: f64,
+    /// Gap below which a part counts as touching a wall. Default 1e-3.
+    pub contact_tolerance: f64,
+    /// Sampling interval of the following time. Default 0.05.
+    pub sample: f64,
+    /// Along-wall COM speed above which a sampled interval in the band counts as following.
+    /// Default 0.25.
+    pub follow_speed: f64,
+    /// Half-width of the band along the wall in which the COM must stay for an interval to
+    /// count as following (ℓ). Default 0.5.
+    pub follow_band: f64,
+    /// Microbot–wall friction coefficient μ (the world's
+    /// `params.friction.microbot_wall`). Default [`DEFAULT_MICROBOT_WALL`].
+    pub microbot_wall: f64,
+    /// Regularization speed v_ε of the friction law, in V_f (the world's
+    /// `params.slip_velocity` is v_ε·𝓕 in ℓ/T_o). Default 1e-3, the contact law's advice
+    /// (`bucklebot_contact::law`: about 10⁻³ of the typical speed).
+    pub slip_velocity: f64,
+    /// Noise-free settling of a bucklebot in free space before its launch. Default 30.
+    pub settle: f64,
+    /// The stepper's knobs.
+    pub stepper: StepperConfig,
+}
+
+/// Default μ of [`EncounterConfig::microbot_wall`]: the contact crate's default
+/// (`FrictionTable::default().microbot_wall`).
+pub const DEFAULT_MICROBOT_WALL: f64 = 0.5;
+
+impl Default for EncounterConfig {
+    fn default() -> Self {
+        Self {
+            dt: 0.004,
+            start_distance: 1.0,
+            leave_distance: 1.0,
+            leave_time: 2.0,
+            fold_angle: 0.3,
+            fold_time: 1.0,
+            max_approach: 10.0,
+            max_contact: 40.0,
+            contact_tolerance: 1e-3,
+            sample: 0.05,
+            follow_speed: 0.25,
+            follow_band: 0.5,
+            microbot_wall: DEFAULT_MICROBOT_WALL,
+            slip_velocity: 1e-3,
+            settle: 30.0,
+            stepper: StepperConfig::default(),
+        }
+    }
+}
+
+fn invalid(name: &'static str, value: f64, reason: &'static str) -> SimError {
+    SimError::InvalidParameter { name, value, reason }
+}
+
+impl EncounterConfig {
+    /// Checks the knobs.
+    pub fn validate(&self) -> Result<(), SimError> {
+        for (name, value) in [
+            ("dt", self.dt),
+            ("start_distance", self.start_distance),
+            ("leave_distance", self.leave_distance),
+            ("leave_time", self.leave_time),
+            ("fold_angle", self.fold_angle),
+            ("fold_time", self.fold_time),
+            ("max_approach", self.max_approach),
+            ("max_contact", self.max_contact),
+            ("contact_tolerance", self.contact_tolerance),
+            ("sample", self.sample),
+            ("settle", self.settle),
+            ("slip_velocity", self.slip_velocity),
+            ("follow_band", self.follow_band),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(invalid(name, value, "must be finite and > 0"));
+            }
+        }
+        for (name, value) in [("follow_speed", self.follow_speed), ("microbot_wall", self.microbot_wall)] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(invalid(name, value, "must be finite and >= 0"));
+            }
+        }
+        if self.sample < self.dt {
+            return Err(invalid("sample", self.sample, "must be at least one step dt"));
+        }
+        self.stepper.validate()
+    }
+}
+
+/// How a wall launch ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum WallOutcome {
+    /// Touched the wall, then left it (the COM reached `leave_distance`, or `leave_time`
+    /// passed without contact).
+    Left,
+    /// Still in contact `max_contact` after the first contact.
+    Stuck,
+    /// Never touched within `max_approach`.
+    Missed,
+    /// The bucklebot lost its arch: |ψ| stayed below `fold_angle` for `fold_time` (the two
+    /// microbots face each other along their chord, jammed or spinning).
+    Folded,
+    /// A step failed (see [`WallEncounter::failure`]).
+    Failed,
+}
+
+/// The measurements of one wall launch (see the module docs for the definitions).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WallEncounter {
+    /// How it ended.
+    pub outcome: WallOutcome,
+    /// The step failure, for [`WallOutcome::Failed`].
+    pub failure: Option<String>,
+    /// Approach angle α (rad).
+    pub alpha: f64,
+    /// Time of the first contact since the launch (ℓ/V_f).
+    pub first_contact: Option<f64>,
+    /// τ_r = last − first contact (ℓ/V_f); for `Stuck` the (censored) time in contact so far.
+    pub residence_time: Option<f64>,
+    /// Reflection angle β (rad), for `Left`.
+    pub beta: Option<f64>,
+    /// Following time (ℓ/V_f).
+    pub following_time: f64,
+    /// Along-wall COM displacement between the first and the last contact (ℓ, `+x` positive).
+    pub follow_distance: f64,
+    /// Smallest bending angle ψ over the launch (bucklebot; NaN for a single microbot).
+    pub min_bending_angle: f64,
+    /// Bending angle ψ at the end of the launch (bucklebot; NaN for a single microbot).
+    pub final_bending_angle: f64,
+    /// Simulated time (ℓ/V_f).
+    pub duration: f64,
+    /// Accepted steps.
+    pub steps: usize,
+    /// Steps redone by the stepper's contact checks.
+    pub contact_rejections: usize,
+    /// Steps the stepper split by the Brownian bridge after a failed Newton solve.
+    pub bridged_steps: usize,
+    /// Newton iterations over the launch.
+    pub newton_iterations: usize,
+}
+
+/// How a slit launch ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SlitOutcome {
+    /// Every part got beyond the wall line.
+    Passed,
+    /// Touched, then the COM got `leave_distance` from the gap on the near side.
+    Bounced,
+    /// Neither within `max_contact` of the first contact (or within `max_approach` without
+    /// touching).
+    Stuck,
+    /// The bucklebot lost its arch (see [`WallOutcome::Folded`]).
+    Folded,
+    /// A step failed (see [`SlitEncounter::failure`]).
+    Failed,
+}
+
+/// The measurements of one slit launch.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SlitEncounter {
+    /// How it ended.
+    pub outcome: SlitOutcome,
+    /// The step failure, for [`SlitOutcome::Failed`].
+    pub failure: Option<String>,
+    /// Clear opening δ (ℓ).
+    pub gap: f64,
+    /// Whether any part touched a wall.
+    pub touched: bool,
+    /// Time of the first contact since the launch (ℓ/V_f).
+    pub first_contact: Option<f64>,
+    /// Time at which the outcome was decided (ℓ/V_f).
+    pub duration: f64,
+    /// Smallest bending angle ψ over the launch (bucklebot; NaN for a single microbot).
+    pub min_bending_angle: f64,
+    /// Bending angle ψ at the end of the launch (bucklebot; NaN for a single microbot).
+    pub final_bending_angle: f64,
+    /// Accepted steps.
+    pub steps: usize,
+    /// Steps redone by the stepper's contact checks.
+    pub contact_rejections: usize,
+    /// Steps the stepper split by the Brownian bridge after a failed Newton solve.
+    pub bridged_steps: usize,
+    /// Newton iterations over the launch.
+    pub newton_iterations: usize,
+}
+
+/// Launches one kind of structure of given microbots, again and again.
+#[derive(Debug, Clone)]
+pub struct Launcher {
+    structure: Structure,
+    body: BodyParams,
+    config: EncounterConfig,
+    /// The structure at rest at the origin (COM), heading `+y`, time 0.
+    template: State,
+}
+
+/// Distance from `p` to the nearest wall (∞ without walls).
+fn com_distance(walls: &[Segment], p: Vec2) -> f64 {
+    walls.iter().map(|w| point_segment(p, w).distance).fold(f64::INFINITY, f64::min)
+}
+
+/// Which problem a run solves: when is it decided.
+#[derive(Clone, Copy)]
+enum Task {
+    Wall,
+    Slit,
+}
+
+/// What a run records.
+struct Record {
+    first_contact: Option<f64>,
+    last_contact: Option<f64>,
+    com_first: Vec2,
+    com_last: Vec2,
+    following: f64,
+    min_psi: f64,
+    final_psi: f64,
+    failure: Option<String>,
+    decided: Decision,
+    duration: f64,
+}
+
+/// What a run cost.
+struct Cost {
+    steps: usize,
+    rejections: usize,
+    bridged: usize,
+    iterations: usize,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Decision {
+    Running,
+    Left(Vec2),
+    Passed,
+    Bounced,
+    Stuck,
+    Missed,
+    Folded,
+    Failed,
+}
+
+impl Launcher {
+    /// A launcher of `structure` made of microbots `body` (with their noise parameters; the
+    /// settling before a bucklebot's launch is noise-free).
+    pub fn new(structure: Structure, body: BodyParams, config: EncounterConfig) -> Result<Self, SimError> {
+        config.validate()?;
+        if !(body.force.is_finite() && body.force > 0.0) {
+            return Err(invalid("force", body.force, "must be > 0 (it sets the time unit ℓ/V_f)"));
+        }
+        if !(body.lambda.is_finite() && body.lambda > 0.0) {
+            return Err(invalid("lambda", body.lambda, "must be > 0 for a contact shape"));
+        }
+        let template = match structure {
+            Structure::Single => {
+                let mut st = Stepper::new(System::single(body), config.stepper, None)?;
+                st.initial_state(vec![Pose { position: Vec2::zeros(), angle: FRAC_PI_2 }])?
+            }
+            Structure::Bucklebot => {
+                settled_bucklebot(body, config.stepper, config.settle, Vec2::zeros(), FRAC_PI_2)?
+            }
+        };
+        Ok(Self { structure, body, config, template })
+    }
+
+    /// The system launched.
+    pub fn system(&self) -> System {
+        match self.structure {
+            Structure::Single => System::single(self.body),
+            Structure::Bucklebot => System::bucklebot(self.body),
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &EncounterConfig {
+        &self.config
+    }
+
+    /// The structure before its launch: COM at the origin, heading `+y`, at rest in free space.
+    pub fn template(&self) -> &State {
+        &self.template
+    }
+
+    /// The world of a wall launch, in ℓ: the wall `y = 0`, `|x| ≤` the farthest the
+    /// structure can travel plus a margin.
+    pub fn wall_world(&self) -> World {
+        let c = &self.config;
+        let reach = 2.0 * (c.start_distance + c.max_approach + c.max_contact) + 5.0;
+        let mut world = World::new(LengthUnit::BeamLength)
+            .with_walls([Segment::new(Vec2::new(-reach, 0.0), Vec2::new(reach, 0.0))]);
+        world.params.friction.microbot_wall = c.microbot_wall;
+        world.params.slip_velocity = c.slip_velocity * self.body.force;
+        world
+    }
+
+    /// The world of a slit launch of opening `gap` (ℓ).
+    pub fn slit_world(&self, gap: f64) -> Result<World, SimError> {
+        if !(gap.is_finite() && gap > 0.0) {
+            return Err(invalid("gap", gap, "must be finite and > 0"));
+        }
+        let half_span = gap + 4.0 * (self.config.leave_distance + 1.0);
+        let walls = bucklebot_contact::generate::slit_wall(gap, half_span, 0.0)
+            .map_err(|_| invalid("gap", gap, "no slit of this opening"))?;
+        let mut world = World::new(LengthUnit::BeamLength).with_walls(walls);
+        world.params.friction.microbot_wall = self.config.microbot_wall;
+        world.params.slip_velocity = self.config.slip_velocity * self.body.force;
+        Ok(world)
+    }
+
+    /// Launches the structure at the wall `y = 0` with approach angle `alpha` ∈ (0, π/2].
+    pub fn wall(&self, alpha: f64, noise: Option<(u64, u64)>) -> Result<WallEncounter, SimError> {
+        if !(alpha.is_finite() && alpha > 0.0 && alpha <= FRAC_PI_2 + 1e-12) {
+            return Err(invalid("alpha", alpha, "the approach angle must lie in (0, π/2]"));
+        }
+        let start = Vec2::new(0.0, -self.config.start_distance);
+        let (rec, cost) = self.run(self.wall_world(), start, alpha, noise, Task::Wall)?;
+        let outcome = match rec.decided {
+            Decision::Left(_) => WallOutcome::Left,
+            Decision::Missed => WallOutcome::Missed,
+            Decision::Folded => WallOutcome::Folded,
+            Decision::Failed => WallOutcome::Failed,
+            _ => WallOutcome::Stuck,
+        };
+        let beta = match rec.decided {
+            Decision::Left(at) => {
+                let d = at - rec.com_last;
+                Some((-d.y).atan2(d.x))
+            }
+            _ => None,
+        };
+        let residence_time = rec.first_contact.zip(rec.last_contact).map(|(a, b)| b - a);
+        Ok(WallEncounter {
+            outcome,
+            failure: rec.failure,
+            alpha,
+            first_contact: rec.first_contact,
+            residence_time,
+            beta,
+            following_time: rec.following,
+            follow_distance: if rec.first_contact.is_some() { rec.com_last.x - rec.com_first.x } else { 0.0 },
+            min_bending_angle: rec.min_psi,
+            final_bending_angle: rec.final_psi,
+            duration: rec.duration,
+            steps: cost.steps,
+            contact_rejections: cost.rejections,
+            bridged_steps: cost.bridged,
+            newton_iterations: cost.iterations,
+        })
+    }
+
+    /// Launches the structure straight (`+y`) at a slit of opening `gap` (ℓ) centred at `x = 0`,
+    /// from `x = offset`.
+    pub fn slit(&self, gap: f64, offset: f64, noise: Option<(u64, u64)>) -> Result<SlitEncounter, SimError> {
+        if !offset.is_finite() {
+            return Err(invalid("offset", offset, "must be finite"));
+        }
+        let world = self.slit_world(gap)?;
+        let start = Vec2::new(offset, -self.config.start_distance);
+        let (rec, cost) = self.run(world, start, FRAC_PI_2, noise, Task::Slit)?;
+        let outcome = match rec.decided {
+            Decision::Passed => SlitOutcome::Passed,
+            Decision::Bounced => SlitOutcome::Bounced,
+            Decision::Folded => SlitOutcome::Folded,
+            Decision::Failed => SlitOutcome::Failed,
+            _ => SlitOutcome::Stuck,
+        };
+        Ok(SlitEncounter {
+            outcome,
+            failure: rec.failure,
+            gap,
+            touched: rec.first_contact.is_some(),
+            first_contact: rec.first_contact,
+            duration: rec.duration,
+            min_bending_angle: rec.min_psi,
+            final_bending_angle: rec.final_psi,
+            steps: cost.steps,
+            contact_rejections: cost.rejections,
+            bridged_steps: cost.bridged,
+            newton_iterations: cost.iterations,
+        })
+    }
+
+    fn run(
+        &self,
+        world: World,
+        start: Vec2,
+        heading: f64,
+        noise: Option<(u64, u64)>,
+        task: Task,
+    ) -> Result<(Record, Cost), SimError> {
+        let c = &self.config;
+        let system = self.system();
+        let env = Environment::for_lambda(world, self.body.lambda)?;
+        let mut stepper = Stepper::new(system.clone(), c.stepper, noise)?.with_environment(env);
+        let placed = self.template.transformed(Vec2::zeros(), heading - FRAC_PI_2, start);
+        let mut state = stepper.adopt(placed);
+        let unit = 1.0 / self.body.force; // ℓ/V_f in T_o
+        let dt = c.dt * unit;
+        let per_sample = ((c.sample / c.dt).round() as usize).max(1);
+        let sample = per_sample as f64 * c.dt;
+        let bucklebot = system.beams.len() == 1;
+        let mut rec = Record {
+            first_contact: None,
+            last_contact: None,
+            com_first: Vec2::zeros(),
+            com_last: Vec2::zeros(),
+            following: 0.0,
+            min_psi: if bucklebot { bending_angle(&state) } else { f64::NAN },
+            final_psi: f64::NAN,
+            failure: None,
+            decided: Decision::Running,
+            duration: 0.0,
+        };
+        let walls: Vec<Segment> = stepper.environment().map(|e| e.world().walls.clone()).unwrap_or_default();
+        let mut sampled = (center_of_mass(&state), false);
+        // End times of the sampled intervals that count as following (kept up to the last contact).
+        let mut following: Vec<f64> = Vec::new();
+        let mut k = 0usize;
+        let mut folded_for = 0.0;
+        while rec.decided == Decision::Running {
+            let result = if noise.is_some() {
+                stepper.step(&mut state, dt).map(|_| ())
+            } else {
+                let t_end = state.time + dt;
+                stepper.advance(&mut state, t_end, dt)
+            };
+            k += 1;
+            let t = k as f64 * c.dt;
+            rec.duration = t;
+            if let Err(e) = result {
+                rec.failure = Some(e.to_string());
+                rec.decided = Decision::Failed;
+                break;
+            }
+            let com = center_of_mass(&state);
+            if bucklebot {
+                rec.final_psi = bending_angle(&state);
+                rec.min_psi = rec.min_psi.min(rec.final_psi);
+            }
+            let touching = self.touching(&stepper, &state);
+            if touching {
+                if rec.first_contact.is_none() {
+                    rec.first_contact = Some(t);
+                    rec.com_first = com;
+                }
+                rec.last_contact = Some(t);
+                rec.com_last = com;
+            }
+            if k % per_sample == 0 {
+                let in_band = com_distance(&walls, com) <= c.follow_band;
+                let along = (com.x - sampled.0.x).abs();
+                if in_band && sampled.1 && rec.first_contact.is_some() && along > c.follow_speed * sample {
+                    following.push(t);
+                }
+                sampled = (com, in_band);
+            }
+            if bucklebot && rec.final_psi.abs() < c.fold_angle {
+                folded_for += c.dt;
+            } else {
+                folded_for = 0.0;
+            }
+            let quiet = rec.last_contact.map_or(0.0, |t1| t - t1);
+            rec.decided = match (task, rec.first_contact) {
+                _ if folded_for >= c.fold_time => Decision::Folded,
+                (Task::Slit, _) if self.beyond_line(&stepper, &state) => Decision::Passed,
+                (Task::Wall, None) if t >= c.max_approach => Decision::Missed,
+                (Task::Slit, None) if t >= c.max_approach => Decision::Stuck,
+                (_, None) => Decision::Running,
+                (Task::Wall, Some(_))
+                    if !touching && (-com.y >= c.leave_distance || quiet >= c.leave_time) =>
+                {
+                    Decision::Left(com)
+                }
+                (Task::Slit, Some(_)) if !touching && com.y < 0.0 && com.norm() >= c.leave_distance => {
+                    Decision::Bounced
+                }
+                (_, Some(t0)) if t - t0 >= c.max_contact => Decision::Stuck,
+                _ => Decision::Running,
+            };
+        }
+        let until = rec.last_contact.map_or(f64::NEG_INFINITY, |t1| t1 + sample);
+        rec.following = following.iter().filter(|&&t| t <= until + 1e-9).count() as f64 * sample;
+        let cost = Cost {
+            steps: stepper.steps,
+            rejections: stepper.contact_rejections(),
+            bridged: stepper.bridged_steps(),
+            iterations: stepper.stats.iterations,
+        };
+        Ok((rec, cost))
+    }
+
+    /// Whether a capsule or the beam (with its contact radius) is within the contact tolerance
+    /// of a wall.
+    fn touching(&self, stepper: &Stepper, state: &State) -> bool {
+        let Some(env) = stepper.environment() else { return false };
+        let tol = self.config.contact_tolerance;
+        let walls = &env.world().walls;
+        let system = stepper.system();
+        for (body, pose) in system.bodies.iter().zip(&state.poses) {
+            let cap = env.capsule(body, pose);
+            if walls.iter().any(|w| capsule_segment(&cap, w).gap() <= tol) {
+                return true;
+            }
+        }
+        if system.beams.is_empty() {
+            return false;
+        }
+        let nodes = crate::observables::beam_shape(stepper, state, 0, 41);
+        nodes.iter().any(|p| {
+            let q = Vec2::new(p.x, p.y);
+            walls.iter().any(|w| point_segment(q, w).distance - env.beam_radius <= tol)
+        })
+    }
+
+    /// Whether every part of the structure lies beyond the line `y = 0` (`y > 0`).
+    fn beyond_line(&self, stepper: &Stepper, state: &State) -> bool {
+        let Some(env) = stepper.environment() else { return false };
+        let system = stepper.system();
+        for (body, pose) in system.bodies.iter().zip(&state.poses) {
+            let cap = env.capsule(body, pose);
+            if cap.rear().y.min(cap.front().y) - cap.radius <= 0.0 {
+                return false;
+            }
+        }
+        if system.beams.is_empty() {
+            return true;
+        }
+        crate::observables::beam_shape(stepper, state, 0, 41).iter().all(|p| p.y - env.beam_radius > 0.0)
+    }
+}
