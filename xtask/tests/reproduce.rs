@@ -7,7 +7,7 @@ use std::process::{Command, Output};
 use std::sync::OnceLock;
 
 /// Every figure of the default run.
-const ALL: [&str; 5] = ["fig2a", "fig2bc", "fig2d", "fig3b-model", "figS"];
+const ALL: [&str; 7] = ["fig2a", "fig2bc", "fig2d", "fig3b-model", "figS", "fig3ab", "fig3d"];
 
 fn xtask(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_xtask")).args(args).output().expect("run xtask")
@@ -303,4 +303,74 @@ fn fig3b_model_fits_finite_exponents_and_finds_the_onset() {
     assert!(header.iter().any(|h| h == "time_l_over_vf"));
     let (_, stability) = read_csv(&out.join("fig3b-model/stability.csv"));
     assert!(!stability.is_empty());
+}
+
+#[test]
+fn fig3ab_launches_and_summaries_are_consistent() {
+    let out = &quick_run().0;
+    let (header, rows) = read_csv(&out.join("fig3ab/launches.csv"));
+    let outcome = header.iter().position(|h| h == "outcome").unwrap();
+    assert!(rows.len() >= 4, "{} launches", rows.len());
+    for r in &rows {
+        assert!(["Left", "Stuck", "Missed", "Folded", "Failed"].contains(&&r[outcome]), "{}", &r[outcome]);
+    }
+    // A launch that left has a residence time and a reflection angle in (0, π).
+    let (tau, beta) = (column(&header, &rows, "residence_l_over_vf"), column(&header, &rows, "beta"));
+    for (i, r) in rows.iter().enumerate() {
+        if &r[outcome] == "Left" {
+            assert!(
+                tau[i] >= 0.0 && beta[i] > 0.0 && beta[i] < std::f64::consts::PI,
+                "τ {} β {}",
+                tau[i],
+                beta[i]
+            );
+        }
+    }
+    let (header, rows) = read_csv(&out.join("fig3ab/residence.csv"));
+    assert_eq!(rows.len(), 3, "one force × three α in quick mode");
+    let launches = column(&header, &rows, "launches");
+    let parts: Vec<f64> = ["left", "stuck", "folded", "failed", "missed"]
+        .iter()
+        .map(|c| column(&header, &rows, c).iter().sum::<f64>())
+        .collect();
+    assert_eq!(parts.iter().sum::<f64>() as u64, launches.iter().sum::<f64>() as u64);
+    let (_, model) = read_csv(&out.join("fig3ab/tail_model.csv"));
+    assert!(!model.is_empty());
+    let results = &meta("fig3ab")["results"];
+    assert_eq!(results["outcomes"]["launches"].as_u64(), Some(3));
+}
+
+#[test]
+fn fig3d_cells_count_their_launches_and_the_curves_are_ordered() {
+    let out = &quick_run().0;
+    let (header, rows) = read_csv(&out.join("fig3d/passage.csv"));
+    assert_eq!(rows.len(), 4, "2 forces × 2 gaps in quick mode");
+    let launches = column(&header, &rows, "launches");
+    let sum: Vec<f64> = (0..rows.len())
+        .map(|i| {
+            ["passed", "bounced", "stuck", "folded", "failed"]
+                .iter()
+                .map(|c| column(&header, &rows, c)[i])
+                .sum()
+        })
+        .collect();
+    let as_counts = |v: &[f64]| v.iter().map(|x| *x as u64).collect::<Vec<_>>();
+    assert_eq!(as_counts(&sum), as_counts(&launches));
+    for s in column(&header, &rows, "success") {
+        assert!(s.is_nan() || (0.0..=1.0).contains(&s));
+    }
+    // δ_min = π/√𝓕 lies below the equilibrium width, and both shrink as 𝓕 grows.
+    let (header, rows) = read_csv(&out.join("fig3d/curves.csv"));
+    let (f, w, d) = (
+        column(&header, &rows, "force"),
+        column(&header, &rows, "width"),
+        column(&header, &rows, "delta_min"),
+    );
+    for i in 0..rows.len() {
+        assert!((d[i] - std::f64::consts::PI / f[i].sqrt()).abs() < 1e-12);
+        if f[i] > 25.0 {
+            assert!(d[i] < w[i], "𝓕 = {}: δ_min {} vs w {}", f[i], d[i], w[i]);
+        }
+    }
+    assert!(w[0] > w[rows.len() - 1] && d[0] > d[rows.len() - 1]);
 }

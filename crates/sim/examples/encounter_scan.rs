@@ -20,8 +20,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Ok(dt) = std::env::var("DT") {
         config.dt = dt.parse()?;
     }
-    if let Ok(v) = std::env::var("START") {
-        config.start_distance = v.parse()?;
+    if let Ok(v) = std::env::var("GAP") {
+        config.start_gap = v.parse()?;
     }
     if let Ok(v) = std::env::var("MAXA") {
         config.max_approach = v.parse()?;
@@ -67,6 +67,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 e.failure.clone().unwrap_or_default().chars().take(60).collect::<String>()
             );
         }
+    } else if mode == "trace" {
+        // trace FORCE LAMBDA GAP MU DR RUN: one slit launch, every 25 steps.
+        let mut k = 0usize;
+        let e = launcher
+            .slit_observed(x, 0.0, noise(runs), &mut |_, s| {
+                if k % 25 == 0 {
+                    let c = bucklebot_sim::observables::center_of_mass(s);
+                    println!(
+                        "t={:6.2} com=({:6.3},{:6.3}) ang=({:7.1},{:7.1}) psi={:5.2}",
+                        s.time * force,
+                        c.x,
+                        c.y,
+                        s.poses[0].angle.to_degrees(),
+                        s.poses.last().map_or(0.0, |p| p.angle.to_degrees()),
+                        bucklebot_sim::observables::bending_angle(s)
+                    );
+                }
+                k += 1;
+            })
+            .unwrap();
+        println!("{:?} {:.2}", e.outcome, e.duration);
     } else {
         let out: Vec<_> =
             (0..runs).into_par_iter().map(|r| launcher.slit(x, 0.0, noise(r)).unwrap()).collect();

@@ -5,9 +5,10 @@
 //! travel one beam length, `T_o/𝓕`), speeds in V_f. The stepper itself runs in T_o.
 //!
 //! **Wall** ([`Launcher::wall`]). The wall is the segment `y = 0`, long enough never to be
-//! reached at its ends. The structure starts with its centre of mass (COM) at
-//! `(0, −start_distance)`, travelling along `(cos α, sin α)`: α ∈ (0, π/2] is the approach angle
-//! between its heading and the wall, with the along-wall direction `+x`. Definitions:
+//! reached at its ends. The structure starts with its centre of mass (COM) on `x = 0`,
+//! travelling along `(cos α, sin α)`, its nearest part `start_gap` from the wall: α ∈ (0, π/2]
+//! is the approach angle between its heading and the wall, with the along-wall direction `+x`.
+//! Definitions:
 //!
 //! * **in contact**: some part of the structure — a microbot's capsule or the beam's
 //!   centreline with its contact radius — is within `contact_tolerance` of a wall;
@@ -33,8 +34,9 @@
 //! [`WallOutcome::Failed`] (a step failure is data, not an error of the call).
 //!
 //! **Slit** ([`Launcher::slit`]). The wall `y = 0` with a clear gap δ centred at `x = 0`
-//! ([`bucklebot_contact::generate::slit_wall`]); the structure starts at
-//! `(offset, −start_distance)` heading `+y`, straight at the gap. It has **passed** when every
+//! ([`bucklebot_contact::generate::slit_wall`]); the structure starts with its COM on
+//! `x = offset`, heading `+y` straight at the gap, its nearest part `start_gap` below the wall
+//! line. It has **passed** when every
 //! part (capsules and beam) is beyond the wall line, `y > 0`; it has **bounced** when, after
 //! touching, its COM is on the near side (`y < 0`) farther than `leave_distance` from the gap's
 //! centre; it is **stuck** if neither happens within `max_contact` ℓ/V_f of the first contact.
@@ -70,8 +72,9 @@ pub enum Structure {
 pub struct EncounterConfig {
     /// Time step (the fixed step with noise, the largest step without). Default 0.004.
     pub dt: f64,
-    /// COM distance from the wall line at the launch. Default 1.0.
-    pub start_distance: f64,
+    /// Clearance between the structure's nearest part and the wall line at the launch (the COM
+    /// starts [`Launcher::reach`] + `start_gap` from it). Default 0.1.
+    pub start_gap: f64,
     /// COM distance from the wall (slit: from the gap's centre) at which the structure has
     /// left (bounced). Default 1.0.
     pub leave_distance: f64,
@@ -118,7 +121,7 @@ impl Default for EncounterConfig {
     fn default() -> Self {
         Self {
             dt: 0.004,
-            start_distance: 1.0,
+            start_gap: 0.1,
             leave_distance: 1.0,
             leave_time: 2.0,
             fold_angle: 0.3,
@@ -146,7 +149,7 @@ impl EncounterConfig {
     pub fn validate(&self) -> Result<(), SimError> {
         for (name, value) in [
             ("dt", self.dt),
-            ("start_distance", self.start_distance),
+            ("start_gap", self.start_gap),
             ("leave_distance", self.leave_distance),
             ("leave_time", self.leave_time),
             ("fold_angle", self.fold_angle),
@@ -369,11 +372,34 @@ impl Launcher {
         &self.template
     }
 
+    /// How far the structure reaches from its COM along the direction at angle `direction` when
+    /// it heads at angle `heading` (ℓ): the largest extent of its capsules and beam (with their
+    /// contact radii). A launch at a wall with normal `direction` starts its COM this far plus
+    /// `start_gap` from the wall.
+    pub fn reach(&self, heading: f64, direction: f64) -> Result<f64, SimError> {
+        let env = Environment::for_lambda(World::new(LengthUnit::BeamLength), self.body.lambda)?;
+        let system = self.system();
+        let placed = self.template.transformed(Vec2::zeros(), heading - FRAC_PI_2, Vec2::zeros());
+        let n = Vec2::new(direction.cos(), direction.sin());
+        let mut reach = f64::NEG_INFINITY;
+        for (body, pose) in system.bodies.iter().zip(&placed.poses) {
+            let cap = env.capsule(body, pose);
+            reach = reach.max(cap.rear().dot(&n).max(cap.front().dot(&n)) + cap.radius);
+        }
+        if !system.beams.is_empty() {
+            let st = Stepper::new(system.clone(), self.config.stepper, None)?;
+            for p in crate::observables::beam_shape(&st, &placed, 0, 41) {
+                reach = reach.max(Vec2::new(p.x, p.y).dot(&n) + env.beam_radius);
+            }
+        }
+        Ok(reach)
+    }
+
     /// The world of a wall launch, in ℓ: the wall `y = 0`, `|x| ≤` the farthest the
     /// structure can travel plus a margin.
     pub fn wall_world(&self) -> World {
         let c = &self.config;
-        let reach = 2.0 * (c.start_distance + c.max_approach + c.max_contact) + 5.0;
+        let reach = 2.0 * (c.max_approach + c.max_contact) + 10.0;
         let mut world = World::new(LengthUnit::BeamLength)
             .with_walls([Segment::new(Vec2::new(-reach, 0.0), Vec2::new(reach, 0.0))]);
         world.params.friction.microbot_wall = c.microbot_wall;
@@ -397,11 +423,22 @@ impl Launcher {
 
     /// Launches the structure at the wall `y = 0` with approach angle `alpha` ∈ (0, π/2].
     pub fn wall(&self, alpha: f64, noise: Option<(u64, u64)>) -> Result<WallEncounter, SimError> {
+        self.wall_observed(alpha, noise, &mut |_, _| {})
+    }
+
+    /// [`Launcher::wall`], calling `observer` with the stepper and the state after every step
+    /// (e.g. to record a time-lapse).
+    pub fn wall_observed(
+        &self,
+        alpha: f64,
+        noise: Option<(u64, u64)>,
+        observer: &mut dyn FnMut(&Stepper, &State),
+    ) -> Result<WallEncounter, SimError> {
         if !(alpha.is_finite() && alpha > 0.0 && alpha <= FRAC_PI_2 + 1e-12) {
             return Err(invalid("alpha", alpha, "the approach angle must lie in (0, π/2]"));
         }
-        let start = Vec2::new(0.0, -self.config.start_distance);
-        let (rec, cost) = self.run(self.wall_world(), start, alpha, noise, Task::Wall)?;
+        let start = Vec2::new(0.0, -(self.reach(alpha, FRAC_PI_2)? + self.config.start_gap));
+        let (rec, cost) = self.run(self.wall_world(), start, alpha, noise, Task::Wall, observer)?;
         let outcome = match rec.decided {
             Decision::Left(_) => WallOutcome::Left,
             Decision::Missed => WallOutcome::Missed,
@@ -439,12 +476,23 @@ impl Launcher {
     /// Launches the structure straight (`+y`) at a slit of opening `gap` (ℓ) centred at `x = 0`,
     /// from `x = offset`.
     pub fn slit(&self, gap: f64, offset: f64, noise: Option<(u64, u64)>) -> Result<SlitEncounter, SimError> {
+        self.slit_observed(gap, offset, noise, &mut |_, _| {})
+    }
+
+    /// [`Launcher::slit`], calling `observer` with the stepper and the state after every step.
+    pub fn slit_observed(
+        &self,
+        gap: f64,
+        offset: f64,
+        noise: Option<(u64, u64)>,
+        observer: &mut dyn FnMut(&Stepper, &State),
+    ) -> Result<SlitEncounter, SimError> {
         if !offset.is_finite() {
             return Err(invalid("offset", offset, "must be finite"));
         }
         let world = self.slit_world(gap)?;
-        let start = Vec2::new(offset, -self.config.start_distance);
-        let (rec, cost) = self.run(world, start, FRAC_PI_2, noise, Task::Slit)?;
+        let start = Vec2::new(offset, -(self.reach(FRAC_PI_2, FRAC_PI_2)? + self.config.start_gap));
+        let (rec, cost) = self.run(world, start, FRAC_PI_2, noise, Task::Slit, observer)?;
         let outcome = match rec.decided {
             Decision::Passed => SlitOutcome::Passed,
             Decision::Bounced => SlitOutcome::Bounced,
@@ -475,6 +523,7 @@ impl Launcher {
         heading: f64,
         noise: Option<(u64, u64)>,
         task: Task,
+        observer: &mut dyn FnMut(&Stepper, &State),
     ) -> Result<(Record, Cost), SimError> {
         let c = &self.config;
         let system = self.system();
@@ -520,6 +569,7 @@ impl Launcher {
                 rec.decided = Decision::Failed;
                 break;
             }
+            observer(&stepper, &state);
             let com = center_of_mass(&state);
             if bucklebot {
                 rec.final_psi = bending_angle(&state);

@@ -58,11 +58,11 @@ pub const FIGURE: Figure = Figure {
 };
 
 /// The approach angles α and their labels.
-const ALPHAS: [(f64, &str); 3] = [(PI / 6.0, "π/6"), (PI / 3.0, "π/3"), (4.0 * PI / 9.0, "4π/9")];
+pub(crate) const ALPHAS: [(f64, &str); 3] = [(PI / 6.0, "π/6"), (PI / 3.0, "π/3"), (4.0 * PI / 9.0, "4π/9")];
 /// Range of 𝓕 (log-spaced).
 const FORCE_RANGE: (f64, f64) = (10.0, 1000.0);
 /// |ψ − π| below which ψ has reached π.
-const TOLERANCE: f64 = 1e-3;
+pub(crate) const TOLERANCE: f64 = 1e-3;
 /// Perturbation of the straight tail in the stability runs (rad).
 const EPSILON: f64 = 1e-3;
 /// Shim of the physical series (B fixed, ℓ varied), m.
@@ -127,7 +127,7 @@ struct StabilityRow {
 }
 
 /// The tail runs' options: [`DT`] and [`DURATION`]; quick mode twice the step and half the run.
-fn options(quick: bool) -> TailOptions {
+pub(crate) fn options(quick: bool) -> TailOptions {
     if quick {
         TailOptions { dt: 2.0 * DT, duration: 0.5 * DURATION, ..TailOptions::default() }
     } else {

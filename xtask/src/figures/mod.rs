@@ -81,7 +81,7 @@ macro_rules! registry {
     };
 }
 
-registry![fig2a, fig2bc, fig2d, fig3b_model, fig_s];
+registry![fig2a, fig2bc, fig2d, fig3b_model, fig_s, fig3ab, fig3d];
 
 /// The figure with identifier `id`.
 pub fn find(id: &str) -> Option<&'static Figure> {

@@ -1,0 +1,161 @@
+//! Behaviour at walls and slits (Fig. 3): a bucklebot follows a wall and leaves it about
+//! perpendicular, a single microbot does not follow; a bucklebot passes slits wider than its
+//! equilibrium width and bounces off slits much narrower than δ_min = π/√𝓕.
+//!
+//! Every launch is seeded (noise streams `(SEED, run)`), so each test is deterministic. The
+//! microbots are the paper's (`MicrobotSpec::paper`, rotational noise D_r = 1/1.3 s) on a
+//! 0.191 mm polyester shim of length 187 mm, 𝓕 ≈ 60 and λ ≈ 0.24 (what `paper::beam_for_force`
+//! of the xtask picks for 𝓕 = 60). "Follows the wall" means a following time (see
+//! `bucklebot_sim::encounter`) of at least [`FOLLOWS`] ℓ/V_f.
+
+use bucklebot_analytic::slit::min_slit_width;
+use bucklebot_elastica::{solve_steady, BeamSpec, SteadyConfig, SteadyProblem};
+use bucklebot_microbot::MicrobotSpec;
+use bucklebot_sim::encounter::{
+    EncounterConfig, Launcher, SlitOutcome, Structure, WallEncounter, WallOutcome,
+};
+use bucklebot_sim::BodyParams;
+use std::f64::consts::{FRAC_PI_2, PI};
+
+const SEED: u64 = 0x3a11;
+/// Following time (ℓ/V_f) from which a launch counts as following the wall: twice the time over
+/// which a free microbot's heading decorrelates at this ℓ (1/D_r = 1.08 ℓ/V_f).
+const FOLLOWS: f64 = 2.0;
+
+/// The paper's microbot on the 187 mm, 0.191 mm shim: 𝓕 ≈ 60, λ ≈ 0.24, with its noise.
+fn microbot() -> BodyParams {
+    let spec = MicrobotSpec::paper();
+    let beam = BeamSpec::polyester(0.191e-3, 0.187).expect("beam");
+    let groups = spec.groups(0.187, beam.bending_stiffness()).expect("groups");
+    assert!((groups.force - 60.0).abs() < 1.0 && (groups.lambda - 0.24).abs() < 0.01);
+    BodyParams::from_groups(&groups)
+}
+
+fn quiet(body: BodyParams) -> BodyParams {
+    BodyParams { rot_diffusion: 0.0, trans_diffusion: 0.0, bias_rate: 0.0, ..body }
+}
+
+fn launches(launcher: &Launcher, alpha: f64, runs: u64) -> Vec<WallEncounter> {
+    (0..runs).map(|r| launcher.wall(alpha, Some((SEED, r))).expect("launch")).collect()
+}
+
+/// Without noise a bucklebot sent head-on stays pinned, symmetric: it never moves along the
+/// wall nor leaves it. (Its arch, pushed flat against the wall, folds: the microbots turn until
+/// they face each other, ψ → 0.15, which ends the launch as folded.)
+#[test]
+fn a_noise_free_head_on_bucklebot_stays_pinned() {
+    let config = EncounterConfig { max_contact: 3.0, ..EncounterConfig::default() };
+    let launcher = Launcher::new(Structure::Bucklebot, quiet(microbot()), config).expect("launcher");
+    let e = launcher.wall(FRAC_PI_2, None).expect("launch");
+    println!("{e:?}");
+    assert!(matches!(e.outcome, WallOutcome::Stuck | WallOutcome::Folded), "{:?}", e.outcome);
+    assert!(e.first_contact.is_some_and(|t| t < 0.5));
+    assert!(e.following_time < 1e-12, "following {}", e.following_time);
+    assert!(e.follow_distance.abs() < 1e-6, "slid by {}", e.follow_distance);
+}
+
+/// Sent at α = π/3, a noisy bucklebot follows the wall (most launches) and leaves it about
+/// perpendicular; the single microbot, with the same noise and friction, slides along the wall
+/// only until its heading turns away: it follows in at most half of the launches and, on
+/// average, for less than 40 % of the bucklebot's time.
+#[test]
+fn a_bucklebot_follows_a_wall_and_leaves_it_a_single_microbot_does_not_follow() {
+    let body = microbot();
+    let config = EncounterConfig { max_contact: 20.0, ..EncounterConfig::default() };
+    let alpha = PI / 3.0;
+    let runs = 6;
+    let bucklebot =
+        launches(&Launcher::new(Structure::Bucklebot, body, config).expect("launcher"), alpha, runs);
+    let single = launches(&Launcher::new(Structure::Single, body, config).expect("launcher"), alpha, runs);
+    for e in bucklebot.iter().chain(&single) {
+        println!(
+            "{:?} τ_r = {:?} β = {:?} following {:.2} distance {:.2}",
+            e.outcome, e.residence_time, e.beta, e.following_time, e.follow_distance
+        );
+    }
+    let follows = |v: &[WallEncounter]| v.iter().filter(|e| e.following_time >= FOLLOWS).count();
+    let mean_following =
+        |v: &[WallEncounter]| v.iter().map(|e| e.following_time).sum::<f64>() / v.len() as f64;
+    assert!(follows(&bucklebot) >= 5, "bucklebot followed in {} of {runs}", follows(&bucklebot));
+    assert!(
+        2 * follows(&single) <= runs as usize,
+        "single microbot followed in {} of {runs}",
+        follows(&single)
+    );
+    assert!(mean_following(&single) < 0.4 * mean_following(&bucklebot));
+    // The bucklebot's launches that left: it followed for most of its residence and departed
+    // within π/2 ± π/4 of the wall.
+    let left: Vec<&WallEncounter> = bucklebot.iter().filter(|e| e.outcome == WallOutcome::Left).collect();
+    assert!(left.len() >= 4, "{} left", left.len());
+    for e in &left {
+        let (tau, beta) = (e.residence_time.expect("τ_r"), e.beta.expect("β"));
+        assert!(tau > 0.5 && e.following_time > 0.7 * tau, "τ_r {tau}, following {}", e.following_time);
+        assert!((beta - FRAC_PI_2).abs() < PI / 4.0, "β = {beta}");
+    }
+}
+
+/// The same seed gives the same launch; another seed another one.
+#[test]
+fn launches_are_reproducible() {
+    let config = EncounterConfig { max_contact: 2.0, ..EncounterConfig::default() };
+    let launcher = Launcher::new(Structure::Bucklebot, microbot(), config).expect("launcher");
+    let a = launcher.wall(4.0 * PI / 9.0, Some((SEED, 7))).expect("launch");
+    let b = launcher.wall(4.0 * PI / 9.0, Some((SEED, 7))).expect("launch");
+    let c = launcher.wall(4.0 * PI / 9.0, Some((SEED, 8))).expect("launch");
+    assert_eq!(a, b);
+    assert_ne!(a, c);
+}
+
+/// The steady bucklebot's collar-to-collar width w/ℓ at the launcher's microbots.
+fn width(body: &BodyParams) -> f64 {
+    solve_steady(&SteadyProblem::new(body.force, body.lambda), &SteadyConfig::default())
+        .expect("steady")
+        .width
+}
+
+/// A slit wider than the equilibrium width by the microbots' bodies is always passed; one much
+/// narrower than δ_min = π/√𝓕 never is (the bucklebot bounces off or stays pinned at it).
+#[test]
+fn a_bucklebot_passes_wide_slits_and_bounces_off_narrow_ones() {
+    let body = microbot();
+    let config = EncounterConfig { max_contact: 8.0, ..EncounterConfig::default() };
+    let launcher = Launcher::new(Structure::Bucklebot, body, config).expect("launcher");
+    let (w, delta_min) = (width(&body), min_slit_width(body.force).expect("δ_min"));
+    println!("w = {w:.3}, δ_min = {delta_min:.3}");
+    assert!(delta_min < w);
+    for r in 0..4 {
+        let wide = launcher.slit(w + 0.2, 0.0, Some((SEED, 100 + r))).expect("launch");
+        println!("δ = {:.2}: {:?} after {:.2}", w + 0.2, wide.outcome, wide.duration);
+        assert_eq!(wide.outcome, SlitOutcome::Passed);
+        let narrow = launcher.slit(0.4 * delta_min, 0.0, Some((SEED, 200 + r))).expect("launch");
+        println!("δ = {:.2}: {:?} after {:.2}", 0.4 * delta_min, narrow.outcome, narrow.duration);
+        assert!(matches!(narrow.outcome, SlitOutcome::Bounced | SlitOutcome::Stuck), "{:?}", narrow.outcome);
+        assert!(narrow.touched);
+    }
+}
+
+/// Bad input is an error, not a panic.
+#[test]
+fn bad_launches_are_errors() {
+    let body = microbot();
+    assert!(Launcher::new(
+        Structure::Bucklebot,
+        BodyParams { force: 0.0, ..body },
+        EncounterConfig::default()
+    )
+    .is_err());
+    assert!(Launcher::new(
+        Structure::Single,
+        body,
+        EncounterConfig { dt: f64::NAN, ..EncounterConfig::default() }
+    )
+    .is_err());
+    let launcher = Launcher::new(Structure::Single, body, EncounterConfig::default()).expect("launcher");
+    for alpha in [0.0, -1.0, 2.0, f64::NAN] {
+        assert!(launcher.wall(alpha, None).is_err(), "α = {alpha}");
+    }
+    for gap in [0.0, -0.1, f64::INFINITY] {
+        assert!(launcher.slit(gap, 0.0, None).is_err(), "δ = {gap}");
+    }
+    assert!(launcher.slit(0.5, f64::NAN, None).is_err());
+}
