@@ -71,9 +71,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         // trace FORCE LAMBDA GAP MU DR RUN: one slit launch, every 25 steps.
         let mut k = 0usize;
         let e = launcher
-            .slit_observed(x, 0.0, noise(runs), &mut |_, s| {
+            .slit_observed(x, 0.0, noise(runs), &mut |st, s| {
                 if k % 25 == 0 {
                     let c = bucklebot_sim::observables::center_of_mass(s);
+                    let low = bucklebot_sim::observables::beam_shape(st, s, 0, 41)
+                        .iter()
+                        .map(|p| p.y)
+                        .fold(f64::INFINITY, f64::min);
+                    print!(
+                        "beam min y {low:.3} bodies y ({:.3},{:.3}) ",
+                        s.poses[0].position.y, s.poses[1].position.y
+                    );
                     println!(
                         "t={:6.2} com=({:6.3},{:6.3}) ang=({:7.1},{:7.1}) psi={:5.2}",
                         s.time * force,

@@ -4,11 +4,12 @@
 //! Units: lengths in the beam length ℓ, times in **ℓ/V_f** (the time a free microbot takes to
 //! travel one beam length, `T_o/𝓕`), speeds in V_f. The stepper itself runs in T_o.
 //!
-//! **Wall** ([`Launcher::wall`]). The wall is the segment `y = 0`, long enough never to be
-//! reached at its ends. The structure starts with its centre of mass (COM) on `x = 0`,
-//! travelling along `(cos α, sin α)`, its nearest part `start_gap` from the wall: α ∈ (0, π/2]
-//! is the approach angle between its heading and the wall, with the along-wall direction `+x`.
-//! Definitions:
+//! **Wall** ([`Launcher::wall`]). The wall is a straight wall of thickness `wall_thickness`
+//! whose near face is the line `y = 0` (a closed rectangle `0 ≤ y ≤ wall_thickness`, long
+//! enough never to be reached at its ends). The structure starts with its centre of mass (COM)
+//! on `x = 0`, travelling along `(cos α, sin α)`, its nearest part `start_gap` from the wall:
+//! α ∈ (0, π/2] is the approach angle between its heading and the wall, with the along-wall
+//! direction `+x`. Definitions:
 //!
 //! * **in contact**: some part of the structure — a microbot's capsule or the beam's
 //!   centreline with its contact radius — is within `contact_tolerance` of a wall;
@@ -28,18 +29,21 @@
 //!
 //! A bucklebot whose bending angle stays below `fold_angle` in magnitude for `fold_time` has
 //! lost its arch (its microbots face each other along their chord, jammed at the wall or
-//! spinning in place): [`WallOutcome::Folded`]. A launch undecided `max_contact` ℓ/V_f after t₀ ends as
-//! [`WallOutcome::Stuck`] (τ_r is then the censored time so far), one that never touches within
-//! `max_approach` as [`WallOutcome::Missed`], and one whose step fails as
-//! [`WallOutcome::Failed`] (a step failure is data, not an error of the call).
+//! spinning in place): [`WallOutcome::Folded`]. A launch undecided `max_contact` ℓ/V_f after t₀
+//! ends as [`WallOutcome::Stuck`] (τ_r is then the censored time so far), one that never touches
+//! within `max_approach` as [`WallOutcome::Missed`], and one whose step fails, or in which a
+//! part of the structure got inside a wall (a numerical leak, see `Launcher::leaked`), as
+//! [`WallOutcome::Failed`] (data, not an error of the call).
 //!
-//! **Slit** ([`Launcher::slit`]). The wall `y = 0` with a clear gap δ centred at `x = 0`
-//! ([`bucklebot_contact::generate::slit_wall`]); the structure starts with its COM on
-//! `x = offset`, heading `+y` straight at the gap, its nearest part `start_gap` below the wall
-//! line. It has **passed** when every
-//! part (capsules and beam) is beyond the wall line, `y > 0`; it has **bounced** when, after
-//! touching, its COM is on the near side (`y < 0`) farther than `leave_distance` from the gap's
-//! centre; it is **stuck** if neither happens within `max_contact` ℓ/V_f of the first contact.
+//! **Slit** ([`Launcher::slit`]). Two walls of thickness `wall_thickness` on
+//! `0 ≤ y ≤ wall_thickness` with a clear gap δ centred at `x = 0` (a
+//! [`bucklebot_contact::geometry::Slit`]); the structure starts with its COM on `x = offset`,
+//! heading `+y` straight at the gap, its nearest part `start_gap` below the near face `y = 0`.
+//! It has **passed** when no part (capsules and beam) is left below the far face
+//! `y = wall_thickness` (by more than `contact_tolerance`; a structure through the slit and
+//! sliding along the far side of the wall has passed); it has **bounced** when, after touching,
+//! its COM is on the near side (`y < 0`) farther than `leave_distance` from the gap's centre; it
+//! is **stuck** if neither happens within `max_contact` ℓ/V_f of the first contact.
 //!
 //! Noise: with `noise = Some((seed, run))` the stepper draws each microbot's kicks from the
 //! stream `(seed, run, body)` and takes fixed steps of `dt`; without, it advances noise-free
@@ -51,7 +55,7 @@ use crate::launch::settled_bucklebot;
 use crate::observables::{bending_angle, center_of_mass};
 use crate::stepper::{Stepper, StepperConfig};
 use crate::system::{BodyParams, State, System};
-use bucklebot_contact::geometry::{capsule_segment, point_segment, Segment, Vec2};
+use bucklebot_contact::geometry::{capsule_segment, point_segment, Polygon, Segment, Slit, Vec2};
 use bucklebot_contact::world::LengthUnit;
 use bucklebot_contact::World;
 use bucklebot_microbot::Pose;
@@ -100,6 +104,12 @@ pub struct EncounterConfig {
     /// Half-width of the band along the wall in which the COM must stay for an interval to
     /// count as following (ℓ). Default 0.5.
     pub follow_band: f64,
+    /// Thickness of the walls (ℓ): the wall (each side of a slit) is a closed rectangle from
+    /// `y = 0` to `y = wall_thickness`; 0 makes it a single two-sided segment. Default 0.05
+    /// (7.5 mm on a 150 mm beam). A thickness keeps the beam's end elements, which the stepper's
+    /// tunnelling guard does not check, from slipping through a zero-thickness wall next to a
+    /// microbot pressed against it.
+    pub wall_thickness: f64,
     /// Microbot–wall friction coefficient μ (the world's
     /// `params.friction.microbot_wall`). Default [`DEFAULT_MICROBOT_WALL`].
     pub microbot_wall: f64,
@@ -132,6 +142,7 @@ impl Default for EncounterConfig {
             sample: 0.05,
             follow_speed: 0.25,
             follow_band: 0.5,
+            wall_thickness: 0.05,
             microbot_wall: DEFAULT_MICROBOT_WALL,
             slip_velocity: 1e-3,
             settle: 30.0,
@@ -166,7 +177,11 @@ impl EncounterConfig {
                 return Err(invalid(name, value, "must be finite and > 0"));
             }
         }
-        for (name, value) in [("follow_speed", self.follow_speed), ("microbot_wall", self.microbot_wall)] {
+        for (name, value) in [
+            ("follow_speed", self.follow_speed),
+            ("microbot_wall", self.microbot_wall),
+            ("wall_thickness", self.wall_thickness),
+        ] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(invalid(name, value, "must be finite and >= 0"));
             }
@@ -285,6 +300,10 @@ pub struct Launcher {
     template: State,
 }
 
+/// Margin beyond a slit's edges (ℓ) within which a point in the wall's slab is not counted as
+/// a leak (see `Launcher::leaked`).
+const END_MARGIN: f64 = 0.05;
+
 /// Distance from `p` to the nearest wall (∞ without walls).
 fn com_distance(walls: &[Segment], p: Vec2) -> f64 {
     walls.iter().map(|w| point_segment(p, w).distance).fold(f64::INFINITY, f64::min)
@@ -294,7 +313,8 @@ fn com_distance(walls: &[Segment], p: Vec2) -> f64 {
 #[derive(Clone, Copy)]
 enum Task {
     Wall,
-    Slit,
+    /// A slit of this opening.
+    Slit(f64),
 }
 
 /// What a run records.
@@ -395,30 +415,46 @@ impl Launcher {
         Ok(reach)
     }
 
-    /// The world of a wall launch, in ℓ: the wall `y = 0`, `|x| ≤` the farthest the
-    /// structure can travel plus a margin.
-    pub fn wall_world(&self) -> World {
+    /// The world of a wall launch, in ℓ: the wall `0 ≤ y ≤ wall_thickness` (its near face the
+    /// line `y = 0`), `|x| ≤` the farthest the structure can travel plus a margin.
+    pub fn wall_world(&self) -> Result<World, SimError> {
         let c = &self.config;
         let reach = 2.0 * (c.max_approach + c.max_contact) + 10.0;
-        let mut world = World::new(LengthUnit::BeamLength)
-            .with_walls([Segment::new(Vec2::new(-reach, 0.0), Vec2::new(reach, 0.0))]);
-        world.params.friction.microbot_wall = c.microbot_wall;
-        world.params.slip_velocity = c.slip_velocity * self.body.force;
-        world
+        let walls = if c.wall_thickness > 0.0 {
+            Polygon::rectangle(Vec2::new(-reach, 0.0), Vec2::new(reach, c.wall_thickness))
+                .map_err(|_| invalid("wall_thickness", c.wall_thickness, "no wall of this thickness"))?
+                .segments()
+        } else {
+            vec![Segment::new(Vec2::new(-reach, 0.0), Vec2::new(reach, 0.0))]
+        };
+        Ok(self.world_of(walls))
     }
 
-    /// The world of a slit launch of opening `gap` (ℓ).
+    /// The world of a slit launch of opening `gap` (ℓ): two walls of `wall_thickness` on
+    /// `0 ≤ y ≤ wall_thickness`, the clear opening `|x| < gap/2` between them.
     pub fn slit_world(&self, gap: f64) -> Result<World, SimError> {
         if !(gap.is_finite() && gap > 0.0) {
             return Err(invalid("gap", gap, "must be finite and > 0"));
         }
         let half_span = gap + 4.0 * (self.config.leave_distance + 1.0);
-        let walls = bucklebot_contact::generate::slit_wall(gap, half_span, 0.0)
-            .map_err(|_| invalid("gap", gap, "no slit of this opening"))?;
+        let t = self.config.wall_thickness;
+        let slit = Slit {
+            y_wall: 0.5 * t,
+            gap_center_x: 0.0,
+            gap,
+            x_min: -half_span,
+            x_max: half_span,
+            thickness: t,
+        };
+        let walls = slit.walls().map_err(|_| invalid("gap", gap, "no slit of this opening"))?;
+        Ok(self.world_of(walls))
+    }
+
+    fn world_of(&self, walls: Vec<Segment>) -> World {
         let mut world = World::new(LengthUnit::BeamLength).with_walls(walls);
         world.params.friction.microbot_wall = self.config.microbot_wall;
         world.params.slip_velocity = self.config.slip_velocity * self.body.force;
-        Ok(world)
+        world
     }
 
     /// Launches the structure at the wall `y = 0` with approach angle `alpha` ∈ (0, π/2].
@@ -438,7 +474,7 @@ impl Launcher {
             return Err(invalid("alpha", alpha, "the approach angle must lie in (0, π/2]"));
         }
         let start = Vec2::new(0.0, -(self.reach(alpha, FRAC_PI_2)? + self.config.start_gap));
-        let (rec, cost) = self.run(self.wall_world(), start, alpha, noise, Task::Wall, observer)?;
+        let (rec, cost) = self.run(self.wall_world()?, start, alpha, noise, Task::Wall, observer)?;
         let outcome = match rec.decided {
             Decision::Left(_) => WallOutcome::Left,
             Decision::Missed => WallOutcome::Missed,
@@ -492,7 +528,7 @@ impl Launcher {
         }
         let world = self.slit_world(gap)?;
         let start = Vec2::new(offset, -(self.reach(FRAC_PI_2, FRAC_PI_2)? + self.config.start_gap));
-        let (rec, cost) = self.run(world, start, FRAC_PI_2, noise, Task::Slit, observer)?;
+        let (rec, cost) = self.run(world, start, FRAC_PI_2, noise, Task::Slit(gap), observer)?;
         let outcome = match rec.decided {
             Decision::Passed => SlitOutcome::Passed,
             Decision::Bounced => SlitOutcome::Bounced,
@@ -525,6 +561,10 @@ impl Launcher {
         task: Task,
         observer: &mut dyn FnMut(&Stepper, &State),
     ) -> Result<(Record, Cost), SimError> {
+        let gap = match task {
+            Task::Wall => None,
+            Task::Slit(g) => Some(g),
+        };
         let c = &self.config;
         let system = self.system();
         let env = Environment::for_lambda(world, self.body.lambda)?;
@@ -570,6 +610,11 @@ impl Launcher {
                 break;
             }
             observer(&stepper, &state);
+            if let Some(reason) = self.leaked(&stepper, &state, gap) {
+                rec.failure = Some(reason);
+                rec.decided = Decision::Failed;
+                break;
+            }
             let com = center_of_mass(&state);
             if bucklebot {
                 rec.final_psi = bending_angle(&state);
@@ -600,16 +645,16 @@ impl Launcher {
             let quiet = rec.last_contact.map_or(0.0, |t1| t - t1);
             rec.decided = match (task, rec.first_contact) {
                 _ if folded_for >= c.fold_time => Decision::Folded,
-                (Task::Slit, _) if self.beyond_line(&stepper, &state) => Decision::Passed,
+                (Task::Slit(_), _) if self.beyond_line(&stepper, &state) => Decision::Passed,
                 (Task::Wall, None) if t >= c.max_approach => Decision::Missed,
-                (Task::Slit, None) if t >= c.max_approach => Decision::Stuck,
+                (Task::Slit(_), None) if t >= c.max_approach => Decision::Stuck,
                 (_, None) => Decision::Running,
                 (Task::Wall, Some(_))
                     if !touching && (-com.y >= c.leave_distance || quiet >= c.leave_time) =>
                 {
                     Decision::Left(com)
                 }
-                (Task::Slit, Some(_)) if !touching && com.y < 0.0 && com.norm() >= c.leave_distance => {
+                (Task::Slit(_), Some(_)) if !touching && com.y < 0.0 && com.norm() >= c.leave_distance => {
                     Decision::Bounced
                 }
                 (_, Some(t0)) if t - t0 >= c.max_contact => Decision::Stuck,
@@ -650,19 +695,62 @@ impl Launcher {
         })
     }
 
-    /// Whether every part of the structure lies beyond the line `y = 0` (`y > 0`).
+    /// A part of the structure inside a wall: a point of its centre line (each microbot's core
+    /// from its rear to its collar, and the beam at 41 points) in the middle half of the wall's
+    /// slab `wall_thickness/4 < y < 3 wall_thickness/4`, away from the gap `|x| < gap/2` of a
+    /// slit by more than [`END_MARGIN`]. The physics forbids it; a part gets there only through
+    /// a numerical leak (the stepper's tunnelling guard does not check the beam's elements next
+    /// to the collars, so a beam leaving a microbot pressed against a zero-thickness wall can
+    /// slip through it there). The check needs `wall_thickness > 0`; the beam's resolution
+    /// (its curve bulges between nodes by about 0.01 ℓ where it wraps a corner) stays well
+    /// inside the tolerance of a quarter of the default thickness.
+    fn leaked(&self, stepper: &Stepper, state: &State, gap: Option<f64>) -> Option<String> {
+        let t = self.config.wall_thickness;
+        if t <= 0.0 {
+            return None;
+        }
+        let env = stepper.environment()?;
+        let system = stepper.system();
+        let mut chain: Vec<(String, Vec2)> = Vec::with_capacity(45);
+        for (i, (body, pose)) in system.bodies.iter().zip(&state.poses).enumerate() {
+            let cap = env.capsule(body, pose);
+            for k in 0..=4 {
+                let p = cap.rear() + (system.collar(i, pose) - cap.rear()) * (k as f64 / 4.0);
+                chain.push((format!("microbot {i}"), p));
+            }
+        }
+        if !system.beams.is_empty() {
+            for p in crate::observables::beam_shape(stepper, state, 0, 41) {
+                chain.push((format!("the beam at s = {:.3}", p.s), Vec2::new(p.x, p.y)));
+            }
+        }
+        let half = gap.map_or(0.0, |g| 0.5 * g + END_MARGIN);
+        chain
+            .iter()
+            .find(|(_, p)| p.y > 0.25 * t && p.y < 0.75 * t && (gap.is_none() || p.x.abs() > half))
+            .map(|(part, p)| format!("{part} got inside a wall at ({:.3}, {:.3})", p.x, p.y))
+    }
+
+    /// Whether every part of the structure lies beyond the wall's far face `y = wall_thickness`:
+    /// no capsule point and no beam point (with its contact radius) below it by more than
+    /// `contact_tolerance` (a structure through the slit and sliding along the far side of the
+    /// wall has passed).
     fn beyond_line(&self, stepper: &Stepper, state: &State) -> bool {
         let Some(env) = stepper.environment() else { return false };
+        let tol = self.config.contact_tolerance;
+        let far = self.config.wall_thickness;
         let system = stepper.system();
         for (body, pose) in system.bodies.iter().zip(&state.poses) {
             let cap = env.capsule(body, pose);
-            if cap.rear().y.min(cap.front().y) - cap.radius <= 0.0 {
+            if cap.rear().y.min(cap.front().y) - cap.radius < far - tol {
                 return false;
             }
         }
         if system.beams.is_empty() {
             return true;
         }
-        crate::observables::beam_shape(stepper, state, 0, 41).iter().all(|p| p.y - env.beam_radius > 0.0)
+        crate::observables::beam_shape(stepper, state, 0, 41)
+            .iter()
+            .all(|p| p.y - env.beam_radius >= far - tol)
     }
 }

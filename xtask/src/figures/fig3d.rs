@@ -21,7 +21,7 @@
 //! π²/𝓕, MODEL.md §6).
 //!
 //! Files: `passage.csv` (per cell), `launches.csv` (every launch), `curves.csv`, `plot.svg`
-//! (success rate and stuck fraction as heat maps with both curves).
+//! (success rate, stuck fraction and failed fraction as heat maps with both curves).
 
 use super::{Comparison, Ctx, Figure, FigureReport};
 use crate::output::{linspace, logspace, Result};
@@ -373,17 +373,15 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             map(
                 &format!("still at the slit after {MAX_CONTACT} ℓ/V_f"),
                 "stuck fraction",
-                values_of(&|c| {
-                    let v = c.launches - c.failed;
-                    if v > 0 {
-                        c.stuck as f64 / v as f64
-                    } else {
-                        f64::NAN
-                    }
-                }),
+                values_of(&|c| c.stuck as f64 / c.launches.max(1) as f64),
+            ),
+            map(
+                "failed steps (left out of the rate)",
+                "failed fraction",
+                values_of(&|c| c.failed as f64 / c.launches.max(1) as f64),
             ),
         ],
-        (1400, 560),
+        (2100, 560),
     )?;
     ctx.out.write_svg("plot.svg", &svg)?;
 
