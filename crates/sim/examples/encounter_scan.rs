@@ -2,6 +2,11 @@
 //!
 //! `cargo run --release -p bucklebot-sim --example encounter_scan -- wall FORCE LAMBDA ALPHA_DEG MU DR_PER_TRAVEL RUNS [single]`
 //! `cargo run --release -p bucklebot-sim --example encounter_scan -- slit FORCE LAMBDA GAP MU DR_PER_TRAVEL RUNS`
+//! `cargo run --release -p bucklebot-sim --example encounter_scan -- trace FORCE LAMBDA GAP MU DR_PER_TRAVEL RUN`
+//!
+//! `DR_PER_TRAVEL` is D_r in units of V_f/ℓ (the paper's microbot: ℓ/(V_f · 1.3 s)). Knobs from
+//! the environment: `DT`, `MAXC` (max_contact), `MAXA` (max_approach), `GAP` (start_gap),
+//! `THICK` (wall_thickness), `VEPS` (slip_velocity), `DRAG`, `MAXIT`, `REUSE` (stepper).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 use bucklebot_sim::encounter::{EncounterConfig, Launcher, Structure};
 use bucklebot_sim::BodyParams;
@@ -19,6 +24,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut config = EncounterConfig { microbot_wall: mu, ..EncounterConfig::default() };
     if let Ok(dt) = std::env::var("DT") {
         config.dt = dt.parse()?;
+    }
+    if let Ok(v) = std::env::var("THICK") {
+        config.wall_thickness = v.parse()?;
     }
     if let Ok(v) = std::env::var("GAP") {
         config.start_gap = v.parse()?;

@@ -695,15 +695,16 @@ impl Launcher {
         })
     }
 
-    /// A part of the structure inside a wall: a point of its centre line (each microbot's core
-    /// from its rear to its collar, and the beam at 41 points) in the middle half of the wall's
-    /// slab `wall_thickness/4 < y < 3 wall_thickness/4`, away from the gap `|x| < gap/2` of a
-    /// slit by more than [`END_MARGIN`]. The physics forbids it; a part gets there only through
-    /// a numerical leak (the stepper's tunnelling guard does not check the beam's elements next
-    /// to the collars, so a beam leaving a microbot pressed against a zero-thickness wall can
-    /// slip through it there). The check needs `wall_thickness > 0`; the beam's resolution
-    /// (its curve bulges between nodes by about 0.01 ℓ where it wraps a corner) stays well
-    /// inside the tolerance of a quarter of the default thickness.
+    /// A part of the structure through a wall: its centre line (each microbot's core from its
+    /// rear to its collar, and the beam at 41 points) goes from one side of the wall's slab
+    /// (`y < 0` or `y > wall_thickness`) to the other through the slab, and does so away from
+    /// a slit's gap (`|x| > gap/2 +` [`END_MARGIN`] where it enters or leaves the slab). The
+    /// physics forbids it; it happens only through a numerical leak (the stepper's tunnelling
+    /// guard does not check the beam's elements next to the collars, so a beam leaving a
+    /// microbot pressed against a zero-thickness wall can slip through it there). A bulge of the
+    /// beam's curve into the slab between its nodes (about 0.02 ℓ where it is pressed against
+    /// a wall or wraps a corner) enters and leaves on the same side and is not counted. The check
+    /// needs `wall_thickness > 0`.
     fn leaked(&self, stepper: &Stepper, state: &State, gap: Option<f64>) -> Option<String> {
         let t = self.config.wall_thickness;
         if t <= 0.0 {
@@ -711,24 +712,64 @@ impl Launcher {
         }
         let env = stepper.environment()?;
         let system = stepper.system();
-        let mut chain: Vec<(String, Vec2)> = Vec::with_capacity(45);
-        for (i, (body, pose)) in system.bodies.iter().zip(&state.poses).enumerate() {
-            let cap = env.capsule(body, pose);
-            for k in 0..=4 {
-                let p = cap.rear() + (system.collar(i, pose) - cap.rear()) * (k as f64 / 4.0);
-                chain.push((format!("microbot {i}"), p));
-            }
-        }
+        // One connected centre line: core 0 from its rear to its collar, the beam, then the
+        // last core from its collar to its rear.
+        let core = |i: usize, reversed: bool| -> Vec<Vec2> {
+            let pose = &state.poses[i];
+            let (rear, collar) = (env.capsule(&system.bodies[i], pose).rear(), system.collar(i, pose));
+            (0..=4)
+                .map(|k| {
+                    let f = k as f64 / 4.0;
+                    if reversed {
+                        collar + (rear - collar) * f
+                    } else {
+                        rear + (collar - rear) * f
+                    }
+                })
+                .collect()
+        };
+        let mut chain = core(0, false);
         if !system.beams.is_empty() {
-            for p in crate::observables::beam_shape(stepper, state, 0, 41) {
-                chain.push((format!("the beam at s = {:.3}", p.s), Vec2::new(p.x, p.y)));
-            }
+            chain.extend(
+                crate::observables::beam_shape(stepper, state, 0, 41).iter().map(|p| Vec2::new(p.x, p.y)),
+            );
+            chain.extend(core(system.bodies.len() - 1, true));
         }
         let half = gap.map_or(0.0, |g| 0.5 * g + END_MARGIN);
-        chain
-            .iter()
-            .find(|(_, p)| p.y > 0.25 * t && p.y < 0.75 * t && (gap.is_none() || p.x.abs() > half))
-            .map(|(part, p)| format!("{part} got inside a wall at ({:.3}, {:.3})", p.x, p.y))
+        let away = |p: &Vec2| gap.is_none() || p.x.abs() > half;
+        // Side of each point: −1 below the slab, +1 above it, 0 inside.
+        let side = |p: &Vec2| {
+            if p.y < 0.0 {
+                -1
+            } else if p.y > t {
+                1
+            } else {
+                0
+            }
+        };
+        let mut last: Option<(i32, usize)> = None; // the last point outside the slab
+        for (k, p) in chain.iter().enumerate() {
+            let sk = side(p);
+            if sk == 0 {
+                continue;
+            }
+            if let Some((sl, kl)) = last {
+                let entry = chain[kl];
+                if sl != sk && away(&entry) && away(p) {
+                    return Some(format!(
+                        "the structure went through a wall between ({:.3}, {:.3}) and ({:.3}, {:.3}) \
+                         (centre-line points {kl} and {k} of {})",
+                        entry.x,
+                        entry.y,
+                        p.x,
+                        p.y,
+                        chain.len()
+                    ));
+                }
+            }
+            last = Some((sk, k));
+        }
+        None
     }
 
     /// Whether every part of the structure lies beyond the wall's far face `y = wall_thickness`:

@@ -434,10 +434,30 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     let model_s = model_start.elapsed().as_secs_f64();
 
     // Fits τ_r ∝ 𝓕^b per α (means of the launches that left, points with ≥ 2 of them).
-    let fit = |label: &str, unit: fn(&Summary) -> f64| -> (usize, f64) {
+    // The snap regime: forces where at least 75 % of the departures (all α) lie within π/2 ± π/6.
+    let snap_forces: Vec<f64> = beams
+        .iter()
+        .take(plan.forces.len())
+        .map(|(b, _)| b.groups.force)
+        .filter(|&f| {
+            let betas: Vec<f64> = rows
+                .iter()
+                .filter(|r| {
+                    r.set == Set::Residence
+                        && r.outcome == WallOutcome::Left
+                        && r.force.to_bits() == f.to_bits()
+                })
+                .filter_map(|r| r.beta)
+                .collect();
+            let near = betas.iter().filter(|b| (*b - FRAC_PI_2).abs() <= PI / 6.0).count();
+            !betas.is_empty() && near as f64 >= 0.75 * betas.len() as f64
+        })
+        .collect();
+    let fit = |label: &str, unit: fn(&Summary) -> f64, only_snap: bool| -> (usize, f64) {
         let (x, y): (Vec<f64>, Vec<f64>) = residence
             .iter()
             .filter(|s| s.alpha_label == label && s.left >= 2 && unit(s).is_finite())
+            .filter(|s| !only_snap || snap_forces.iter().any(|f| f.to_bits() == s.force.to_bits()))
             .map(|s| (s.force, unit(s)))
             .unzip();
         (x.len(), power_law(&x, &y).map_or(f64::NAN, |(_, b)| b))
@@ -445,9 +465,12 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     let exponents: Vec<serde_json::Value> = fig3b_model::ALPHAS
         .iter()
         .map(|&(_, l)| {
-            let (n, b_s) = fit(l, |s| s.residence_mean_s);
-            let (_, b_u) = fit(l, |s| s.residence_mean_l_over_vf);
-            json!({ "alpha": l, "points": n, "seconds": b_s, "l_over_vf": b_u })
+            let (n, b_s) = fit(l, |s| s.residence_mean_s, false);
+            let (_, b_u) = fit(l, |s| s.residence_mean_l_over_vf, false);
+            let (n_snap, b_snap) = fit(l, |s| s.residence_mean_s, true);
+            let (_, b_snap_u) = fit(l, |s| s.residence_mean_l_over_vf, true);
+            json!({ "alpha": l, "points": n, "seconds": b_s, "l_over_vf": b_u,
+                    "snap_points": n_snap, "snap_seconds": b_snap, "snap_l_over_vf": b_snap_u })
         })
         .collect();
     let exponent = |l: &str| -> f64 {
@@ -678,11 +701,9 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     };
     for &(_, label) in &fig3b_model::ALPHAS {
         let b = exponent(label);
-        let b_u = exponents
-            .iter()
-            .find(|e| e["alpha"] == label)
-            .and_then(|e| e["l_over_vf"].as_f64())
-            .unwrap_or(f64::NAN);
+        let entry = exponents.iter().find(|e| e["alpha"] == label);
+        let get = |k: &str| entry.and_then(|e| e[k].as_f64()).unwrap_or(f64::NAN);
+        let (b_u, b_snap, b_snap_u) = (get("l_over_vf"), get("snap_seconds"), get("snap_l_over_vf"));
         comparison.push(Comparison::new(
             format!("τ_r ∝ 𝓕^b at α = {label}: b for τ_r in seconds (means of the launches that left)"),
             "τ_r ∝ √𝓕",
@@ -691,8 +712,12 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             format!(
                 "{}: in beam-travel times the exponent is {b_u:.2}; seconds add the beams' ℓ/V_f, which \
                  paper::beam_for_force makes non-monotonic in 𝓕 (it switches shims to keep λ ≈ 0.3), so the \
-                 exponent in seconds is a property of the chosen beams as much as of the bucklebot. {}",
+                 exponent in seconds is a property of the chosen beams as much as of the bucklebot. Over the \
+                 forces where the bucklebot snaps away (𝓕 = {}: ≥ 75 % of departures within π/2 ± π/6) \
+                 the exponent is {b_snap:.2} in seconds ({b_snap_u:.2} in ℓ/V_f): τ_r grows with 𝓕 there and \
+                 falls beyond, where the bucklebot peels off at grazing angles. {}",
                 if (b - 0.5).abs() < 0.15 { "close" } else { "differs" },
+                snap_forces.iter().map(|f| format!("{f:.0}")).collect::<Vec<_>>().join(", "),
                 censored_note(label)
             ),
         ));
@@ -819,6 +844,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         }),
         results: json!({
             "exponents": exponents,
+            "snap_regime_forces": snap_forces,
             "beta_mean": beta_mean,
             "beta_sd": beta_sd,
             "beta_by_force": beta_by_force,
