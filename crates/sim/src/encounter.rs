@@ -74,7 +74,9 @@ pub enum Structure {
 /// Knobs of a launch (lengths in ℓ, times in ℓ/V_f, speeds in V_f).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct EncounterConfig {
-    /// Time step (the fixed step with noise, the largest step without). Default 0.004.
+    /// Time step (the fixed step with noise, the largest step without). Default 0.002: wall
+    /// launches at 𝓕 ≈ 60 give the same τ_r and β at 0.001, while 0.004 shortens τ_r by about a
+    /// third (`docs/CONTACT.md`, "Walls and slits").
     pub dt: f64,
     /// Clearance between the structure's nearest part and the wall line at the launch (the COM
     /// starts [`Launcher::reach`] + `start_gap` from it). Default 0.1.
@@ -130,7 +132,7 @@ pub const DEFAULT_MICROBOT_WALL: f64 = 0.5;
 impl Default for EncounterConfig {
     fn default() -> Self {
         Self {
-            dt: 0.004,
+            dt: 0.002,
             start_gap: 0.1,
             leave_distance: 1.0,
             leave_time: 2.0,

@@ -92,10 +92,10 @@ impl Plan {
         } else {
             Self {
                 forces: logspace(FORCE_RANGE.0, FORCE_RANGE.1, 6),
-                launches: 8,
+                launches: 6,
                 sweep_alphas_deg: SWEEP_ALPHAS_DEG.to_vec(),
-                sweep_launches: 8,
-                single_launches: 8,
+                sweep_launches: 5,
+                single_launches: 6,
                 model_forces: logspace(FORCE_RANGE.0, FORCE_RANGE.1, 12),
                 max_contact: MAX_CONTACT,
             }
@@ -737,7 +737,13 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             "{} ({} launches that left, standard deviation {:.2} rad): by α {}. The departure is the paper's: \
              the microbot at the wall is slowed by friction, the outer one overtakes, the beam snaps \
              through (ψ changes sign) and the bucklebot leaves about perpendicular to the wall",
-            if (beta_mean - FRAC_PI_2).abs() < 0.2 { "agrees" } else { "differs" },
+            if (beta_mean - FRAC_PI_2).abs() < 0.1 {
+                "agrees"
+            } else if (beta_mean - FRAC_PI_2).abs() < 0.3 {
+                "close"
+            } else {
+                "differs"
+            },
             left_betas.len(),
             beta_sd,
             sweep_range.join(", ")

@@ -50,6 +50,10 @@ const SEED: u64 = 0x3d00;
 const FORCE_RANGE: (f64, f64) = (10.0, 600.0);
 /// Range of δ/ℓ (evenly spaced).
 const GAP_RANGE: (f64, f64) = (0.1, 1.0);
+/// Time step, ℓ/V_f: twice the encounter default, which the passage rates allow (20 launches at
+/// 𝓕 ≈ 28, 77, 215 near the boundary pass 17/18, 16, 10 times at 0.004 and 20, 14, 11 times at
+/// 0.002; `docs/CONTACT.md`), while the walls' residence times need 0.002.
+const DT: f64 = 0.004;
 /// Longest time at the slit after the first contact, ℓ/V_f.
 const MAX_CONTACT: f64 = 6.0;
 
@@ -142,7 +146,7 @@ fn width_of(beam: &PhysicalBeam) -> Result<f64> {
 
 fn run(ctx: &Ctx) -> Result<FigureReport> {
     let plan = Plan::new(ctx.quick);
-    let config = EncounterConfig { max_contact: MAX_CONTACT, ..EncounterConfig::default() };
+    let config = EncounterConfig { max_contact: MAX_CONTACT, dt: DT, ..EncounterConfig::default() };
 
     let setup_start = Instant::now();
     let beams: Vec<PhysicalBeam> =
