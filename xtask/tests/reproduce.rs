@@ -7,8 +7,19 @@ use std::process::{Command, Output};
 use std::sync::OnceLock;
 
 /// Every figure of the default run.
-const ALL: [&str; 11] =
-    ["fig2a", "fig2bc", "fig2d", "fig3b-model", "figS", "fig3ab", "fig3d", "fig1", "fig4a", "fig4b", "fig4cd"];
+const ALL: [&str; 11] = [
+    "fig2a",
+    "fig2bc",
+    "fig2d",
+    "fig3b-model",
+    "figS",
+    "fig3ab",
+    "fig3d",
+    "fig1",
+    "fig4a",
+    "fig4b",
+    "fig4cd",
+];
 
 fn xtask(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_xtask")).args(args).output().expect("run xtask")
@@ -415,6 +426,8 @@ fn fig4cd_counts_clusters_of_50_discs_and_fits_both_curves() {
     }
     let svg = std::fs::read_to_string(out.join("fig4cd/scene.svg")).unwrap();
     assert!(svg.contains("50 mm") && svg.contains("<polygon"));
+}
+
 #[test]
 fn fig3ab_launches_and_summaries_are_consistent() {
     let out = &quick_run().0;
