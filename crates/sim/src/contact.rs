@@ -627,14 +627,7 @@ fn disc_force(
             );
             if pl.is_touching() {
                 touching = true;
-                load.force[0] += pl.force[0];
-                load.force[1] += pl.force[1];
-                for a in 0..2 {
-                    for b in 0..2 {
-                        load.d_position[(a, b)] += pl.d_position[(a, b)];
-                        load.d_velocity[(a, b)] += pl.d_velocity[(a, b)];
-                    }
-                }
+                add_own_block(&mut load, &pl);
             }
         }
     }
@@ -649,14 +642,7 @@ fn disc_force(
         let pl = world.disc_disc_load(&disc, v, &od, vel[k]);
         if pl.is_touching() {
             touching = true;
-            load.force[0] += pl.force[0];
-            load.force[1] += pl.force[1];
-            for a in 0..2 {
-                for b in 0..2 {
-                    load.d_position[(a, b)] += pl.d_position[(a, b)];
-                    load.d_velocity[(a, b)] += pl.d_velocity[(a, b)];
-                }
-            }
+            add_own_block(&mut load, &pl);
             couple.push((
                 k,
                 pl.d_position.fixed_view::<2, 2>(0, 3).into_owned(),
@@ -667,6 +653,18 @@ fn disc_force(
     let dp = load.d_position.fixed_view::<2, 2>(0, 0).into_owned();
     let dv = load.d_velocity.fixed_view::<2, 2>(0, 0).into_owned();
     (Vec2::new(load.force[0], load.force[1]), dp, dv, couple, touching)
+}
+
+/// Adds body A's translational part of a pair load (a disc's own force and 2×2 blocks) to `load`.
+fn add_own_block(load: &mut BodyLoad, pl: &bucklebot_contact::loads::PairLoad) {
+    load.force[0] += pl.force[0];
+    load.force[1] += pl.force[1];
+    for a in 0..2 {
+        for b in 0..2 {
+            load.d_position[(a, b)] += pl.d_position[(a, b)];
+            load.d_velocity[(a, b)] += pl.d_velocity[(a, b)];
+        }
+    }
 }
 
 /// The discs' implicit step: returns their new positions and velocities. Inactive discs (no

@@ -929,6 +929,33 @@ mod tests {
     use super::*;
     use crate::system::{BeamLink, BodyParams};
 
+    /// The worst relative error |J − J_fd| / (1 + |J|) of the step's Jacobian at `x` against
+    /// central differences of step `h`, with its entry (row, column).
+    pub(super) fn jacobian_error(ctx: &StepContext, x: &[f64], h: f64) -> (f64, usize, usize) {
+        let m = x.len();
+        let mut jac = vec![0.0; m * m];
+        let mut r = vec![0.0; m];
+        ctx.eval(x, &mut r, Some(&mut jac));
+        let mut worst = (0.0, 0, 0);
+        let (mut rp, mut rm) = (vec![0.0; m], vec![0.0; m]);
+        for k in 0..m {
+            let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
+            xp[k] += h;
+            xm[k] -= h;
+            ctx.eval(&xp, &mut rp, None);
+            ctx.eval(&xm, &mut rm, None);
+            for i in 0..m {
+                let fd = (rp[i] - rm[i]) / (2.0 * h);
+                let exact = jac[i + k * m];
+                let err = (fd - exact).abs() / (1.0 + exact.abs());
+                if err > worst.0 {
+                    worst = (err, i, k);
+                }
+            }
+        }
+        worst
+    }
+
     /// The analytic Jacobian of the step against central differences, for a bucklebot and a tail
     /// at a generic (non-equilibrium) point.
     #[test]
@@ -966,23 +993,8 @@ mod tests {
                 kicks: &kicks,
                 contact: None,
             };
-            let mut jac = vec![0.0; m * m];
-            let mut r = vec![0.0; m];
-            ctx.eval(&x, &mut r, Some(&mut jac));
-            for k in 0..m {
-                let h = 1e-6;
-                let (mut xp, mut xm) = (x.clone(), x.clone());
-                xp[k] += h;
-                xm[k] -= h;
-                let (mut rp, mut rm) = (vec![0.0; m], vec![0.0; m]);
-                ctx.eval(&xp, &mut rp, None);
-                ctx.eval(&xm, &mut rm, None);
-                for i in 0..m {
-                    let fd = (rp[i] - rm[i]) / (2.0 * h);
-                    let exact = jac[i + k * m];
-                    assert!((fd - exact).abs() < 1e-5 * (1.0 + exact.abs()), "J[{i},{k}] = {exact} vs {fd}");
-                }
-            }
+            let (worst, i, k) = jacobian_error(&ctx, &x, 1e-6);
+            assert!(worst < 1e-5, "J[{i},{k}]: relative error {worst:e}");
             let _ = &mut stepper;
         }
     }
@@ -1124,23 +1136,8 @@ mod contact_jacobian_tests {
         assert!(changed.iter().any(|&i| i > 0 && i < np - 1), "no beam contact: {changed:?}");
         assert!(changed.iter().any(|&i| i >= o0 + 3), "no contact on body 1: {changed:?}");
         assert!(changed.iter().any(|&i| (o0..o0 + 3).contains(&i)), "no contact on body 0: {changed:?}");
-        let mut worst = 0.0_f64;
-        for k in 0..m {
-            let h = 1e-7;
-            let (mut xp, mut xm) = (x.clone(), x.clone());
-            xp[k] += h;
-            xm[k] -= h;
-            let (mut rp, mut rm) = (vec![0.0; m], vec![0.0; m]);
-            ctx.eval(&xp, &mut rp, None);
-            ctx.eval(&xm, &mut rm, None);
-            for i in 0..m {
-                let fd = (rp[i] - rm[i]) / (2.0 * h);
-                let exact = jac[i + k * m];
-                let err = (fd - exact).abs() / (1.0 + exact.abs());
-                worst = worst.max(err);
-                assert!(err < 1e-5, "J[{i},{k}] = {exact} vs {fd}");
-            }
-        }
+        let (worst, i, k) = super::tests::jacobian_error(&ctx, &x, 1e-7);
+        assert!(worst < 1e-5, "J[{i},{k}]: relative error {worst:e}");
         println!("worst relative Jacobian error with contacts: {worst:.2e}");
     }
 }
