@@ -169,8 +169,8 @@ impl Stepper {
     /// ([`Environment::set_beam_law`]): a node carrying the structure's whole push 2𝓕
     /// penetrates half the beam's contact radius, with the law quadratic over that range. The
     /// beam's rows are quasi-static, so the microbots' stiff law (sized for 1 % of W) made
-    /// Newton cycle on a beam sliding along a wall (the room of `scenarios/bucklebot-discs.toml`
-    /// without discs: 215 failed noisy steps in 2700 with the stiff law, 45 with this one).
+    /// Newton cycle on a beam sliding along a wall (observed during development in the room of
+    /// `scenarios/bucklebot-discs.toml` without discs: several times more failed noisy steps).
     ///
     /// Friction's regularization speed v_ε is raised to at least [`MIN_SLIP_FRACTION`] of the
     /// fastest free speed 𝓕 of the system: a sharper regularization turns the friction force
