@@ -192,17 +192,6 @@ impl Environment {
     }
 }
 
-/// A disc's centre within a box (the test that matters for a core reaching the centre).
-trait ContainsDisc {
-    fn contains_disc(&self, d: &Disc) -> bool;
-}
-
-impl ContainsDisc for Aabb {
-    fn contains_disc(&self, d: &Disc) -> bool {
-        self.contains(d.center)
-    }
-}
-
 fn capsule_at(params: &BodyParams, width: f64, center: Vec2, angle: f64) -> Capsule {
     let length = params.lambda.max(width);
     Capsule { center, angle, half_length: 0.5 * (length - width), radius: 0.5 * width }
@@ -903,7 +892,7 @@ pub(crate) fn check_bots(
             }
         }
         for (k, d) in discs.iter().enumerate() {
-            if boxes[i].contains_disc(d)
+            if boxes[i].contains(d.center)
                 && bucklebot_contact::geometry::point_segment(d.center, &a.axis()).distance < CORE_MET
             {
                 return Err(format!("microbot {i}'s core reached the centre of disc {k}"));

@@ -108,6 +108,8 @@ pub struct Stepper {
     lu: DenseLu,
     scratch: NewtonScratch,
     x: Vec<f64>,
+    /// The unknowns at the start of the step (kept buffer for the guess check).
+    start: Vec<f64>,
     noise: Option<Vec<NoiseStream>>,
     kicks: Vec<Kick>,
     /// Deterministic part of each body's last velocity, (Δx − Δξ)/Δt and (Δψ − Δψ_noise)/Δt, and
@@ -146,6 +148,7 @@ impl Stepper {
             lu: DenseLu::new(m),
             scratch: NewtonScratch::default(),
             x: vec![0.0; m],
+            start: vec![0.0; m],
             noise,
             kicks: vec![Kick::default(); k],
             drift: vec![(Vector2::zeros(), 0.0); k],
@@ -490,12 +493,15 @@ impl Stepper {
         self.load_guess(state, dt, true);
         if self.env.is_some() {
             // A predicted guess that jumps a wall is replaced by the start of the step.
-            let guess = self.x.clone();
+            // `self.x` holds the prediction; the start of the step goes to the kept buffer.
+            let mut start = std::mem::take(&mut self.start);
+            std::mem::swap(&mut self.x, &mut start);
             self.load_guess(state, dt, false);
-            let start = self.x.clone();
-            if self.guess_admissible(state, dt, &start, &guess) {
-                self.x.copy_from_slice(&guess);
+            std::mem::swap(&mut self.x, &mut start);
+            if !self.context(state, dt).admissible(&start, &self.x) {
+                self.x.copy_from_slice(&start);
             }
+            self.start = start;
         }
         let stats = match self.run_newton(state, dt, &options) {
             Ok(stats) => stats,
@@ -548,16 +554,16 @@ impl Stepper {
         Ok(stats)
     }
 
-    fn guess_admissible(&self, state: &State, dt: f64, from: &[f64], to: &[f64]) -> bool {
-        let Some(env) = &self.env else { return true };
-        let ctx = StepContext {
+    /// The step's context for `state` and `dt` (outside Newton, which also needs `&mut self.lu`).
+    fn context<'a>(&'a self, state: &'a State, dt: f64) -> StepContext<'a> {
+        StepContext {
             system: &self.system,
             cheb: &self.cheb,
             old: state,
             dt,
             drag: self.config.beam_drag,
             kicks: &self.kicks,
-            contact: Some(ContactFrame {
+            contact: self.env.as_ref().map(|env| ContactFrame {
                 env,
                 discs: &self.old_discs,
                 old_nodes: &self.old_nodes,
@@ -565,8 +571,7 @@ impl Stepper {
                 weights: &self.cheb.weights,
                 touched: std::cell::Cell::new(false),
             }),
-        };
-        ctx.admissible(from, to)
+        }
     }
 
     /// After the bots' solve: the tunnelling guard, then the discs' step.
@@ -577,36 +582,14 @@ impl Stepper {
         state: &State,
         dt: f64,
     ) -> Result<(Vec<Vector2<f64>>, Vec<Vector2<f64>>), String> {
-        let np = self.cheb.degree + 1;
-        let nb = self.system.beams.len();
-        let mut old_caps = Vec::with_capacity(state.poses.len());
-        let mut bots = Vec::with_capacity(state.poses.len());
-        for (i, pose) in state.poses.iter().enumerate() {
-            let o = nb * (np + 2) + 3 * i;
-            let body = &self.system.bodies[i];
-            old_caps.push(env.capsule(body, pose));
-            let new = Pose { position: Vector2::new(self.x[o], self.x[o + 1]), angle: self.x[o + 2] };
-            let motion = Motion::new((new.position - pose.position) / dt, (new.angle - pose.angle) / dt);
-            bots.push((env.capsule(body, &new), motion));
-        }
-        let mut new_nodes = Vec::with_capacity(nb);
-        for (b, link) in self.system.beams.iter().enumerate() {
-            let o = b * (np + 2);
-            let sc: Vec<(f64, f64)> = self.x[o..o + np].iter().map(|t| t.sin_cos()).collect();
-            let origin = match link.start {
-                Anchor::Body(i) => {
-                    let ob = nb * (np + 2) + 3 * i;
-                    let half = 0.5 * self.system.bodies[i].lambda;
-                    Vector2::new(self.x[ob], self.x[ob + 1])
-                        + half * Vector2::new(self.x[ob + 2].cos(), self.x[ob + 2].sin())
-                }
-                Anchor::Fixed { position, .. } => position,
-            };
-            let mut nodes = Vec::new();
-            contact::beam_nodes(&self.cum, origin, &sc, &mut nodes);
-            new_nodes.push(nodes);
-        }
-        let new_caps: Vec<Capsule> = bots.iter().map(|(c, _)| *c).collect();
+        let old_caps: Vec<Capsule> =
+            state.poses.iter().zip(&self.system.bodies).map(|(pose, body)| env.capsule(body, pose)).collect();
+        let (new_caps, new_nodes) = self.context(state, dt).geometry(env, &self.x, &self.cum);
+        let bots: Vec<(Capsule, Motion)> = new_caps
+            .iter()
+            .zip(&state.poses)
+            .map(|(c, pose)| (*c, Motion::new((c.center - pose.position) / dt, (c.angle - pose.angle) / dt)))
+            .collect();
         contact::check_bots(env, &old_caps, &new_caps, &self.old_nodes, &new_nodes, &self.old_discs)?;
         if env.world().discs.is_empty() {
             return Ok((Vec::new(), Vec::new()));
