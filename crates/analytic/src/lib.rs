@@ -64,5 +64,6 @@ pub mod fit;
 pub mod onset;
 pub mod pinned;
 pub mod slit;
+pub mod tail;
 
 pub use error::AnalyticError;

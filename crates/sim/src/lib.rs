@@ -37,11 +37,14 @@ pub mod launch;
 mod layout;
 pub mod observables;
 pub mod release;
+pub mod stability;
 pub mod stepper;
 pub mod system;
 pub mod tail;
 
 pub use contact::Environment;
 pub use error::SimError;
-pub use stepper::{contact_degree, median_of_counts, Kick, StepReport, StepTally, Stepper, StepperConfig};
+pub use stepper::{
+    contact_degree, median_of_counts, Dynamics, Kick, StepReport, StepTally, Stepper, StepperConfig,
+};
 pub use system::{Anchor, BeamLink, BeamState, BodyParams, State, System};

@@ -870,6 +870,165 @@ impl Stepper {
         )
     }
 
+    /// The unknowns of `state` in the step's layout (beams' θ on the nodes and n, then each body's
+    /// x, y, ψ): the vector q of [`Stepper::dynamics`].
+    pub fn pack(&self, state: &State) -> Result<Vec<f64>, SimError> {
+        self.check_state(state)?;
+        let np = self.cheb.degree + 1;
+        let mut q = vec![0.0; self.layout.len()];
+        for (b, beam) in state.beams.iter().enumerate() {
+            if beam.theta.len() != np {
+                return Err(SimError::InvalidParameter {
+                    name: "state.beams.theta",
+                    value: beam.theta.len() as f64,
+                    reason: "must hold θ on the stepper's degree + 1 nodes",
+                });
+            }
+            let o = self.layout.beam(b);
+            q[o..o + np].copy_from_slice(&beam.theta);
+            q[o + np] = beam.n.x;
+            q[o + np + 1] = beam.n.y;
+        }
+        for (i, pose) in state.poses.iter().enumerate() {
+            let o = self.layout.body(i);
+            q[o] = pose.position.x;
+            q[o + 1] = pose.position.y;
+            q[o + 2] = pose.angle;
+        }
+        Ok(q)
+    }
+
+    /// Writes the unknowns `q` ([`Stepper::pack`]'s layout) into `state`'s shapes and poses; the
+    /// velocities and the time are left as they are.
+    pub fn unpack(&self, q: &[f64], state: &mut State) -> Result<(), SimError> {
+        self.check_state(state)?;
+        if q.len() != self.layout.len() {
+            return Err(SimError::InvalidParameter {
+                name: "q",
+                value: q.len() as f64,
+                reason: "must hold one value per unknown of the step",
+            });
+        }
+        let np = self.cheb.degree + 1;
+        for (b, beam) in state.beams.iter_mut().enumerate() {
+            let o = self.layout.beam(b);
+            beam.theta.clear();
+            beam.theta.extend_from_slice(&q[o..o + np]);
+            beam.n = Vector2::new(q[o + np], q[o + np + 1]);
+        }
+        for (i, pose) in state.poses.iter_mut().enumerate() {
+            let o = self.layout.body(i);
+            pose.position = Vector2::new(q[o], q[o + 1]);
+            pose.angle = q[o + 2];
+        }
+        Ok(())
+    }
+
+    /// The semi-discrete dynamics that [`Stepper::step`] integrates, P q̇ = G(q), at the
+    /// unknowns `q` ([`Stepper::pack`]'s layout): the rows of the step's residual with the time
+    /// step taken out (free space, overdamped, noise-free; the bias rate ω_b stays in G).
+    ///
+    /// * body rows: P = 1 on x and y and λ²/12 on ψ, G the drive plus the beams' loads (force,
+    ///   and torque (λ/2) e_∥ × R + Q);
+    /// * interior beam nodes: P = η (the beam drag), G = θ'' − n_x sin θ + n_y cos θ;
+    /// * clamp angles and the beam closure ∫ e_t ds = r(1) − r(0) (the rows that fix n): P = 0,
+    ///   G the constraint.
+    ///
+    /// Backward Euler on this system is exactly the step: P(q − q_old) = Δt G(q). `state` fixes
+    /// the system's shape (it is not read otherwise). Errors in a world (contact is not part of
+    /// the linearised model) and for microbots with inertia (a second-order system).
+    pub fn dynamics(&self, state: &State, q: &[f64], with_jacobian: bool) -> Result<Dynamics, SimError> {
+        if self.env.is_some() {
+            return Err(SimError::InvalidParameter {
+                name: "environment",
+                value: 1.0,
+                reason: "the semi-discrete dynamics are for free space (no walls, discs or contact)",
+            });
+        }
+        if let Some(body) = self.system.bodies.iter().find(|b| b.inertia > 0.0) {
+            return Err(SimError::InvalidParameter {
+                name: "inertia",
+                value: body.inertia,
+                reason: "the semi-discrete dynamics P q̇ = G(q) are for overdamped microbots (inertia 0)",
+            });
+        }
+        let old = self.pack(state)?;
+        if q.len() != old.len() || q.iter().any(|v| !v.is_finite()) {
+            return Err(SimError::InvalidParameter {
+                name: "q",
+                value: q.len() as f64,
+                reason: "must hold one finite value per unknown of the step",
+            });
+        }
+        let m = q.len();
+        let kicks: Vec<Kick> =
+            self.system.bodies.iter().map(|b| Kick { dx: Vector2::zeros(), dpsi: b.bias_rate }).collect();
+        // One step of Δt = 1 from `state` to q: body rows r = P(q − q_old) − G, interior rows
+        // r = G − η(q − q_old), constraint rows r = G.
+        let ctx = StepContext::new(&self.system, &self.cheb, state, 1.0, self.config.beam_drag, &kicks, None);
+        let mut r = vec![0.0; m];
+        let mut jac = with_jacobian.then(|| vec![0.0; m * m]);
+        ctx.eval(q, &mut r, jac.as_deref_mut());
+        let mass = self.mass_diagonal();
+        let kinds = self.row_kinds();
+        let mut rate = vec![0.0; m];
+        for row in 0..m {
+            let moved = q[row] - old[row];
+            rate[row] = match kinds[row] {
+                RowKind::Body => mass[row] * moved - r[row],
+                RowKind::Beam => r[row] + mass[row] * moved,
+                RowKind::Constraint => r[row],
+            };
+        }
+        let jacobian = jac.map(|mut a| {
+            for row in 0..m {
+                match kinds[row] {
+                    RowKind::Body => {
+                        for col in 0..m {
+                            a[row + col * m] = -a[row + col * m];
+                        }
+                        a[row + row * m] += mass[row];
+                    }
+                    RowKind::Beam => a[row + row * m] += mass[row],
+                    RowKind::Constraint => {}
+                }
+            }
+            a
+        });
+        Ok(Dynamics { rate, jacobian: jacobian.unwrap_or_default(), mass })
+    }
+
+    /// The diagonal of P in [`Stepper::dynamics`].
+    fn mass_diagonal(&self) -> Vec<f64> {
+        let kinds = self.row_kinds();
+        let mut mass: Vec<f64> =
+            kinds.iter().map(|k| if *k == RowKind::Beam { self.config.beam_drag } else { 0.0 }).collect();
+        for (i, body) in self.system.bodies.iter().enumerate() {
+            let o = self.layout.body(i);
+            mass[o] = 1.0;
+            mass[o + 1] = 1.0;
+            mass[o + 2] = body.lambda * body.lambda / 12.0;
+        }
+        mass
+    }
+
+    /// What each row of the step's residual is ([`Stepper::dynamics`]).
+    fn row_kinds(&self) -> Vec<RowKind> {
+        let n = self.cheb.degree;
+        let mut kinds = vec![RowKind::Constraint; self.layout.len()];
+        for b in 0..self.system.beams.len() {
+            let o = self.layout.beam(b);
+            for k in kinds.iter_mut().skip(o + 1).take(n - 1) {
+                *k = RowKind::Beam;
+            }
+        }
+        for i in 0..self.system.bodies.len() {
+            let o = self.layout.body(i);
+            kinds[o..o + 3].fill(RowKind::Body);
+        }
+        kinds
+    }
+
     /// End moments and forces of beam `b` in `state`: (n, m(0), m(1)).
     pub fn beam_loads(&self, state: &State, b: usize) -> (Vector2<f64>, f64, f64) {
         let theta = &state.beams[b].theta;
@@ -1115,6 +1274,29 @@ pub fn median_of_counts(counts: &[u64]) -> f64 {
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// The semi-discrete dynamics P q̇ = G(q) at one point ([`Stepper::dynamics`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dynamics {
+    /// G(q).
+    pub rate: Vec<f64>,
+    /// ∂G/∂q, column-major (entry (i, j) at `i + j·m`); empty unless asked for.
+    pub jacobian: Vec<f64>,
+    /// The diagonal of P (P is diagonal): 1 on body positions, λ²/12 on body angles, the beam
+    /// drag η on interior θ nodes, 0 on the constraint rows.
+    pub mass: Vec<f64>,
+}
+
+/// The role of one row of the step's residual.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum RowKind {
+    /// A body's x, y or ψ equation (r = P Δq − Δt G).
+    Body,
+    /// An interior node of a beam (r = G − η Δq/Δt).
+    Beam,
+    /// A clamp angle or the closure (r = G, no time derivative).
+    Constraint,
 }
 
 /// What the step's residual reads.

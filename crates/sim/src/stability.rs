@@ -1,0 +1,604 @@
+//! Linear stability of the stepper's own semi-discrete dynamics (MODEL.md §10).
+//!
+//! The stepper integrates P q̇ = G(q) ([`Stepper::dynamics`]): the bodies' drag and drive, the
+//! beam drag η on the interior θ nodes, and the clamps and closure as constraints (P = 0). A
+//! steady state is a rigid motion: every body moves with the velocity field v + ω ẑ × x and every
+//! angle turns at ω ([`steady_motion`] solves for it, a translation when ω = 0). In the frame that
+//! moves with it a perturbation δq obeys
+//!
+//! ```text
+//! P δq̇ = (K − ω P L) δq,     K = ∂G/∂q,   L δq = ẑ × δx on body positions (0 elsewhere)
+//! ```
+//!
+//! and its modes δq = v e^{σt} solve the generalised eigenproblem (K − ωPL) v = σ P v, computed
+//! with faer's QZ ([`spectrum`]). P is singular (the constraint rows), so the pencil has infinite
+//! eigenvalues; they are counted and dropped.
+//!
+//! * **Rigid-body motions.** In free space translating or turning the whole steady state gives
+//!   another one: these three directions U (two translations and the rotation) span an invariant
+//!   subspace with eigenvalues 0, 0, 0 for a translation, 0 and ±iω for a rotation. They are
+//!   removed exactly, not by guessing which computed eigenvalues are near zero: with W an
+//!   orthonormal complement of U and Y one of PU, the reduced pencil (YᵀK W, YᵀP W) has the
+//!   spectrum without them ([`Spectrum::rigid`] reports theirs).
+//! * **The quasi-static beam.** The paper's beam has no drag: η is the stepper's regularisation of
+//!   snap-through. [`BeamModel::QuasiStatic`] takes the η → 0 limit (the interior θ rows become
+//!   constraints, i.e. the beam's shape is eliminated); [`BeamModel::Drag`] keeps the stepper's η,
+//!   so the beam's own relaxation modes (σ ≈ −k²/η) appear too.
+
+use crate::error::SimError;
+use crate::stepper::{Dynamics, Stepper, StepperConfig};
+use crate::system::{Anchor, BodyParams, State, System};
+use bucklebot_elastica::steady::{SteadyConfig, SteadyProblem, SteadySolver};
+use bucklebot_microbot::Pose;
+use faer::linalg::solvers::{Solve, SolveLstsq};
+use faer::Mat;
+use nalgebra::Vector2;
+use serde::Serialize;
+use std::f64::consts::PI;
+
+/// A rigid motion of the whole system: each body at x moves with v + ω ẑ × x (x about the
+/// origin of the state's coordinates), every angle turns at ω.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Motion {
+    /// v (ℓ/T_o).
+    pub velocity: Vector2<f64>,
+    /// ω (rad/T_o).
+    pub omega: f64,
+}
+
+impl Motion {
+    /// No motion.
+    pub const REST: Self = Self { velocity: Vector2::new(0.0, 0.0), omega: 0.0 };
+
+    /// The centre of the rotation (where v + ω ẑ × x = 0), if ω ≠ 0.
+    pub fn centre(&self) -> Option<Vector2<f64>> {
+        (self.omega != 0.0).then(|| Vector2::new(-self.velocity.y, self.velocity.x) / self.omega)
+    }
+
+    /// The turning radius of body position `x` (|x − centre|), infinite for a translation.
+    pub fn radius(&self, x: Vector2<f64>) -> f64 {
+        self.centre().map_or(f64::INFINITY, |c| (x - c).norm())
+    }
+}
+
+/// Which beam the linearisation sees.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum BeamModel {
+    /// η → 0: the paper's quasi-static beam (its shape follows the bodies instantly).
+    QuasiStatic,
+    /// The stepper's beam drag η ([`StepperConfig::beam_drag`]).
+    Drag,
+}
+
+/// A complex eigenvalue σ = re + i·im.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Eigenvalue {
+    /// Re σ (growth rate, 1/T_o).
+    pub re: f64,
+    /// Im σ (angular frequency, rad/T_o).
+    pub im: f64,
+}
+
+/// The leading mode: its eigenvalue and its shape δq in [`Stepper::pack`]'s layout, as complex
+/// numbers (re, im), scaled so that its largest component is 1.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Mode {
+    /// σ.
+    pub eigenvalue: Eigenvalue,
+    /// δq (re, im) per unknown.
+    pub shape: Vec<(f64, f64)>,
+}
+
+/// The spectrum of a steady state ([`spectrum`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Spectrum {
+    /// The finite eigenvalues without the rigid-body ones, largest real part first.
+    pub eigenvalues: Vec<Eigenvalue>,
+    /// The eigenvalues of the rigid-body motions (none with a clamp to the ground).
+    pub rigid: Vec<Eigenvalue>,
+    /// Unknowns removed with the constraints (the pencil's infinite eigenvalues): m minus the
+    /// dimension of the constrained dynamics.
+    pub infinite: usize,
+    /// The mode of the first eigenvalue.
+    pub leading: Option<Mode>,
+}
+
+impl Spectrum {
+    /// The eigenvalue with the largest real part.
+    pub fn leading_eigenvalue(&self) -> Option<Eigenvalue> {
+        self.eigenvalues.first().copied()
+    }
+
+    /// Whether every eigenvalue (rigid motions aside) has Re σ < −`tol`.
+    pub fn is_stable(&self, tol: f64) -> bool {
+        self.eigenvalues.iter().all(|e| e.re < -tol)
+    }
+}
+
+/// Whether the system can move as a rigid body (no beam clamped to the ground).
+fn free(system: &System) -> bool {
+    system
+        .beams
+        .iter()
+        .all(|b| !matches!(b.start, Anchor::Fixed { .. }) && !matches!(b.end, Anchor::Fixed { .. }))
+}
+
+/// The three rigid-body directions (translation x, y, rotation about the origin) at `q`.
+fn rigid_directions(stepper: &Stepper, q: &[f64]) -> [Vec<f64>; 3] {
+    let np = stepper.cheb().degree + 1;
+    let nb = stepper.system().beams.len();
+    let m = q.len();
+    let mut tx = vec![0.0; m];
+    let mut ty = vec![0.0; m];
+    let mut rot = vec![0.0; m];
+    for b in 0..nb {
+        let o = b * (np + 2);
+        rot[o..o + np].fill(1.0);
+        rot[o + np] = -q[o + np + 1];
+        rot[o + np + 1] = q[o + np];
+    }
+    for i in 0..stepper.system().bodies.len() {
+        let o = nb * (np + 2) + 3 * i;
+        tx[o] = 1.0;
+        ty[o + 1] = 1.0;
+        rot[o] = -q[o + 1];
+        rot[o + 1] = q[o];
+        rot[o + 2] = 1.0;
+    }
+    [tx, ty, rot]
+}
+
+/// The rigid-motion velocity P·(v + ω ẑ × x, ω, ω on the beams) at `q`, and its derivatives.
+fn rigid_rate(stepper: &Stepper, mass: &[f64], q: &[f64], motion: &Motion) -> Vec<f64> {
+    let [tx, ty, rot] = rigid_directions(stepper, q);
+    let np = stepper.cheb().degree + 1;
+    let nb = stepper.system().beams.len();
+    (0..q.len())
+        .map(|k| {
+            // The beams' n and clamp rows have P = 0; positions turn about the origin.
+            let is_n = k < nb * (np + 2) && k % (np + 2) >= np;
+            let turn = if is_n { 0.0 } else { rot[k] };
+            mass[k] * (motion.velocity.x * tx[k] + motion.velocity.y * ty[k] + motion.omega * turn)
+        })
+        .collect()
+}
+
+/// The steady rigid motion nearest `guess` (state and motion): Newton on G(q) = P·(rigid
+/// velocity), with body 0's position and angle held (the symmetries' gauge). For a system clamped
+/// to the ground the motion is rest and this is a plain equilibrium. Returns the state (velocities
+/// set to the motion's) and the motion; errors if Newton does not converge to 1e-11.
+pub fn steady_motion(stepper: &Stepper, guess: &State, motion: Motion) -> Result<(State, Motion), SimError> {
+    let mut q = stepper.pack(guess)?;
+    let m = q.len();
+    let rigid = free(stepper.system());
+    let extra = if rigid { 3 } else { 0 };
+    let mut motion = if rigid { motion } else { Motion::REST };
+    let o0 = stepper.system().beams.len() * (stepper.cheb().degree + 3);
+    let gauge = [q[o0], q[o0 + 1], q[o0 + 2]];
+    let size = m + extra;
+    for _ in 0..50 {
+        let dyn_ = stepper.dynamics(guess, &q, true)?;
+        let pr = rigid_rate(stepper, &dyn_.mass, &q, &motion);
+        let mut f: Vec<f64> = (0..m).map(|k| dyn_.rate[k] - pr[k]).collect();
+        let mut a = Mat::<f64>::zeros(size, size);
+        for col in 0..m {
+            for row in 0..m {
+                a[(row, col)] = dyn_.jacobian[row + col * m];
+            }
+        }
+        if rigid {
+            let [tx, ty, rot] = rigid_directions(stepper, &q);
+            // d(P ω ẑ × x)/dx on the positions.
+            for i in 0..stepper.system().bodies.len() {
+                let o = o0 + 3 * i;
+                a[(o, o + 1)] += motion.omega;
+                a[(o + 1, o)] -= motion.omega;
+            }
+            let np = stepper.cheb().degree + 1;
+            let nb = stepper.system().beams.len();
+            for k in 0..m {
+                let is_n = k < nb * (np + 2) && k % (np + 2) >= np;
+                a[(k, m)] = -dyn_.mass[k] * tx[k];
+                a[(k, m + 1)] = -dyn_.mass[k] * ty[k];
+                a[(k, m + 2)] = if is_n { 0.0 } else { -dyn_.mass[k] * rot[k] };
+            }
+            for (g, value) in gauge.iter().enumerate() {
+                a[(m + g, o0 + g)] = 1.0;
+                f.push(q[o0 + g] - value);
+            }
+        }
+        let rhs = Mat::from_fn(size, 1, |i, _| -f[i]);
+        let dx = a.partial_piv_lu().solve(&rhs);
+        let step: f64 = (0..size).map(|i| dx[(i, 0)].abs()).fold(0.0, f64::max);
+        if !step.is_finite() {
+            break;
+        }
+        for k in 0..m {
+            q[k] += dx[(k, 0)];
+        }
+        if rigid {
+            motion.velocity += Vector2::new(dx[(m, 0)], dx[(m + 1, 0)]);
+            motion.omega += dx[(m + 2, 0)];
+        }
+        let scale = 1.0 + q.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        if step <= 1e-11 * scale {
+            let mut state = guess.clone();
+            stepper.unpack(&q, &mut state)?;
+            for (i, pose) in state.poses.iter().enumerate() {
+                let x = pose.position;
+                state.velocities[i] = motion.velocity + motion.omega * Vector2::new(-x.y, x.x);
+                state.angular_velocities[i] = motion.omega;
+            }
+            return Ok((state, motion));
+        }
+    }
+    Err(SimError::InvalidParameter {
+        name: "guess",
+        value: f64::NAN,
+        reason: "Newton did not converge to a steady rigid motion from this guess",
+    })
+}
+
+/// The guess of a bucklebot's steady state from the elastica's symmetric steady state of mode
+/// `mode` at the mean force of the two microbots: body 0 at the origin, moving along +y.
+pub fn bucklebot_guess(stepper: &Stepper, mode: usize) -> Result<(State, Motion), SimError> {
+    let system = stepper.system();
+    if system.bodies.len() != 2 || system.beams.len() != 1 {
+        return Err(SimError::InvalidParameter {
+            name: "system",
+            value: system.bodies.len() as f64,
+            reason: "a bucklebot guess needs two microbots and one beam",
+        });
+    }
+    let (b0, b1) = (system.bodies[0], system.bodies[1]);
+    let force = 0.5 * (b0.force + b1.force);
+    let lambda = 0.5 * (b0.lambda + b1.lambda);
+    let mut solver = SteadySolver::new(SteadyConfig::default())?;
+    let steady = solver.solve(&SteadyProblem::new(force, lambda).with_mode(mode))?;
+    if !steady.buckled {
+        return Err(SimError::InvalidParameter {
+            name: "force",
+            value: force,
+            reason: "below the onset of this mode the only steady state is the straight beam (use straight_bucklebot)",
+        });
+    }
+    let nodes = stepper.nodes();
+    let theta: Vec<f64> = nodes.iter().map(|&s| steady.theta(s)).collect();
+    // The collar positions from the shape: r(1) − r(0) = ∫ e_t ds.
+    let cheb = stepper.cheb();
+    let (mut dx, mut dy) = (0.0, 0.0);
+    for (k, t) in theta.iter().enumerate() {
+        dx += cheb.weights[k] * t.cos();
+        dy += cheb.weights[k] * t.sin();
+    }
+    let psi0 = theta[0];
+    let psi1 = theta[theta.len() - 1] + PI;
+    let e = |a: f64| Vector2::new(a.cos(), a.sin());
+    let p0 = Vector2::zeros() - 0.5 * b0.lambda * e(psi0);
+    let p1 = Vector2::new(dx, dy) - 0.5 * b1.lambda * e(psi1);
+    let mut state = State::with_poses(
+        system,
+        vec![Pose { position: p0, angle: psi0 }, Pose { position: p1, angle: psi1 }],
+        nodes,
+    )?;
+    state.beams[0].theta = theta;
+    state.beams[0].n = Vector2::new(-force * psi0.cos(), 0.0);
+    let speed = force * steady.psi.sin();
+    Ok((state, Motion { velocity: Vector2::new(0.0, speed), omega: 0.0 }))
+}
+
+/// The straight bucklebot at rest (below onset): both microbots facing each other along x,
+/// n = (−𝓕₀, 0) (exact only for equal forces).
+pub fn straight_bucklebot(stepper: &Stepper) -> Result<State, SimError> {
+    let system = stepper.system();
+    let (b0, b1) = (system.bodies[0], system.bodies[1]);
+    let p0 = Vector2::new(-0.5 * b0.lambda, 0.0);
+    let p1 = Vector2::new(1.0 + 0.5 * b1.lambda, 0.0);
+    let mut state = State::with_poses(
+        system,
+        vec![Pose { position: p0, angle: 0.0 }, Pose { position: p1, angle: PI }],
+        stepper.nodes(),
+    )?;
+    state.beams[0].n = Vector2::new(-b0.force, 0.0);
+    Ok(state)
+}
+
+/// The straight tail (MODEL.md §7): beam along +x from the clamp, the microbot pushing back
+/// toward it (ψ = π), n = (−𝓕, 0). An exact equilibrium.
+pub fn straight_tail(stepper: &Stepper) -> Result<State, SimError> {
+    let body = stepper.system().bodies[0];
+    let pose = Pose { position: Vector2::new(1.0 + 0.5 * body.lambda, 0.0), angle: PI };
+    let mut state = State::with_poses(stepper.system(), vec![pose], stepper.nodes())?;
+    state.beams[0].n = Vector2::new(-body.force, 0.0);
+    Ok(state)
+}
+
+/// An orthonormal basis (columns) of the orthogonal complement of the columns of `v` (m × k of
+/// full rank): the last m − k columns of the Q of its QR decomposition.
+fn complement(v: &Mat<f64>) -> Mat<f64> {
+    let (m, k) = (v.nrows(), v.ncols());
+    if k == 0 {
+        return Mat::identity(m, m);
+    }
+    let q = v.qr().compute_Q();
+    Mat::from_fn(m, m - k, |i, j| q[(i, k + j)])
+}
+
+/// The columns `cols` and rows `rows` of `a`.
+fn block(a: &Mat<f64>, rows: &[usize], cols: &[usize]) -> Mat<f64> {
+    Mat::from_fn(rows.len(), cols.len(), |i, j| a[(rows[i], cols[j])])
+}
+
+/// The linearised dynamics reduced to an ordinary system ẏ = A y on the constraint manifold
+/// (see [`spectrum`]), with what it takes to rebuild a full δq from y.
+struct Reduced {
+    /// A on the basis Z of the constrained dynamic unknowns.
+    a: Mat<f64>,
+    /// Z (columns: dynamic unknowns).
+    z: Mat<f64>,
+    /// Indices of the dynamic unknowns (P > 0) and of the algebraic ones.
+    dynamic: Vec<usize>,
+    algebraic: Vec<usize>,
+    /// δq_algebraic = `slave` · δq_dynamic.
+    slave: Mat<f64>,
+}
+
+/// Reduces the pencil (K, diag p) to an ordinary linear system.
+///
+/// Split the unknowns into dynamic ones y (p > 0) and algebraic ones x (p = 0), and the rows the
+/// same way. The algebraic rows 0 = K_ay y + K_aa x: with the SVD K_aa = U Σ Vᵀ of rank r, the
+/// part V₁ξ of x is slaved (ξ = −Σ₁⁻¹U₁ᵀK_ay y), the rest V₂μ are Lagrange multipliers (the beam's
+/// n, which the closure does not contain) and U₂ᵀ gives constraints on y alone, E y = 0. The
+/// dynamic rows are then P ẏ = K' y + N μ; the multipliers keep E ẏ = 0, so
+/// μ = −(E P⁻¹N)⁻¹ E P⁻¹ K' y, and on the basis Z of E's null space ẏ = Zᵀ Π P⁻¹K' Z y with Π the
+/// projection along P⁻¹N. The infinite eigenvalues of the pencil (the constraints, of index 1
+/// and 2) are removed exactly, not by a threshold.
+fn reduce(k: &Mat<f64>, p: &[f64]) -> Result<Reduced, SimError> {
+    let dynamic: Vec<usize> = (0..p.len()).filter(|&i| p[i] > 0.0).collect();
+    let algebraic: Vec<usize> = (0..p.len()).filter(|&i| p[i] <= 0.0).collect();
+    let (nd, na) = (dynamic.len(), algebraic.len());
+    let kdd = block(k, &dynamic, &dynamic);
+    let kda = block(k, &dynamic, &algebraic);
+    let kad = block(k, &algebraic, &dynamic);
+    let kaa = block(k, &algebraic, &algebraic);
+    let pinv = Mat::from_fn(nd, nd, |i, j| if i == j { 1.0 / p[dynamic[i]] } else { 0.0 });
+    if na == 0 {
+        return Ok(Reduced {
+            a: &pinv * &kdd,
+            z: Mat::identity(nd, nd),
+            dynamic,
+            algebraic,
+            slave: Mat::zeros(0, nd),
+        });
+    }
+    let svd = kaa.svd().map_err(|_| eigen_failure())?;
+    let (u, sv, v) = (svd.U(), svd.S().column_vector(), svd.V());
+    let smax = (0..na).fold(0.0f64, |a, i| a.max(sv[i]));
+    let r = (0..na).filter(|&i| sv[i] > 1e-10 * smax).count();
+    let u1 = Mat::from_fn(na, r, |i, j| u[(i, j)]);
+    let u2 = Mat::from_fn(na, na - r, |i, j| u[(i, r + j)]);
+    let v1s = Mat::from_fn(na, r, |i, j| v[(i, j)] / sv[j]);
+    let v2 = Mat::from_fn(na, na - r, |i, j| v[(i, r + j)]);
+    // ξ-part: x = −V₁Σ₁⁻¹U₁ᵀ K_ay y (+ V₂μ).
+    let xi = -(&v1s * (u1.transpose() * &kad));
+    let kp = &kdd + &kda * &xi;
+    let e = u2.transpose() * &kad;
+    let n = &kda * &v2;
+    if na == r {
+        return Ok(Reduced { a: &pinv * &kp, z: Mat::identity(nd, nd), dynamic, algebraic, slave: xi });
+    }
+    let g = &e * (&pinv * &n);
+    let g_lu = g.partial_piv_lu();
+    // Check that E P⁻¹ N is invertible (index 2, not higher).
+    let gi = g_lu.solve(Mat::<f64>::identity(na - r, na - r));
+    if (0..na - r).flat_map(|i| (0..na - r).map(move |j| (i, j))).any(|(i, j)| !gi[(i, j)].is_finite()) {
+        return Err(SimError::InvalidParameter {
+            name: "steady state",
+            value: f64::NAN,
+            reason: "the linearised constraints are degenerate (index above 2): no spectrum",
+        });
+    }
+    let pk = &pinv * &kp;
+    // μ = −(E P⁻¹N)⁻¹ E P⁻¹K' y.
+    let mu = -(&gi * (&e * &pk));
+    let a_full = &pk + &pinv * (&n * &mu);
+    let z = complement(&e.transpose().to_owned());
+    let a = z.transpose() * (&a_full * &z);
+    let slave = &xi + &v2 * &mu;
+    Ok(Reduced { a, z, dynamic, algebraic, slave })
+}
+
+/// The spectrum of the steady state `state` moving with `motion` ([`steady_motion`]) under
+/// `model`: the eigenvalues of (K − ωPL) v = σ P v without the rigid-body motions, from the exact
+/// reduction of the constraints (see `reduce`) and faer's dense eigensolver.
+pub fn spectrum(
+    stepper: &Stepper,
+    state: &State,
+    motion: Motion,
+    model: BeamModel,
+) -> Result<Spectrum, SimError> {
+    let q = stepper.pack(state)?;
+    let m = q.len();
+    let Dynamics { jacobian, mut mass, .. } = stepper.dynamics(state, &q, true)?;
+    let rigid = free(stepper.system());
+    let motion = if rigid { motion } else { Motion::REST };
+    if model == BeamModel::QuasiStatic {
+        let np = stepper.cheb().degree + 1;
+        for b in 0..stepper.system().beams.len() {
+            let o = b * (np + 2);
+            mass[o + 1..o + np - 1].fill(0.0);
+        }
+    }
+    let mut k = Mat::from_fn(m, m, |i, j| jacobian[i + j * m]);
+    let o0 = stepper.system().beams.len() * (stepper.cheb().degree + 3);
+    for i in 0..stepper.system().bodies.len() {
+        let o = o0 + 3 * i;
+        k[(o, o + 1)] += motion.omega;
+        k[(o + 1, o)] -= motion.omega;
+    }
+    let red = reduce(&k, &mass)?;
+    let nz = red.z.ncols();
+    // Remove the rigid-body motions: their directions span an invariant subspace of A.
+    let (basis, rigid_values) = if rigid {
+        let dirs = rigid_directions(stepper, &q);
+        let uy = Mat::from_fn(red.dynamic.len(), 3, |i, j| dirs[j][red.dynamic[i]]);
+        let ur = red.z.transpose() * &uy;
+        let au = &red.a * &ur;
+        let c = ur.qr().solve_lstsq(&au);
+        let values = c.eigenvalues().map_err(|_| eigen_failure())?;
+        let mut rigid_values: Vec<Eigenvalue> =
+            values.iter().map(|z| Eigenvalue { re: z.re, im: z.im }).collect();
+        sort(&mut rigid_values);
+        (complement(&ur), rigid_values)
+    } else {
+        (Mat::identity(nz, nz), Vec::new())
+    };
+    let b = basis.transpose() * (&red.a * &basis);
+    let evd = b.eigen().map_err(|_| eigen_failure())?;
+    let (values, vectors) = (evd.S().column_vector(), evd.U());
+    let mut order: Vec<(Eigenvalue, usize)> =
+        (0..b.nrows()).map(|i| (Eigenvalue { re: values[i].re, im: values[i].im }, i)).collect();
+    order.sort_by(|a, b| b.0.re.total_cmp(&a.0.re).then(b.0.im.total_cmp(&a.0.im)));
+    let leading = order.first().map(|&(eigenvalue, col)| {
+        // y = Z · basis · v (complex), then the algebraic unknowns from the slave map.
+        let zb = &red.z * &basis;
+        let part = |re: bool| -> Mat<f64> {
+            Mat::from_fn(b.nrows(), 1, |i, _| if re { vectors[(i, col)].re } else { vectors[(i, col)].im })
+        };
+        let (yr, yi) = (&zb * part(true), &zb * part(false));
+        let (xr, xi) = (&red.slave * &yr, &red.slave * &yi);
+        let mut shape = vec![(0.0, 0.0); m];
+        for (i, &d) in red.dynamic.iter().enumerate() {
+            shape[d] = (yr[(i, 0)], yi[(i, 0)]);
+        }
+        for (i, &a) in red.algebraic.iter().enumerate() {
+            shape[a] = (xr[(i, 0)], xi[(i, 0)]);
+        }
+        Mode { eigenvalue, shape: normalise(shape) }
+    });
+    Ok(Spectrum {
+        eigenvalues: order.into_iter().map(|(e, _)| e).collect(),
+        rigid: rigid_values,
+        infinite: m - nz,
+        leading,
+    })
+}
+
+fn sort(values: &mut [Eigenvalue]) {
+    values.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
+}
+
+/// Scales a complex vector so that its largest component is 1 (real).
+fn normalise(v: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    let big =
+        v.iter().copied().fold((0.0f64, 0.0f64), |a, z| if z.0.hypot(z.1) > a.0.hypot(a.1) { z } else { a });
+    let d = big.0 * big.0 + big.1 * big.1;
+    if d == 0.0 {
+        return v;
+    }
+    // Divide by `big`: z·conj(big)/|big|².
+    v.into_iter().map(|z| ((z.0 * big.0 + z.1 * big.1) / d, (z.1 * big.0 - z.0 * big.1) / d)).collect()
+}
+
+fn eigen_failure() -> SimError {
+    SimError::InvalidParameter {
+        name: "spectrum",
+        value: f64::NAN,
+        reason: "the eigenvalue solver did not converge",
+    }
+}
+
+/// The straight tail's leading eigenvalue at force `force`, length ratio `lambda`.
+pub fn tail_leading(
+    force: f64,
+    lambda: f64,
+    config: StepperConfig,
+    model: BeamModel,
+) -> Result<Eigenvalue, SimError> {
+    let stepper = Stepper::new(System::tail(BodyParams::new(force, lambda)), config, None)?;
+    let state = straight_tail(&stepper)?;
+    spectrum(&stepper, &state, Motion::REST, model)?.leading_eigenvalue().ok_or_else(eigen_failure)
+}
+
+/// The onset of the tail's beating (a Hopf bifurcation of the straight tail).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TailOnset {
+    /// λ.
+    pub lambda: f64,
+    /// 𝓕_c where the leading pair crosses Re σ = 0.
+    pub critical_force: f64,
+    /// Im σ there: the beating's angular frequency at onset (rad/T_o).
+    pub omega: f64,
+}
+
+/// The tail's Hopf onset: the smallest 𝓕 in (0, 10⁴] where the straight tail's leading eigenvalue
+/// crosses into Re σ > 0, found by scanning 𝓕 geometrically (×1.1) and then bisecting with the
+/// secant (Illinois) to a relative 1e-12.
+pub fn tail_onset(lambda: f64, config: StepperConfig, model: BeamModel) -> Result<TailOnset, SimError> {
+    if !(lambda.is_finite() && lambda > 0.0) {
+        return Err(SimError::InvalidParameter {
+            name: "lambda",
+            value: lambda,
+            reason:
+                "the tail's onset needs lambda > 0 (at lambda = 0 the microbot cannot turn against the beam)",
+        });
+    }
+    let re = |f: f64| tail_leading(f, lambda, config, model).map(|e| e.re);
+    let mut lo = 0.5;
+    let mut f_lo = re(lo)?;
+    if f_lo >= 0.0 {
+        return Err(SimError::InvalidParameter {
+            name: "lambda",
+            value: lambda,
+            reason: "the straight tail is unstable at 𝓕 = 0.5",
+        });
+    }
+    let mut hi = lo;
+    let mut f_hi = f_lo;
+    while f_hi < 0.0 {
+        lo = hi;
+        f_lo = f_hi;
+        hi *= 1.1;
+        if hi > 1e4 {
+            return Err(SimError::InvalidParameter {
+                name: "lambda",
+                value: lambda,
+                reason: "no onset of beating below 𝓕 = 10⁴",
+            });
+        }
+        f_hi = re(hi)?;
+    }
+    // Illinois regula falsi.
+    let mut side = 0;
+    for _ in 0..200 {
+        if (hi - lo).abs() <= 1e-12 * hi {
+            break;
+        }
+        let mid = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+        let mid = if mid > lo && mid < hi { mid } else { 0.5 * (lo + hi) };
+        let f_mid = re(mid)?;
+        if f_mid == 0.0 {
+            lo = mid;
+            hi = mid;
+            break;
+        }
+        if f_mid < 0.0 {
+            lo = mid;
+            f_lo = f_mid;
+            if side == -1 {
+                f_hi *= 0.5;
+            }
+            side = -1;
+        } else {
+            hi = mid;
+            f_hi = f_mid;
+            if side == 1 {
+                f_lo *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    let critical_force = 0.5 * (lo + hi);
+    let omega = tail_leading(critical_force, lambda, config, model)?.im.abs();
+    Ok(TailOnset { lambda, critical_force, omega })
+}

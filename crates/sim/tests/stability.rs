@@ -1,0 +1,235 @@
+//! The linearised dynamics and their spectrum (`bucklebot_sim::stability`) against exact answers:
+//! the tail's spectrum at zero force, the bucklebot's onset of buckling f_c(λ), the tail's Hopf
+//! point from the closed-form characteristic polynomial, a finite-difference Jacobian of the
+//! dynamics, and growth rates measured in simulations.
+#![allow(clippy::unwrap_used)] // tests may panic on failure
+
+use bucklebot_analytic::{onset, tail};
+use bucklebot_sim::stability::{
+    bucklebot_guess, spectrum, steady_motion, straight_bucklebot, straight_tail, tail_onset, BeamModel,
+    Motion,
+};
+use bucklebot_sim::{BodyParams, State, Stepper, StepperConfig, System};
+use proptest::prelude::*;
+
+fn stepper(system: System) -> Stepper {
+    Stepper::new(system, StepperConfig::default(), None).unwrap()
+}
+
+/// Root of sin k − c k cos k in (lo, hi) by bisection.
+fn root(c: f64, mut lo: f64, mut hi: f64) -> f64 {
+    let f = |k: f64| k.sin() - c * k * k.cos();
+    let positive_lo = f(lo) > 0.0;
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if (f(mid) > 0.0) == positive_lo {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// The tail at zero force with λ = 0 and beam drag η: η θ_t = θ'' + n_y, θ(0) = 0, θ'(1) = 0 (the
+/// pinned tip), ẏ_tip = −n_y with y_tip = ∫θ. Modes θ ∝ e^{σt} with σ = −k²/η and
+/// tan k = k (1 + η): the tip's relaxation (k² ≈ 3η, σ ≈ −3, the cantilever's stiffness 3 over the
+/// tip's drag) and the beam's own modes. Quasi-static (η → 0) only σ = −3 is left.
+#[test]
+fn tail_at_zero_force_has_the_exact_spectrum() {
+    // The beam's modes converge spectrally (at degree 14 to 2e-8 for the third, at 24 to 1e-14
+    // for the first four); the tip's slow mode (σ ≈ −3) sits under beam modes up to ~10¹⁰ times
+    // faster, and round-off limits it to ~1e-8 at any degree.
+    for (degree, modes, tol) in [(14, 3, 1e-7), (24, 4, 1e-12), (40, 4, 1e-12)] {
+        zero_force_tail(degree, modes, tol);
+    }
+}
+
+fn zero_force_tail(degree: usize, modes: usize, tol: f64) {
+    let config = StepperConfig { degree, ..StepperConfig::default() };
+    let st = Stepper::new(System::tail(BodyParams::new(0.0, 0.0)), config, None).unwrap();
+    let state = straight_tail(&st).unwrap();
+    let eta = st.config().beam_drag;
+    let quasi = spectrum(&st, &state, Motion::REST, BeamModel::QuasiStatic).unwrap();
+    assert_eq!(quasi.eigenvalues.len(), 1);
+    assert!((quasi.eigenvalues[0].re + 3.0).abs() < 1e-9, "{:?}", quasi.eigenvalues);
+    let drag = spectrum(&st, &state, Motion::REST, BeamModel::Drag).unwrap();
+    let c = 1.0 + eta;
+    let mut exact = vec![root(c, 1e-9, 1.0)];
+    for n in 1..modes {
+        let base = n as f64 * std::f64::consts::PI;
+        exact.push(root(c, base + 1e-9, base + 0.5 * std::f64::consts::PI - 1e-9));
+    }
+    for (n, k) in exact.iter().enumerate() {
+        let sigma = -k * k / eta;
+        let got = drag.eigenvalues[n];
+        assert!(got.im.abs() < 1e-9 * sigma.abs());
+        let tol = if n == 0 { 1e-7 } else { tol };
+        assert!((got.re / sigma - 1.0).abs() < tol, "degree {degree}, mode {n}: {} vs {sigma}", got.re);
+    }
+}
+
+/// The leading eigenvalue of the straight bucklebot at force `f`.
+fn straight_leading(f: f64, lambda: f64, model: BeamModel) -> f64 {
+    let st = stepper(System::bucklebot(BodyParams::new(f, lambda)));
+    let state = straight_bucklebot(&st).unwrap();
+    let s = spectrum(&st, &state, Motion::REST, model).unwrap();
+    assert_eq!(s.rigid.len(), 3);
+    s.eigenvalues[0].re
+}
+
+/// The straight bucklebot loses stability exactly at the onset of buckling
+/// λ = 2 cot(√f_c/2)/√f_c (MODEL.md §5): the leading eigenvalue changes sign there, with the
+/// beam drag and (for λ > 0) in the quasi-static limit. At λ = 0 the quasi-static straight
+/// bucklebot has no dynamics but its rigid motions (pinned ends: a sideways shift of one
+/// microbot is a rotation); its onset is where the beam's own equilibrium turns singular.
+#[test]
+fn straight_bucklebot_loses_stability_at_the_analytic_onset() {
+    for (lambda, model) in [
+        (0.0, BeamModel::Drag),
+        (0.1, BeamModel::Drag),
+        (0.1, BeamModel::QuasiStatic),
+        (0.3, BeamModel::QuasiStatic),
+        (1.0, BeamModel::QuasiStatic),
+    ] {
+        let straight_leading = |f: f64, lambda: f64| straight_leading(f, lambda, model);
+        let fc = onset::critical_force(lambda).unwrap();
+        let (mut lo, mut hi) = (0.9 * fc, 1.1 * fc);
+        assert!(straight_leading(lo, lambda) < 0.0 && straight_leading(hi, lambda) > 0.0, "λ = {lambda}");
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            if straight_leading(mid, lambda) < 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let found = 0.5 * (lo + hi);
+        assert!((found / fc - 1.0).abs() < 1e-8, "λ = {lambda}, {model:?}: {found} vs {fc}");
+    }
+}
+
+/// `tail_onset` (eigenvalues of the discretised equations, η → 0) against the closed-form
+/// characteristic polynomial of the continuum (bucklebot_analytic::tail): λ the project does not
+/// otherwise use, drawn at random.
+#[test]
+fn tail_onset_matches_the_closed_form() {
+    let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig::with_cases(6));
+    runner
+        .run(&(0.05f64..0.9), |lambda| {
+            let ours = tail_onset(lambda, StepperConfig::default(), BeamModel::QuasiStatic).unwrap();
+            let exact = tail::hopf(lambda).unwrap();
+            prop_assert!(
+                (ours.critical_force / exact.force - 1.0).abs() < 1e-6,
+                "λ = {lambda}: {ours:?} vs {exact:?}"
+            );
+            prop_assert!(
+                (ours.omega / exact.omega - 1.0).abs() < 1e-6,
+                "λ = {lambda}: {ours:?} vs {exact:?}"
+            );
+            Ok(())
+        })
+        .unwrap();
+}
+
+/// A state off equilibrium: the bucklebot's arch with its microbots and shape displaced.
+fn generic_state(st: &Stepper, base: &State, shift: &[f64]) -> Vec<f64> {
+    let mut q = st.pack(base).unwrap();
+    for (k, v) in q.iter_mut().enumerate() {
+        *v += shift[k % shift.len()];
+    }
+    q
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(16))]
+    /// ∂G/∂q of `Stepper::dynamics` against central differences of G, at generic points.
+    #[test]
+    fn dynamics_jacobian_matches_finite_differences(
+        force in 1.0f64..500.0,
+        lambda in 0.0f64..0.9,
+        shift in proptest::collection::vec(-0.05f64..0.05, 7),
+        tail_system in any::<bool>(),
+    ) {
+        let body = BodyParams { bias_rate: 0.3, ..BodyParams::new(force, lambda) };
+        let system = if tail_system { System::tail(body) } else { System::bucklebot(body) };
+        let st = stepper(system);
+        let base = if tail_system { straight_tail(&st).unwrap() } else { straight_bucklebot(&st).unwrap() };
+        let q = generic_state(&st, &base, &shift);
+        let d = st.dynamics(&base, &q, true).unwrap();
+        let m = q.len();
+        for col in 0..m {
+            let h = 1e-6 * (1.0 + q[col].abs());
+            let at = |x: f64| {
+                let mut qs = q.clone();
+                qs[col] += x;
+                st.dynamics(&base, &qs, false).unwrap().rate
+            };
+            let (p1, m1, p2, m2) = (at(h), at(-h), at(2.0 * h), at(-2.0 * h));
+            for row in 0..m {
+                let fd = (8.0 * (p1[row] - m1[row]) - (p2[row] - m2[row])) / (12.0 * h);
+                let exact = d.jacobian[row + col * m];
+                let scale = 1.0 + exact.abs() + p1[row].abs() * 1e-6;
+                prop_assert!((fd - exact).abs() < 1e-5 * scale, "({row}, {col}): {exact} vs {fd}");
+            }
+        }
+    }
+}
+
+/// Mode 1 at 𝓕 = 40, λ = 0.3 is a stable arch; mode 2 at 𝓕 = 200 is unstable (the symmetric
+/// three-half-wave shape falls to the arch).
+#[test]
+fn the_arch_is_stable_and_mode_two_is_not() {
+    let st = stepper(System::bucklebot(BodyParams::new(40.0, 0.3)));
+    let (guess, motion) = bucklebot_guess(&st, 1).unwrap();
+    let (state, motion) = steady_motion(&st, &guess, motion).unwrap();
+    assert!((state.poses[0].angle - 1.3749).abs() < 1e-4, "ψ = {}", state.poses[0].angle);
+    assert!(motion.omega.abs() < 1e-9);
+    let s = spectrum(&st, &state, motion, BeamModel::QuasiStatic).unwrap();
+    assert!(s.is_stable(1e-6), "{:?}", s.eigenvalues);
+    assert!(s.rigid.iter().all(|e| e.re.hypot(e.im) < 1e-6), "{:?}", s.rigid);
+    let st2 = stepper(System::bucklebot(BodyParams::new(200.0, 0.3)));
+    let (guess, motion) = bucklebot_guess(&st2, 2).unwrap();
+    let (state, motion) = steady_motion(&st2, &guess, motion).unwrap();
+    let s = spectrum(&st2, &state, motion, BeamModel::QuasiStatic).unwrap();
+    assert!(s.eigenvalues[0].re > 1.0, "{:?}", s.eigenvalues);
+}
+
+/// Runs `state` (perturbed along the leading mode by `eps` in its real part) for `duration`
+/// with steps `dt` and returns the growth rate of `observable` between a quarter and the end.
+fn measured_rate(
+    st: &mut Stepper,
+    state: &State,
+    eps: f64,
+    dt: f64,
+    duration: f64,
+    observable: impl Fn(&State) -> f64,
+) -> f64 {
+    let mut s = state.clone();
+    let spec = spectrum(st, state, Motion::REST, BeamModel::Drag).unwrap();
+    let mode = spec.leading.unwrap();
+    let mut q = st.pack(state).unwrap();
+    for (v, d) in q.iter_mut().zip(&mode.shape) {
+        *v += eps * d.0;
+    }
+    st.unpack(&q, &mut s).unwrap();
+    let t0 = 0.25 * duration;
+    st.advance(&mut s, t0, dt).unwrap();
+    let a = observable(&s).abs();
+    st.advance(&mut s, duration, dt).unwrap();
+    let b = observable(&s).abs();
+    (b / a).ln() / (duration - t0)
+}
+
+/// The growth rate of a small perturbation of the straight bucklebot above onset (𝓕 = 8,
+/// λ = 0.3, f_c = 5.95), simulated with backward Euler at σΔt = 10⁻³, agrees with the leading
+/// eigenvalue (with the stepper's beam drag) to 1 %: backward Euler's own error is σΔt/2.
+#[test]
+fn simulated_growth_matches_the_leading_eigenvalue() {
+    let mut st = stepper(System::bucklebot(BodyParams::new(8.0, 0.3)));
+    let state = straight_bucklebot(&st).unwrap();
+    let sigma = spectrum(&st, &state, Motion::REST, BeamModel::Drag).unwrap().eigenvalues[0];
+    assert!(sigma.re > 0.0 && sigma.im == 0.0, "{sigma:?}");
+    let rate = measured_rate(&mut st, &state, 1e-7, 1e-3 / sigma.re, 6.0 / sigma.re, |s| s.poses[0].angle);
+    assert!((rate / sigma.re - 1.0).abs() < 0.01, "simulated {rate} vs σ = {}", sigma.re);
+}
