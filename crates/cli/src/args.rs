@@ -31,6 +31,55 @@ pub enum Command {
     /// Runs a scenario file (TOML; see docs/SCENARIOS.md) and writes a trajectory CSV, beam
     /// shapes at frame times and summary.json.
     Simulate(SimulateArgs),
+    /// Linear stability of a steady state of the dynamic model (docs/STABILITY.md): whether it
+    /// is stable, its eigenvalues (largest real part first) and its leading mode.
+    Stability(StabilityArgs),
+    /// The onset of the single tail's beating (a Hopf bifurcation) from the eigenvalues of the
+    /// straight tail: critical force and beating frequency.
+    TailOnset(TailOnsetArgs),
+}
+
+/// Which beam the linear stability sees.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BeamArg {
+    /// The paper's quasi-static beam (the limit of zero beam drag).
+    QuasiStatic,
+    /// The stepper's beam drag η (its regularisation of snap-through).
+    Drag,
+}
+
+/// Arguments of `bucklebot stability`.
+#[derive(Debug, Args)]
+pub struct StabilityArgs {
+    /// Elasto-active number 𝓕 = Fℓ²/B of microbot 0 (> 0).
+    #[arg(long, value_name = "F", allow_negative_numbers = true)]
+    pub force: f64,
+    /// Microbot-to-beam length ratio λ = L/ℓ (>= 0).
+    #[arg(long, value_name = "L", allow_negative_numbers = true)]
+    pub lambda: f64,
+    /// Mode of the symmetric family (1: single arch) the steady state is taken from.
+    #[arg(long, value_name = "K", default_value_t = 1, allow_negative_numbers = true)]
+    pub mode: i64,
+    /// Force of microbot 1 over microbot 0's (> 0); unequal microbots turn.
+    #[arg(long, value_name = "R", default_value_t = 1.0, allow_negative_numbers = true)]
+    pub force_ratio: f64,
+    /// The beam model of the linearisation.
+    #[arg(long, value_enum, default_value_t = BeamArg::QuasiStatic)]
+    pub beam: BeamArg,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Arguments of `bucklebot tail-onset`.
+#[derive(Debug, Args)]
+pub struct TailOnsetArgs {
+    /// Microbot-to-beam length ratio λ = L/ℓ (> 0).
+    #[arg(long, value_name = "L", allow_negative_numbers = true)]
+    pub lambda: f64,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Arguments of `bucklebot steady`.
@@ -45,6 +94,10 @@ pub struct SteadyArgs {
     /// Mode of the symmetric family (1: single arch).
     #[arg(long, value_name = "K", default_value_t = 1, allow_negative_numbers = true)]
     pub mode: i64,
+    /// Force of microbot 1 over microbot 0's (> 0). Unequal microbots do not translate but turn
+    /// rigidly: the output then adds `omega` and `radius` (from the stepper's discretisation).
+    #[arg(long, value_name = "R", allow_negative_numbers = true)]
+    pub force_ratio: Option<f64>,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
@@ -166,7 +219,7 @@ where
             }
             ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand | ErrorKind::MissingSubcommand => {
                 Err(Parsed::Usage(
-                    "a subcommand is required: steady, critical, sweep, release or simulate (see bucklebot --help)".into(),
+                    "a subcommand is required: steady, critical, sweep, release, simulate, stability or tail-onset (see bucklebot --help)".into(),
                 ))
             }
             _ => Err(Parsed::Usage(one_line(&err.to_string()))),

@@ -4,12 +4,15 @@
 //! a physical beam says seconds.
 //!
 //! ```text
-//! bucklebot steady   --force F --lambda L [--mode K] [--json]
+//! bucklebot steady   --force F --lambda L [--mode K] [--force-ratio R] [--json]
 //! bucklebot critical --lambda L [--mode K] [--json]
 //! bucklebot sweep    --lambda L --from A --to B --points N [--mode K]
 //! bucklebot release  [--force F] [--lambda L] [--tilt A] [--duration D] [--dt DT]
 //!                    [--beam-thickness-mm T --beam-length-mm ELL] [--json]
 //! bucklebot simulate FILE.toml [--out DIR] [--quiet] [--duration D] [--seed S]
+//! bucklebot stability --force F --lambda L [--mode K] [--force-ratio R]
+//!                    [--beam quasi-static|drag] [--json]
+//! bucklebot tail-onset --lambda L [--json]
 //! ```
 //!
 //! Exit status: 0 on success, 2 on bad input (one line on stderr), 1 when a solver fails,
@@ -21,6 +24,7 @@ mod release;
 mod run;
 mod scenario;
 mod simulate;
+mod stability;
 
 use std::io::Write;
 use std::process::ExitCode;

@@ -47,6 +47,8 @@ pub fn run(command: &Command) -> Result<String, Error> {
         Command::Sweep(args) => sweep_csv(args),
         Command::Release(args) => crate::release::release(args),
         Command::Simulate(args) => crate::simulate::simulate(args),
+        Command::Stability(args) => crate::stability::stability(args),
+        Command::TailOnset(args) => crate::stability::tail_onset(args),
     }
 }
 
@@ -88,6 +90,11 @@ fn steady(args: &SteadyArgs) -> Result<String, Error> {
     let force = non_negative("force", args.force)?;
     let lambda = non_negative("lambda", args.lambda)?;
     let mode = mode(args.mode)?;
+    if let Some(ratio) = args.force_ratio {
+        if ratio != 1.0 {
+            return crate::stability::unequal_steady(force, lambda, mode, ratio, args.json);
+        }
+    }
     let problem = SteadyProblem::new(force, lambda).with_mode(mode);
     let state = solve_steady(&problem, &SteadyConfig::default()).map_err(elastica)?;
     let out = SteadyOutput::from(&state);
@@ -197,7 +204,7 @@ pub(crate) fn positive(name: &str, value: f64) -> Result<f64, Error> {
     }
 }
 
-fn mode(value: i64) -> Result<usize, Error> {
+pub(crate) fn mode(value: i64) -> Result<usize, Error> {
     match usize::try_from(value) {
         Ok(m) if (1..=1000).contains(&m) => Ok(m),
         _ => Err(usage(format!("mode must be in 1..=1000 (got {value})"))),

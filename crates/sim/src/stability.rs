@@ -259,7 +259,7 @@ pub fn bucklebot_guess(stepper: &Stepper, mode: usize) -> Result<(State, Motion)
         return Err(SimError::InvalidParameter {
             name: "force",
             value: force,
-            reason: "below the onset of this mode the only steady state is the straight beam (use straight_bucklebot)",
+            reason: "below this mode's onset force the only steady state is the straight beam",
         });
     }
     let nodes = stepper.nodes();
@@ -601,4 +601,55 @@ pub fn tail_onset(lambda: f64, config: StepperConfig, model: BeamModel) -> Resul
     let critical_force = 0.5 * (lo + hi);
     let omega = tail_leading(critical_force, lambda, config, model)?.im.abs();
     Ok(TailOnset { lambda, critical_force, omega })
+}
+
+/// A bucklebot of microbots with forces 𝓕 (microbot 0) and `force_ratio`·𝓕 (microbot 1), both of
+/// length ratio λ, and its steady rigid motion on mode `mode`'s branch: the translating arch for
+/// equal forces, a rigid rotation otherwise, followed from the equal pair in steps of the ratio
+/// (continuation: each solve starts from the last). Below the mode's onset the straight beam is
+/// the steady state (moving along x at (𝓕₀ − 𝓕₁)/2 when the forces differ).
+pub fn bucklebot_steady(
+    force: f64,
+    lambda: f64,
+    mode: usize,
+    force_ratio: f64,
+    config: StepperConfig,
+) -> Result<(Stepper, State, Motion), SimError> {
+    for (name, value) in [("force", force), ("force_ratio", force_ratio)] {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(SimError::InvalidParameter { name, value, reason: "must be finite and > 0" });
+        }
+    }
+    let equal = Stepper::new(System::bucklebot(BodyParams::new(force, lambda)), config, None)?;
+    let buckled = bucklebot_guess(&equal, mode);
+    let (mut state, mut motion) = match buckled {
+        Ok(guess) => steady_motion(&equal, &guess.0, guess.1)?,
+        Err(SimError::InvalidParameter { name: "force", .. }) if mode == 1 => {
+            (straight_bucklebot(&equal)?, Motion::REST)
+        }
+        Err(e) => return Err(e),
+    };
+    if force_ratio == 1.0 {
+        return Ok((equal, state, motion));
+    }
+    let unequal = |ratio: f64| {
+        let mut system = System::bucklebot(BodyParams::new(force, lambda));
+        system.bodies[1].force = ratio * force;
+        Stepper::new(system, config, None)
+    };
+    // Steps of at most 2 % in the ratio (log-spaced).
+    let steps = ((force_ratio.ln().abs() / 0.02).ceil() as usize).max(1);
+    let mut stepper = unequal(force_ratio)?;
+    for k in 1..=steps {
+        let ratio = (force_ratio.ln() * k as f64 / steps as f64).exp();
+        stepper = unequal(ratio)?;
+        if motion.omega == 0.0 && motion.velocity.y == 0.0 {
+            // The straight pair: the stronger microbot pushes the weaker along x.
+            motion.velocity.x = 0.5 * force * (1.0 - ratio);
+        }
+        let (s, m) = steady_motion(&stepper, &state, motion)?;
+        state = s;
+        motion = m;
+    }
+    Ok((stepper, state, motion))
 }

@@ -233,3 +233,44 @@ fn simulated_growth_matches_the_leading_eigenvalue() {
     let rate = measured_rate(&mut st, &state, 1e-7, 1e-3 / sigma.re, 6.0 / sigma.re, |s| s.poses[0].angle);
     assert!((rate / sigma.re - 1.0).abs() < 0.01, "simulated {rate} vs σ = {}", sigma.re);
 }
+
+/// The steady rigid rotation of an unequal pair (𝓕₁ = 0.9 𝓕₀) against a long noise-free run
+/// started from the equal pair's arch: after the transient the simulated microbots turn at the
+/// steady ω and hold the steady angle between the microbots, to backward Euler's first-order
+/// error in Δt.
+#[test]
+fn unequal_steady_rotation_matches_a_long_simulation() {
+    use bucklebot_sim::stability::bucklebot_steady;
+    let (mut st, steady, motion) = bucklebot_steady(40.0, 0.3, 1, 0.9, StepperConfig::default()).unwrap();
+    assert!(motion.omega < 0.0, "{motion:?}");
+    let equal = stepper(System::bucklebot(BodyParams::new(40.0, 0.3)));
+    let (start, _) = bucklebot_guess(&equal, 1).unwrap();
+    // The shape relative to the microbots: the angle between the two microbots.
+    let gap = |x: &State| x.poses[1].angle - x.poses[0].angle;
+    let mut errors = Vec::new();
+    for dt in [2e-4, 1e-4] {
+        let mut s = start.clone();
+        st.advance(&mut s, 2.0, dt).unwrap();
+        let a = s.poses[0].angle;
+        let t = s.time;
+        st.advance(&mut s, 2.5, dt).unwrap();
+        let omega = (s.poses[0].angle - a) / (s.time - t);
+        errors.push((omega, gap(&s)));
+    }
+    // Backward Euler's error is first order in Δt: halving Δt halves it, and the Richardson
+    // extrapolation 2·x(Δt/2) − x(Δt) is the steady state (the Δt → 0 limit) to ~1e-7.
+    let (w1, g1) = errors[0];
+    let (w2, g2) = errors[1];
+    let ratio = (w1 - motion.omega) / (w2 - motion.omega);
+    assert!((1.8..2.2).contains(&ratio), "ω errors {} and {}", w1 - motion.omega, w2 - motion.omega);
+    assert!(
+        ((2.0 * w2 - w1) / motion.omega - 1.0).abs() < 1e-6,
+        "extrapolated ω {} vs {}",
+        2.0 * w2 - w1,
+        motion.omega
+    );
+    assert!((w2 / motion.omega - 1.0).abs() < 1e-4);
+    let g = gap(&steady);
+    assert!(((g1 - g) / (g2 - g) - 2.0).abs() < 0.2, "gap errors {} and {}", g1 - g, g2 - g);
+    assert!((2.0 * g2 - g1 - g).abs() < 1e-6, "extrapolated gap {} vs {g}", 2.0 * g2 - g1);
+}

@@ -1,0 +1,87 @@
+//! End-to-end tests of `bucklebot stability`, `bucklebot tail-onset` and `bucklebot steady
+//! --force-ratio`: the must-show cases, agreement with the closed forms, bad input.
+
+mod common;
+
+use bucklebot_analytic::tail;
+use common::{assert_usage_error, bucklebot, field, json, stdout};
+
+fn eigenvalues(v: &serde_json::Value) -> Vec<(f64, f64)> {
+    let list = v.get("eigenvalues").and_then(serde_json::Value::as_array).cloned().unwrap_or_default();
+    list.iter()
+        .map(|e| {
+            let re = e.get(0).and_then(serde_json::Value::as_f64).unwrap_or(f64::NAN);
+            let im = e.get(1).and_then(serde_json::Value::as_f64).unwrap_or(f64::NAN);
+            (re, im)
+        })
+        .collect()
+}
+
+fn flag(v: &serde_json::Value, key: &str) -> Option<bool> {
+    v.get(key).and_then(serde_json::Value::as_bool)
+}
+
+#[test]
+fn the_arch_at_40_is_stable_and_mode_two_at_200_is_not() {
+    let v = json(&["stability", "--force", "40", "--lambda", "0.3", "--mode", "1", "--json"]);
+    assert_eq!(flag(&v, "stable"), Some(true), "{v}");
+    let e = eigenvalues(&v);
+    assert!(!e.is_empty() && e.iter().all(|z| z.0 < 0.0), "{v}");
+    assert!(e.windows(2).all(|w| w[0].0 >= w[1].0), "not sorted: {e:?}");
+    assert!((field(&v, "psi") - 1.3749).abs() < 1e-4, "{v}");
+    let mode = v.get("leading_mode").unwrap_or(&serde_json::Value::Null);
+    assert!(mode.get("bodies").and_then(serde_json::Value::as_array).is_some_and(|b| b.len() == 2), "{v}");
+    assert!(mode.get("beams").and_then(serde_json::Value::as_array).is_some_and(|b| b.len() == 1), "{v}");
+    let v = json(&["stability", "--force", "200", "--lambda", "0.3", "--mode", "2", "--json"]);
+    assert_eq!(flag(&v, "stable"), Some(false), "{v}");
+    assert!(eigenvalues(&v)[0].0 > 0.0, "{v}");
+}
+
+#[test]
+fn mode_two_below_its_onset_is_a_clear_error() {
+    let out = bucklebot(&["stability", "--force", "40", "--lambda", "0.3", "--mode", "2", "--json"]);
+    assert_usage_error(&out, "mode 2 at 40", "straight beam");
+}
+
+#[test]
+fn tail_onset_matches_the_closed_form() {
+    for lambda in [0.05, 0.17, 0.5, 0.9] {
+        let l = lambda.to_string();
+        let v = json(&["tail-onset", "--lambda", &l, "--json"]);
+        let exact = tail::hopf(lambda).unwrap_or_else(|e| panic!("{e}"));
+        assert!((field(&v, "critical_force") / exact.force - 1.0).abs() < 1e-3, "{v} vs {exact:?}");
+        assert!((field(&v, "omega") / exact.omega - 1.0).abs() < 1e-3, "{v} vs {exact:?}");
+        assert!(field(&v, "relative_error") < 1e-4, "{v}");
+        assert!(field(&v, "critical_force_at_beam_drag") > 0.0, "{v}");
+    }
+}
+
+#[test]
+fn force_ratio_one_changes_nothing_and_unequal_microbots_turn() {
+    let plain = stdout(&bucklebot(&["steady", "--force", "40", "--lambda", "0.3", "--json"]));
+    let one =
+        stdout(&bucklebot(&["steady", "--force", "40", "--lambda", "0.3", "--force-ratio", "1", "--json"]));
+    assert_eq!(plain, one);
+    let v = json(&["steady", "--force", "40", "--lambda", "0.3", "--force-ratio", "0.9", "--json"]);
+    // Microbot 1 is weaker: the pair turns toward it, clockwise (ω < 0), on a circle
+    // R = V/|ω| of its midpoint.
+    let (omega, radius, speed) = (field(&v, "omega"), field(&v, "radius"), field(&v, "v_over_vf") * 38.0);
+    assert!(omega < 0.0, "{v}");
+    assert!((radius * omega.abs() / speed - 1.0).abs() < 1e-9, "{v}");
+}
+
+#[test]
+fn bad_input_is_a_usage_error() {
+    assert_usage_error(
+        &bucklebot(&["stability", "--force", "-1", "--lambda", "0.3"]),
+        "negative force",
+        "force",
+    );
+    assert_usage_error(
+        &bucklebot(&["stability", "--force", "40", "--lambda", "0.3", "--force-ratio", "0"]),
+        "zero ratio",
+        "force-ratio",
+    );
+    assert_usage_error(&bucklebot(&["tail-onset", "--lambda", "0"]), "λ = 0", "lambda");
+    assert_usage_error(&bucklebot(&["tail-onset", "--lambda", "nan"]), "λ = NaN", "lambda");
+}
