@@ -91,7 +91,8 @@ fn steady(args: &SteadyArgs) -> Result<String, Error> {
     let lambda = non_negative("lambda", args.lambda)?;
     let mode = mode(args.mode)?;
     if let Some(ratio) = args.force_ratio {
-        if ratio != 1.0 {
+        // Exactly 1 keeps today's output (the elastica's steady state).
+        if ratio.to_bits() != 1f64.to_bits() {
             return crate::stability::unequal_steady(force, lambda, mode, ratio, args.json);
         }
     }

@@ -629,7 +629,8 @@ pub fn bucklebot_steady(
         }
         Err(e) => return Err(e),
     };
-    if force_ratio == 1.0 {
+    // Exactly 1 is the equal pair (no continuation, the translating arch).
+    if force_ratio.to_bits() == 1f64.to_bits() {
         return Ok((equal, state, motion));
     }
     let unequal = |ratio: f64| {
