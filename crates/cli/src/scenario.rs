@@ -11,6 +11,7 @@ use crate::run::{usage, Error};
 use bucklebot_elastica::beam::{BEAM_WIDTH_M, YOUNGS_MODULUS_PA};
 use bucklebot_elastica::BeamSpec;
 use bucklebot_microbot::{Groups, MicrobotSpec};
+use bucklebot_sim::control::StepControl;
 use bucklebot_sim::{Anchor, BeamLink, BodyParams, StepperConfig, System};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -190,6 +191,10 @@ pub struct RunSection {
     /// Independent runs, each with its own streams (seed, run); default 1.
     #[serde(default = "one")]
     pub runs: i64,
+    /// Largest local error of a step (rad for angles, ℓ for positions) of a noise-free run in
+    /// free space, whose step is error- and growth-controlled below `dt`; default 1e-4
+    /// (`bucklebot_sim::control`).
+    pub error_tol: Option<f64>,
 }
 
 fn one() -> i64 {
@@ -369,6 +374,9 @@ pub struct Plan {
     pub frame_points: usize,
     /// Stepper settings.
     pub stepper: StepperConfig,
+    /// Error and growth control of the step: for noise-free runs in free space (`None` with
+    /// noise or a world, where the step is fixed at `dt`, or adaptive only where Newton fails).
+    pub control: Option<StepControl>,
     /// Trajectory file name (with runs > 1, `_run<k>` goes before the extension).
     pub trajectory_file: String,
     /// Frames file name (likewise).
@@ -625,6 +633,14 @@ fn resolve(file: ScenarioFile, overrides: Overrides) -> Result<Plan, String> {
         frame_times_user: frames_user,
         frame_points,
         stepper,
+        control: match run.error_tol {
+            Some(tol) if !(tol.is_finite() && tol > 0.0) => {
+                return Err(format!("[run] error_tol must be finite and > 0 (got {tol})"));
+            }
+            _ if run.noise || file.world.is_some() => None,
+            Some(tol) => Some(StepControl { tol, ..StepControl::default() }),
+            None => Some(StepControl::default()),
+        },
         trajectory_file: file_name("trajectory", out.trajectory, "trajectory.csv")?,
         frames_file: file_name("frames", out.frames, "frames.csv")?,
         summary_file: file_name("summary", out.summary, "summary.json")?,

@@ -22,6 +22,7 @@ use bucklebot_contact::world::LengthUnit;
 use bucklebot_contact::World;
 use bucklebot_elastica::BeamSpec;
 use bucklebot_microbot::{Groups, MicrobotSpec, Pose};
+use bucklebot_sim::control::{advance_controlled, ControlStats};
 use bucklebot_sim::observables::{beam_shape, center_of_mass, center_velocity, wrap_angle};
 use bucklebot_sim::{release, tail, BodyParams, Environment, SimError, State, Stepper, StepperConfig};
 use nalgebra::Vector2;
@@ -434,6 +435,8 @@ struct RunReport {
     frames_file: Option<String>,
     discs_file: Option<String>,
     error: Option<String>,
+    /// What the error and growth control of the step did (noise-free runs in free space).
+    control: Option<ControlStats>,
     #[serde(skip)]
     failure: Option<Error>,
 }
@@ -464,6 +467,7 @@ fn run_one(plan: &Plan, run: usize, dir: &Path, progress: &AtomicU64, world: Opt
         frames_file: frames_file.clone(),
         discs_file: discs_file.clone(),
         error: None,
+        control: None,
         failure: None,
     };
     let mut stepper = None;
@@ -538,19 +542,33 @@ fn execute(
     let ls = plan.units.length_scale();
     let chunk = CHUNK_STEPS * plan.dt;
     let mut outcome = Ok(());
+    // The controlled step's size, carried from chunk to chunk.
+    let mut step = plan.dt;
     'events: for event in events(plan) {
         while state.time < event.time - 1e-12 * event.time.abs() {
             if interrupted() {
                 break 'events;
             }
             let to = (state.time + chunk).min(event.time);
-            let advanced = if plan.noise {
-                advance_noisy(stepper, &mut state, to, plan.dt, &mut report.retried_steps)
-            } else {
-                stepper.advance(&mut state, to, plan.dt)
-            };
+            let advanced = match (&plan.control, plan.noise) {
+                (Some(control), _) => {
+                    advance_controlled(stepper, &mut state, to, plan.dt, control, &mut step).map(|stats| {
+                        report.control.get_or_insert_with(ControlStats::default).merge(&stats);
+                    })
+                }
+                (None, true) => advance_noisy(stepper, &mut state, to, plan.dt, &mut report.retried_steps),
+                (None, false) => stepper.advance(&mut state, to, plan.dt),
+            }
+            .map_err(sim)
+            .and_then(|()| {
+                if plan.noise && world.is_none() {
+                    check_growth(plan, stepper, &state)
+                } else {
+                    Ok(())
+                }
+            });
             if let Err(e) = advanced {
-                outcome = Err(sim(e));
+                outcome = Err(e);
                 report.last_state = Some(state.clone());
                 break 'events;
             }
@@ -622,6 +640,26 @@ fn execute(
         }
     }
     outcome
+}
+
+/// Refuses a noisy run in free space whose fixed step is too long for the fastest growing mode
+/// at `state`: backward Euler damps a mode growing at σ once σΔt > 2 (MODEL.md §10), so the run
+/// would show a stable state that is not. (A noisy step cannot be error-controlled: its kicks are
+/// drawn per step.) Status 2: the input asks for a step the physics does not allow.
+fn check_growth(plan: &Plan, stepper: &Stepper, state: &State) -> Result<(), Error> {
+    let sigma = bucklebot_sim::stability::growth_rate(stepper, state).map_err(sim)?;
+    if sigma * plan.dt > 2.0 {
+        let ts = plan.units.time_scale();
+        let unit = plan.units.time_label();
+        return Err(usage(format!(
+            "[run] dt = {} {unit} is too long: at t = {} {unit} a mode grows at σ = {:.4e} per {unit} and backward Euler damps it away once σ·dt > 2; use dt <= {:.3e} {unit} (σ·dt <= 0.2, docs/STABILITY.md)",
+            number(plan.dt * ts),
+            number(state.time * ts),
+            sigma / ts,
+            0.2 / sigma * ts,
+        )));
+    }
+    Ok(())
 }
 
 /// Advances a noisy run to `to` in fixed steps of `dt`. A step whose Newton solve fails (the beam

@@ -106,3 +106,87 @@ fn release_bad_input_is_one_line_with_status_2() {
         assert_usage_error(&bucklebot(args), &format!("{args:?}"), expect);
     }
 }
+
+/// `dt` is a maximum, not a promise: from 0.005 to 100 ℓ/V_f the release ends on the arch
+/// (ψ = 1.3749 at 𝓕 = 40, λ = 0.3), where a fixed step above σ₊Δt ≈ 2 used to damp the buckling
+/// away and end on the straight beam with exit 0.
+#[test]
+fn release_ends_on_the_arch_at_any_dt() {
+    for dt in ["0.005", "0.3", "3", "100"] {
+        let v = json(&["release", "--force", "40", "--lambda", "0.3", "--dt", dt, "--json"]);
+        assert!((field(&v, "psi") - 1.3749).abs() < 1e-3, "dt {dt}: {v}");
+        assert!((field(&v, "psi") - field(&v, "psi_steady")).abs() < 1e-6, "dt {dt}: {v}");
+    }
+}
+
+/// The same for the scenario file of Fig. 2a's release at any `[run] dt`.
+#[test]
+fn the_release_scenario_ends_on_the_arch_at_any_dt() {
+    let source = std::fs::read_to_string(common::scenarios_dir().join("bucklebot-release.toml"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let mut finals = Vec::new();
+    for dt in ["0.0005", "0.05", "3"] {
+        let dir = common::scratch(&format!("release-dt-{dt}"));
+        let file = dir.join("release.toml");
+        let text: String = source
+            .lines()
+            .map(|l| if l.trim_start().starts_with("dt ") { format!("dt = {dt}") } else { l.to_string() })
+            .collect::<Vec<_>>()
+            .join("\n");
+        std::fs::write(&file, text).unwrap_or_else(|e| panic!("{e}"));
+        let out_dir = dir.join("out");
+        let out =
+            bucklebot(&["simulate", &file.to_string_lossy(), "--out", &out_dir.to_string_lossy(), "--quiet"]);
+        assert_eq!(out.status.code(), Some(0), "dt {dt}: {}", String::from_utf8_lossy(&out.stderr));
+        let csv = std::fs::read_to_string(out_dir.join("trajectory.csv")).unwrap_or_else(|e| panic!("{e}"));
+        let header: Vec<&str> = csv.lines().next().unwrap_or("").split(',').collect();
+        let col = header.iter().position(|h| h.starts_with("psi")).unwrap_or_else(|| panic!("{header:?}"));
+        let last: Vec<f64> =
+            csv.lines().last().unwrap_or("").split(',').map(|x| x.parse().unwrap_or(f64::NAN)).collect();
+        finals.push(last[col]);
+    }
+    // 𝓕 = 113, λ = 0.45: the elastica's steady ψ; every dt agrees with it to 1e-3.
+    let steady = solve_steady(&SteadyProblem::new(113.07868, 0.45), &SteadyConfig::default())
+        .unwrap_or_else(|e| panic!("{e}"));
+    for (dt, psi) in ["0.0005", "0.05", "3"].iter().zip(&finals) {
+        assert!((psi - steady.psi).abs() < 1e-3, "dt {dt}: ψ = {psi} vs {}", steady.psi);
+    }
+}
+
+/// A noisy run cannot be error-controlled (its kicks are drawn per fixed step): with a step long
+/// enough to damp the buckling away it is refused with status 2 and a message naming the largest
+/// safe step, instead of reporting the straight beam as finished.
+#[test]
+fn a_noisy_run_with_a_step_too_long_is_refused() {
+    let source = std::fs::read_to_string(common::scenarios_dir().join("bucklebot-noisy.toml"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let dir = common::scratch("noisy-long-dt");
+    let file = dir.join("noisy.toml");
+    let text: String = source
+        .lines()
+        .map(|l| {
+            let t = l.trim_start();
+            if t.starts_with("dt ") {
+                "dt = 0.2".to_string()
+            } else if t.starts_with("runs ") {
+                "runs = 1".to_string()
+            } else if t.starts_with("sample_interval ") {
+                "sample_interval = 0.2".to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(&file, text).unwrap_or_else(|e| panic!("{e}"));
+    let out = bucklebot(&[
+        "simulate",
+        &file.to_string_lossy(),
+        "--out",
+        &dir.join("out").to_string_lossy(),
+        "--quiet",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("[run] dt = 0.2 s is too long") && stderr.contains("use dt <="), "{stderr}");
+}

@@ -1,5 +1,5 @@
 //! Onset and period of the tail's self-oscillation: `cargo run --release -p bucklebot-sim --example tail_onset`.
-use bucklebot_sim::tail::{critical_force, stability, TailOptions};
+use bucklebot_sim::tail::{critical_force, critical_force_by_simulation, stability, TailOptions};
 use bucklebot_sim::SimError;
 
 fn main() -> Result<(), SimError> {
@@ -13,7 +13,10 @@ fn main() -> Result<(), SimError> {
             );
         }
     }
-    let fc = critical_force(0.3, 5.0, 200.0, 1e-3, &options);
-    println!("critical 𝓕 at λ = 0.3: {fc:?}");
+    for lambda in [0.05, 0.1, 0.3] {
+        let fc = critical_force(lambda, &options)?;
+        let simulated = critical_force_by_simulation(lambda, 5.0, 200.0, 1e-3, &options);
+        println!("critical 𝓕 at λ = {lambda}: {fc:.6} (eigenvalues), {simulated:?} (bisection on simulated growth)");
+    }
     Ok(())
 }

@@ -31,6 +31,7 @@
 
 pub mod clusters;
 pub mod contact;
+pub mod control;
 pub mod encounter;
 pub mod error;
 pub mod launch;

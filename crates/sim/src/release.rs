@@ -3,9 +3,11 @@
 //! Initial state: collar 0 at the origin, the microbots facing each other along x, each tilted by
 //! `tilt` towards +y (ψ₀ = tilt, ψ₁ = π − tilt, which selects the up-buckled branch; a perfectly
 //! straight start is an unstable equilibrium that never buckles without noise), and the beam's θ
-//! linear from tilt to −tilt with the collars at its ends. The run is noise-free and uses the
-//! adaptive step of [`Stepper::advance`].
+//! linear from tilt to −tilt with the collars at its ends. The run is noise-free; its step is
+//! error- and growth-controlled ([`crate::control::advance_controlled`]) with `dt` as the largest
+//! step, so any `dt` ends on the arch.
 
+use crate::control::{advance_controlled_with, ControlStats, StepControl};
 use crate::error::SimError;
 use crate::observables::{beam_shape, bending_angle, center_of_mass, center_velocity, BeamPoint};
 use crate::stepper::{Stepper, StepperConfig};
@@ -33,6 +35,10 @@ pub struct ReleaseOptions {
     pub settle: f64,
     /// Stepper settings.
     pub stepper: StepperConfig,
+    /// Error and growth control of the step ([`crate::control`]); `None` steps at `dt` (halved
+    /// only where Newton fails), which above σ₊Δt ≈ 2 can damp the buckling away and end on the
+    /// straight beam. Default on.
+    pub control: Option<StepControl>,
 }
 
 impl Default for ReleaseOptions {
@@ -44,6 +50,7 @@ impl Default for ReleaseOptions {
             frame_times: Vec::new(),
             settle: 0.01,
             stepper: StepperConfig::default(),
+            control: Some(StepControl::default()),
         }
     }
 }
@@ -95,6 +102,8 @@ pub struct ReleaseRun {
     pub frames: Vec<Frame>,
     /// Steps taken.
     pub steps: usize,
+    /// What the step control did (zero counts without it).
+    pub control: ControlStats,
     /// The state at the end of the run (to continue from it, e.g. with noise).
     pub state: State,
 }
@@ -138,6 +147,8 @@ pub fn release(force: f64, lambda: f64, options: &ReleaseOptions) -> Result<Rele
     let mut frames = Vec::new();
     let mut samples = vec![sample(&state, force)];
     let mut next_frame = 0;
+    let mut control_stats = ControlStats::default();
+    let mut step = dt;
     while t_end - state.time > 1e-12 * t_end + 1e-9 * dt {
         while next_frame < frame_times.len()
             && frame_times[next_frame] <= state.time + 1e-12 * t_end + 1e-9 * dt
@@ -150,8 +161,27 @@ pub fn release(force: f64, lambda: f64, options: &ReleaseOptions) -> Result<Rele
             next_frame += 1;
         }
         let target = frame_times.get(next_frame).copied().unwrap_or(t_end).min(t_end).min(state.time + dt);
-        stepper.advance(&mut state, target, dt)?;
-        samples.push(sample(&state, force));
+        match &options.control {
+            Some(control) => {
+                // Every kept step is a sample (a large dt is a maximum: the steps below it are
+                // what resolves the buckling).
+                let mut record = |s: &State| samples.push(sample(s, force));
+                let stats = advance_controlled_with(
+                    &mut stepper,
+                    &mut state,
+                    target,
+                    dt,
+                    control,
+                    &mut step,
+                    &mut record,
+                )?;
+                control_stats.merge(&stats);
+            }
+            None => {
+                stepper.advance(&mut state, target, dt)?;
+                samples.push(sample(&state, force));
+            }
+        }
     }
     while next_frame < frame_times.len() {
         frames.push(Frame {
@@ -180,6 +210,7 @@ pub fn release(force: f64, lambda: f64, options: &ReleaseOptions) -> Result<Rele
         samples,
         frames,
         steps: stepper.steps,
+        control: control_stats,
         state,
     })
 }

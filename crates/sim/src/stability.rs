@@ -654,3 +654,20 @@ pub fn bucklebot_steady(
     }
     Ok((stepper, state, motion))
 }
+
+/// The fastest local growth rate at `state`: the largest Re σ of the linearised dynamics with the
+/// stepper's beam drag (the equations the step integrates), 0 if none is positive. `state` need
+/// not be steady (this is the local Jacobian's spectrum); rigid-body motions are not removed
+/// (their eigenvalues are ≈ 0 and do not limit a step).
+pub fn growth_rate(stepper: &Stepper, state: &State) -> Result<f64, SimError> {
+    let q = stepper.pack(state)?;
+    let m = q.len();
+    let Dynamics { jacobian, mass, .. } = stepper.dynamics(state, &q, true)?;
+    let k = Mat::from_fn(m, m, |i, j| jacobian[i + j * m]);
+    let red = reduce(&k, &mass)?;
+    if red.a.nrows() == 0 {
+        return Ok(0.0);
+    }
+    let values = red.a.eigenvalues().map_err(|_| eigen_failure())?;
+    Ok(values.iter().fold(0.0f64, |a, z| a.max(z.re)))
+}

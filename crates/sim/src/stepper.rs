@@ -442,6 +442,11 @@ impl Stepper {
         Ok(())
     }
 
+    /// Whether the stepper draws noise.
+    pub fn has_noise(&self) -> bool {
+        self.noise.is_some()
+    }
+
     /// Steps that had to be split by the Brownian bridge (see [`Stepper::step`]).
     pub fn bridged_steps(&self) -> usize {
         self.bridged

@@ -11,6 +11,9 @@
 //!   the run relative to ε and the oscillation period from its zero crossings; [`critical_force`]
 //!   bisects the onset of self-oscillation (growth > 1 within the run's duration, so the bracket
 //!   is resolved only as finely as the duration lets a slowly growing mode show).
+//! * [`critical_force`]: the onset from the eigenvalues of the linearised tail (the Hopf point,
+//!   [`crate::stability::tail_onset`]); [`critical_force_by_simulation`] is the bisection on
+//!   simulated growth, biased high at small λ by backward Euler's damping.
 
 use crate::error::SimError;
 use crate::stepper::{Stepper, StepperConfig};
@@ -131,9 +134,22 @@ pub fn stability(
     Ok(Stability { force, growth, period, amplitude: peak(&series) })
 }
 
-/// Bisects the force in `[low, high]` where the straight tail starts to self-oscillate
-/// (growth > 1), to a relative width `rel_tol`. Errors if the bracket does not straddle it.
-pub fn critical_force(
+/// The onset of the tail's self-oscillation: the Hopf point of the straight tail from the
+/// eigenvalues of its linearised dynamics with the paper's quasi-static beam
+/// ([`crate::stability::tail_onset`], to a relative 1e-12; it agrees with the closed form of
+/// `bucklebot_analytic::tail::hopf` to ~1e-11 at the default degree 14).
+pub fn critical_force(lambda: f64, options: &TailOptions) -> Result<f64, SimError> {
+    Ok(crate::stability::tail_onset(lambda, options.stepper, crate::stability::BeamModel::QuasiStatic)?
+        .critical_force)
+}
+
+/// Bisects the force in `[low, high]` where the simulated straight tail starts to self-oscillate
+/// (growth > 1 within `options.duration`), to a relative width `rel_tol`. Errors if the bracket
+/// does not straddle it. Biased high where the oscillation is fast (small λ): backward Euler
+/// damps a mode growing at σ ± iω unless ωΔt ≪ 1, so the run sees decay where the linear system
+/// grows (at λ = 0.05 this gives 113.5 against the eigenvalues' 19.21). Kept as the
+/// simulation-side check of [`critical_force`].
+pub fn critical_force_by_simulation(
     lambda: f64,
     low: f64,
     high: f64,

@@ -136,6 +136,8 @@ fn run_release(force: f64, lambda: f64, tilt: f64, dt: f64, duration: f64, frame
         frame_times: frames,
         settle: SETTLE[0],
         stepper: StepperConfig::default(),
+        // The release's step is error- and growth-controlled below `dt` (the library default).
+        control: ReleaseOptions::default().control,
     };
     Ok(release(force, lambda, &options)?)
 }

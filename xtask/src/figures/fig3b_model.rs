@@ -28,12 +28,12 @@
 //! whatever 𝓕), so the paper's √𝓕 is the law in seconds for beams of different lengths cut from
 //! one shim.
 //!
-//! **Self-oscillation.** From the straight tail perturbed by ε = [`EPSILON`], the tail
-//! oscillates when the peak of |ψ − π| over the last quarter of the run exceeds ε
-//! (`tail::stability`'s growth > 1); `tail::critical_force` bisects the onset on that criterion,
-//! within runs of [`DURATION`] ℓ/V_f (a mode growing too slowly to show within the run counts as
-//! stable, which biases the onset up by a little). Periods and amplitudes at multiples of the
-//! onset come from `tail::stability`.
+//! **Self-oscillation.** The onset is the Hopf point of the straight tail: where the leading
+//! eigenvalue pair of its linearised dynamics (the paper's quasi-static beam) crosses Re σ = 0
+//! (`tail::critical_force`, docs/STABILITY.md; the value with the stepper's beam drag is reported
+//! beside it). Periods and amplitudes at multiples of the onset come from simulations
+//! (`tail::stability`, from the straight tail perturbed by ε = [`EPSILON`], runs of [`DURATION`]
+//! ℓ/V_f).
 //!
 //! Files: `time_to_pi.csv`, `fits.csv`, `stability.csv`, `plot.svg` (τ versus 𝓕 in ℓ/V_f, in
 //! seconds on the physical series, in T_o), `stability.svg` (period and amplitude versus 𝓕).
@@ -44,6 +44,7 @@ use crate::paper;
 use crate::plot::{self, Axis, LegendPosition, Panel, Series, Style, PALETTE, REFERENCE};
 use crate::progress::Progress;
 use bucklebot_analytic::fit::power_law;
+use bucklebot_sim::stability::BeamModel;
 use bucklebot_sim::tail::{self, stability, time_to_pi, TailOptions};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -71,8 +72,6 @@ const PHYSICAL_THICKNESS_M: f64 = 0.191e-3;
 const DT: f64 = 0.005;
 /// Length of the tail runs, in units of ℓ/V_f.
 const DURATION: f64 = 200.0;
-/// Bracket searched for the onset of self-oscillation.
-const ONSET_BRACKET: (f64, f64) = (2.0, 60.0);
 
 /// Which series a point belongs to.
 const GRID: &str = "lambda 0.3";
@@ -157,12 +156,13 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     let grid_travel_s = grid_length_m / bot.free_speed_m_s;
     let n_forces = if ctx.quick { 5 } else { 16 };
     let forces = logspace(FORCE_RANGE.0, FORCE_RANGE.1, n_forces);
-    let onset_tol = if ctx.quick { 5e-2 } else { 1e-3 };
     let opts = options(ctx.quick);
 
     // Onset of self-oscillation at λ = 0.3.
     let onset_start = std::time::Instant::now();
-    let f_c = tail::critical_force(lambda, ONSET_BRACKET.0, ONSET_BRACKET.1, onset_tol, &opts)?;
+    let f_c = tail::critical_force(lambda, &opts)?;
+    let onset = bucklebot_sim::stability::tail_onset(lambda, opts.stepper, BeamModel::QuasiStatic)?;
+    let onset_drag = bucklebot_sim::stability::tail_onset(lambda, opts.stepper, BeamModel::Drag)?;
     let onset_time_s = onset_start.elapsed().as_secs_f64();
 
     // The physical series: one shim, ℓ = √(𝓕B/F), λ = L/ℓ.
@@ -488,12 +488,13 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         }),
         solver: json!({
             "tail_options": opts,
-            "onset_criterion": "tail::stability growth > 1: peak |ψ − π| over the last quarter of a run from ψ = π + ε exceeds ε",
-            "onset_bisection": { "method": "tail::critical_force", "bracket": ONSET_BRACKET, "relative_tolerance": onset_tol },
+            "onset_method": "tail::critical_force: the Hopf point of the straight tail, where the leading eigenvalue of the linearised dynamics (quasi-static beam) crosses Re σ = 0 (stability::tail_onset, relative 1e-12; docs/STABILITY.md)",
             "stepper": "Stepper::advance (backward Euler, adaptive down from dt)",
         }),
         results: json!({
             "onset_force": f_c,
+            "onset_omega_rad_per_t_o": onset.omega,
+            "onset_force_at_beam_drag": onset_drag.critical_force,
             "onset_time_s": onset_time_s,
             "exponents": ALPHAS.iter().map(|&(_, l)| json!({
                 "alpha": l,
