@@ -7,12 +7,13 @@ use std::process::{Command, Output};
 use std::sync::OnceLock;
 
 /// Every figure of the default run.
-const ALL: [&str; 11] = [
+const ALL: [&str; 12] = [
     "fig2a",
     "fig2bc",
     "fig2d",
     "fig3b-model",
     "figS",
+    "figS-stability",
     "fig3ab",
     "fig3d",
     "fig1",
@@ -293,6 +294,32 @@ fn fig2d_has_three_main_curves_and_finite_exponents() {
     let results = &meta("fig2d")["results"];
     assert!(results["msd_ratio_40_over_1000_at_max_lag"].as_f64().is_some_and(|r| r.is_finite() && r > 0.0));
     assert!(results["simulation_time_s"].as_f64().is_some_and(|t| t > 0.0));
+}
+
+/// The stability diagram: the straight beam below onset and the arch above are stable
+/// everywhere, mode 2 nowhere, and the tail's Hopf line matches its closed form.
+#[test]
+fn fig_s_stability_classifies_the_grid_and_matches_the_hopf_closed_form() {
+    let results = &meta("figS-stability")["results"];
+    let pair = |key: &str| -> (u64, u64) {
+        let v = results[key].as_array().unwrap();
+        (v[0].as_u64().unwrap(), v[1].as_u64().unwrap())
+    };
+    let (straight, arch, mode2) =
+        (pair("mode1_straight_stable_unstable"), pair("mode1_arch_stable_unstable"), pair("mode2_stable_unstable"));
+    assert!(straight.0 > 0 && straight.1 == 0, "{results}");
+    assert!(arch.0 > 0 && arch.1 == 0, "{results}");
+    assert!(mode2.0 == 0 && mode2.1 > 0, "{results}");
+    assert!(results["tail_hopf_max_relative_difference_to_closed_form"].as_f64().unwrap() < 1e-6);
+    let out = &quick_run().0;
+    let (header, rows) = read_csv(&out.join("figS-stability/stability.csv"));
+    assert_eq!(header, ["force", "lambda", "mode", "exists", "stable", "leading_re", "leading_im"]);
+    assert_eq!(rows.len(), 10 * 4 * 2);
+    let (header, _) = read_csv(&out.join("figS-stability/tail_hopf.csv"));
+    assert_eq!(header[..3], ["lambda", "critical_force", "omega"]);
+    let (header, rows) = read_csv(&out.join("figS-stability/unequal.csv"));
+    assert_eq!(header[..5], ["force", "lambda", "force_ratio", "omega", "radius"]);
+    assert_eq!(rows.len(), 3 * 3);
 }
 
 #[test]

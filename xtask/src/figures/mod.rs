@@ -93,7 +93,7 @@ macro_rules! registry {
 
 pub mod arena;
 
-registry![fig2a, fig2bc, fig2d, fig3b_model, fig_s, fig3ab, fig3d, fig1, fig4a, fig4b, fig4cd];
+registry![fig2a, fig2bc, fig2d, fig3b_model, fig_s, fig_stability, fig3ab, fig3d, fig1, fig4a, fig4b, fig4cd];
 
 /// The figure with identifier `id`.
 pub fn find(id: &str) -> Option<&'static Figure> {
