@@ -28,6 +28,7 @@
 //! | [`pinned`] | [`pinned::force_from_psi`], [`pinned::psi_from_force`], [`pinned::width_from_psi`], [`pinned::steady`] → [`pinned::PinnedSteady`], [`pinned::theta`] |
 //! | [`slit`] | [`slit::min_slit_width`] |
 //! | [`fit`] | [`fit::power_law`] |
+//! | [`tail`] | [`tail::characteristic`], [`tail::hopf`] → [`tail::TailHopf`]: the straight tail's stability (quasi-static beam) |
 //!
 //! Fallible functions validate their arguments and return [`AnalyticError`]; they never panic.
 //! The few plain-`f64` functions ([`onset::lambda_at_onset`], [`pinned::width_from_psi`])

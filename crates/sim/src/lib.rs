@@ -20,6 +20,8 @@
 //! | [`encounter`] | a microbot or bucklebot launched at a wall or a slit, run until the outcome is decided (Fig. 3) |
 //! | [`launch`] | a bucklebot settled in free space, placed and aimed ([`State::transformed`], [`Stepper::adopt`]) |
 //! | [`tail`] | the single tail: time for ψ to go from α to π, onset and period of self-oscillation |
+//! | [`stability`] | linear stability of steady states: the spectrum of the step's own semi-discrete dynamics ([`Stepper::dynamics`]), steady rigid motions (unequal microbots turn), the tail's Hopf onset |
+//! | [`control`] | error- and growth-controlled noise-free steps: `dt` is a maximum, and no step damps a growing mode away |
 //!
 //! # Example
 //! ```
