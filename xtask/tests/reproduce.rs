@@ -305,8 +305,11 @@ fn fig_s_stability_classifies_the_grid_and_matches_the_hopf_closed_form() {
         let v = results[key].as_array().unwrap();
         (v[0].as_u64().unwrap(), v[1].as_u64().unwrap())
     };
-    let (straight, arch, mode2) =
-        (pair("mode1_straight_stable_unstable"), pair("mode1_arch_stable_unstable"), pair("mode2_stable_unstable"));
+    let (straight, arch, mode2) = (
+        pair("mode1_straight_stable_unstable"),
+        pair("mode1_arch_stable_unstable"),
+        pair("mode2_stable_unstable"),
+    );
     assert!(straight.0 > 0 && straight.1 == 0, "{results}");
     assert!(arch.0 > 0 && arch.1 == 0, "{results}");
     assert!(mode2.0 == 0 && mode2.1 > 0, "{results}");

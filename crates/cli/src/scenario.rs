@@ -108,6 +108,9 @@ pub struct SystemSection {
     pub kind: Kind,
     /// Number of microbots of a chain (2..=100); chain only.
     pub n: Option<i64>,
+    /// Bucklebot only: microbot 1's propulsive force (and free speed) over microbot 0's; default 1.
+    /// Unequal microbots turn (docs/STABILITY.md).
+    pub force_ratio: Option<f64>,
 }
 
 /// `[dimensionless]`: one microbot (all microbots are identical), time unit T_o, length ℓ.
@@ -374,6 +377,8 @@ pub struct Plan {
     pub frame_points: usize,
     /// Stepper settings.
     pub stepper: StepperConfig,
+    /// Microbot 1's force over microbot 0's (bucklebot; 1 otherwise).
+    pub force_ratio: f64,
     /// Error and growth control of the step: for noise-free runs in free space (`None` with
     /// noise or a world, where the step is fixed at `dt`, or adaptive only where Newton fails).
     pub control: Option<StepControl>,
@@ -394,7 +399,11 @@ impl Plan {
     pub fn system(&self) -> System {
         match self.kind {
             Kind::Single => System::single(self.body),
-            Kind::Bucklebot => System::bucklebot(self.body),
+            Kind::Bucklebot => {
+                let mut system = System::bucklebot(self.body);
+                system.bodies[1].force *= self.force_ratio;
+                system
+            }
             Kind::Tail => System::tail(self.body),
             Kind::Chain => System {
                 bodies: vec![self.body; self.bodies],
@@ -516,6 +525,19 @@ fn resolve(file: ScenarioFile, overrides: Overrides) -> Result<Plan, String> {
         (Kind::Single | Kind::Tail, None) => 1,
         (Kind::Bucklebot, None) => 2,
     };
+    let force_ratio = match (kind, file.system.force_ratio) {
+        (_, None) => 1.0,
+        (Kind::Bucklebot, Some(r)) if r.is_finite() && r > 0.0 => r,
+        (Kind::Bucklebot, Some(r)) => {
+            return Err(format!("[system] force_ratio must be finite and > 0 (got {r})"))
+        }
+        (_, Some(_)) => {
+            return Err(format!(
+                "[system] force_ratio applies only to kind = \"bucklebot\", not \"{}\"",
+                kind.name()
+            ))
+        }
+    };
     let (body, units) = match (file.dimensionless, file.physical) {
         (Some(d), None) => (dimensionless_body(&d)?, Units::Dimensionless),
         (None, Some(p)) => physical_body(&p)?,
@@ -633,6 +655,7 @@ fn resolve(file: ScenarioFile, overrides: Overrides) -> Result<Plan, String> {
         frame_times_user: frames_user,
         frame_points,
         stepper,
+        force_ratio,
         control: match run.error_tol {
             Some(tol) if !(tol.is_finite() && tol > 0.0) => {
                 return Err(format!("[run] error_tol must be finite and > 0 (got {tol})"));

@@ -85,3 +85,36 @@ fn bad_input_is_a_usage_error() {
     assert_usage_error(&bucklebot(&["tail-onset", "--lambda", "0"]), "λ = 0", "lambda");
     assert_usage_error(&bucklebot(&["tail-onset", "--lambda", "nan"]), "λ = NaN", "lambda");
 }
+
+/// `[system] force_ratio` in a scenario: a noise-free unequal pair, released, turns at the
+/// steady angular speed of `bucklebot steady --force-ratio` once the transient is over.
+#[test]
+fn a_scenario_with_unequal_microbots_turns_at_the_steady_rate() {
+    let dir = common::scratch("unequal-scenario");
+    let file = dir.join("unequal.toml");
+    let text =
+        "[system]\nkind = \"bucklebot\"\nforce_ratio = 0.9\n[dimensionless]\nforce = 40\nlambda = 0.3\n\
+                [run]\nduration = 2.5\n[output]\nsample_interval = 0.5\n";
+    std::fs::write(&file, text).unwrap_or_else(|e| panic!("{e}"));
+    let out_dir = dir.join("out");
+    let out =
+        bucklebot(&["simulate", &file.to_string_lossy(), "--out", &out_dir.to_string_lossy(), "--quiet"]);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let csv = std::fs::read_to_string(out_dir.join("trajectory.csv")).unwrap_or_else(|e| panic!("{e}"));
+    let header: Vec<&str> = csv.lines().next().unwrap_or("").split(',').collect();
+    let col =
+        |name: &str| header.iter().position(|h| h.starts_with(name)).unwrap_or_else(|| panic!("{header:?}"));
+    let (t, a) = (col("time"), col("angle0"));
+    let rows: Vec<Vec<f64>> =
+        csv.lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap_or(f64::NAN)).collect()).collect();
+    let (r1, r2) = (&rows[rows.len() - 2], &rows[rows.len() - 1]);
+    let simulated = (r2[a] - r1[a]) / (r2[t] - r1[t]);
+    let v = json(&["steady", "--force", "40", "--lambda", "0.3", "--force-ratio", "0.9", "--json"]);
+    let omega = field(&v, "omega");
+    assert!((simulated / omega - 1.0).abs() < 1e-3, "simulated {simulated} vs steady {omega}");
+    let bad = text.replace("kind = \"bucklebot\"", "kind = \"tail\"");
+    std::fs::write(&file, bad).unwrap_or_else(|e| panic!("{e}"));
+    let out =
+        bucklebot(&["simulate", &file.to_string_lossy(), "--out", &out_dir.to_string_lossy(), "--quiet"]);
+    assert_usage_error(&out, "force_ratio on a tail", "force_ratio applies only");
+}
