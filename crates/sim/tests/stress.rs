@@ -94,13 +94,29 @@ fn check(stepper: &Stepper, state: &State, walls: &[Segment]) -> Result<(), Stri
 /// (A dead end whose mouth is open to the side, with no wall across the approach, does not
 /// stress the contact: the beam hooks on the two wall ends with the microbots outside the side
 /// walls, and the bucklebot stays there.)
+///
+/// One test per case, so that the cases run on separate test threads.
 #[test]
 fn crushed_in_a_narrow_dead_end_nothing_crosses() {
-    for width in [0.3, 0.4] {
-        for (force, seeds) in [(200.0, 0..2u64), (1000.0, 0..2u64)] {
-            crush(width, force, seeds, -0.8, 1);
-        }
-    }
+    crush(0.3, 200.0, 0..2, -0.8, 1);
+}
+
+/// The 0.3 ℓ dead end at 𝓕 = 1000 (see [`crushed_in_a_narrow_dead_end_nothing_crosses`]).
+#[test]
+fn crushed_hard_in_a_narrow_dead_end_nothing_crosses() {
+    crush(0.3, 1000.0, 0..2, -0.8, 1);
+}
+
+/// The 0.4 ℓ dead end at 𝓕 = 200 (see [`crushed_in_a_narrow_dead_end_nothing_crosses`]).
+#[test]
+fn crushed_in_a_wider_dead_end_nothing_crosses() {
+    crush(0.4, 200.0, 0..2, -0.8, 1);
+}
+
+/// The 0.4 ℓ dead end at 𝓕 = 1000 (see [`crushed_in_a_narrow_dead_end_nothing_crosses`]).
+#[test]
+fn crushed_hard_in_a_wider_dead_end_nothing_crosses() {
+    crush(0.4, 1000.0, 0..2, -0.8, 1);
 }
 
 /// Bucklebots of free force `force` started on their arch with their centre at x = `start_x`
