@@ -274,3 +274,30 @@ fn unequal_steady_rotation_matches_a_long_simulation() {
     assert!(((g1 - g) / (g2 - g) - 2.0).abs() < 0.2, "gap errors {} and {}", g1 - g, g2 - g);
     assert!((2.0 * g2 - g1 - g).abs() < 1e-6, "extrapolated gap {} vs {g}", 2.0 * g2 - g1);
 }
+
+/// The tail's Hopf point is supercritical: just above onset (𝓕 = 𝓕_c(1 + ε), λ = 0.3, with the
+/// stepper's beam drag, steps resolving the oscillation so that backward Euler's damping ω²Δt/2
+/// is 2 % of Re σ) the simulated limit cycle's amplitude A follows A² ∝ ε: A²/ε agrees within
+/// 10 % at ε = 0.02, 0.05, 0.1 (a subcritical point would jump to a finite amplitude, A²/ε
+/// growing as ε → 0). Its ratio −Re σ/A² estimates the first Lyapunov coefficient (in the
+/// amplitude of ψ): negative.
+#[test]
+fn the_tail_hopf_point_is_supercritical() {
+    use bucklebot_sim::stability::tail_leading;
+    use bucklebot_sim::tail::{stability, TailOptions};
+    let (lambda, cfg) = (0.3, StepperConfig::default());
+    let onset = tail_onset(lambda, cfg, BeamModel::Drag).unwrap();
+    let mut ratios = Vec::new();
+    for eps in [0.02, 0.05, 0.1] {
+        let f = onset.critical_force * (1.0 + eps);
+        let sigma = tail_leading(f, lambda, cfg, BeamModel::Drag).unwrap();
+        assert!(sigma.re > 0.0 && sigma.im.abs() > 0.0, "{sigma:?}");
+        let dt = 0.02 * sigma.re / (onset.omega * onset.omega);
+        let opts = TailOptions { dt: dt * f, duration: 12.0 / sigma.re * f, stepper: cfg };
+        let amplitude = stability(f, lambda, 1e-3, &opts).unwrap().growth * 1e-3;
+        ratios.push((amplitude * amplitude / eps, -sigma.re / (amplitude * amplitude)));
+    }
+    let (lo, hi) = ratios.iter().fold((f64::INFINITY, 0.0f64), |(a, b), r| (a.min(r.0), b.max(r.0)));
+    assert!(hi / lo < 1.1, "A²/ε = {ratios:?}");
+    assert!(ratios.iter().all(|r| r.1 < 0.0), "{ratios:?}");
+}
