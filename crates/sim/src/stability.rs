@@ -341,6 +341,9 @@ struct Reduced {
     algebraic: Vec<usize>,
     /// δq_algebraic = `slave` · δq_dynamic.
     slave: Mat<f64>,
+    /// Π, the projection of a rate input on the dynamic unknowns along P⁻¹N (the multipliers'
+    /// response that keeps the constraints); the identity without index-2 constraints.
+    project: Mat<f64>,
 }
 
 /// Reduces the pencil (K, diag p) to an ordinary linear system.
@@ -369,6 +372,7 @@ fn reduce(k: &Mat<f64>, p: &[f64]) -> Result<Reduced, SimError> {
             dynamic,
             algebraic,
             slave: Mat::zeros(0, nd),
+            project: Mat::identity(nd, nd),
         });
     }
     let svd = kaa.svd().map_err(|_| eigen_failure())?;
@@ -385,7 +389,14 @@ fn reduce(k: &Mat<f64>, p: &[f64]) -> Result<Reduced, SimError> {
     let e = u2.transpose() * &kad;
     let n = &kda * &v2;
     if na == r {
-        return Ok(Reduced { a: &pinv * &kp, z: Mat::identity(nd, nd), dynamic, algebraic, slave: xi });
+        return Ok(Reduced {
+            a: &pinv * &kp,
+            z: Mat::identity(nd, nd),
+            dynamic,
+            algebraic,
+            slave: xi,
+            project: Mat::identity(nd, nd),
+        });
     }
     let g = &e * (&pinv * &n);
     let g_lu = g.partial_piv_lu();
@@ -405,7 +416,8 @@ fn reduce(k: &Mat<f64>, p: &[f64]) -> Result<Reduced, SimError> {
     let z = complement(&e.transpose().to_owned());
     let a = z.transpose() * (&a_full * &z);
     let slave = &xi + &v2 * &mu;
-    Ok(Reduced { a, z, dynamic, algebraic, slave })
+    let project = Mat::<f64>::identity(nd, nd) - &pinv * (&n * (&gi * &e));
+    Ok(Reduced { a, z, dynamic, algebraic, slave, project })
 }
 
 /// The spectrum of the steady state `state` moving with `motion` ([`steady_motion`]) under
@@ -670,4 +682,76 @@ pub fn growth_rate(stepper: &Stepper, state: &State) -> Result<f64, SimError> {
     }
     let values = red.a.eigenvalues().map_err(|_| eigen_failure())?;
     Ok(values.iter().fold(0.0f64, |a, z| a.max(z.re)))
+}
+
+/// The rate at which the heading of a free steady state diffuses under the microbots' random
+/// torques, D_φ (rad²/T_o per unit time, ⟨Δφ²⟩ = 2D_φ t), from the linearised dynamics: each
+/// microbot's noise enters as a rate on its angle (ψ̇ᵢ += ξᵢ, ⟨ξᵢξⱼ⟩ = 2D_r,ᵢ δᵢⱼ δ(t − t'), the
+/// stepper's random torque), is projected onto the constraints, and its component on the neutral
+/// rotation (along the stable modes' complement: the spectral projection) is what accumulates.
+/// D_φ = Σᵢ gᵢ² D_r,ᵢ with gᵢ that component; `state` must be steady ([`steady_motion`]), λ > 0.
+pub fn heading_diffusion(
+    stepper: &Stepper,
+    state: &State,
+    motion: Motion,
+    model: BeamModel,
+) -> Result<f64, SimError> {
+    if !free(stepper.system()) {
+        return Err(SimError::InvalidParameter {
+            name: "system",
+            value: f64::NAN,
+            reason: "a system clamped to the ground has no heading to diffuse",
+        });
+    }
+    let q = stepper.pack(state)?;
+    let m = q.len();
+    let Dynamics { jacobian, mut mass, .. } = stepper.dynamics(state, &q, true)?;
+    if model == BeamModel::QuasiStatic {
+        let np = stepper.cheb().degree + 1;
+        for b in 0..stepper.system().beams.len() {
+            let o = b * (np + 2);
+            mass[o + 1..o + np - 1].fill(0.0);
+        }
+    }
+    let mut k = Mat::from_fn(m, m, |i, j| jacobian[i + j * m]);
+    let o0 = stepper.system().beams.len() * (stepper.cheb().degree + 3);
+    for i in 0..stepper.system().bodies.len() {
+        let o = o0 + 3 * i;
+        k[(o, o + 1)] += motion.omega;
+        k[(o + 1, o)] -= motion.omega;
+    }
+    let red = reduce(&k, &mass)?;
+    let nd = red.dynamic.len();
+    let dirs = rigid_directions(stepper, &q);
+    let uy = Mat::from_fn(nd, 3, |i, j| dirs[j][red.dynamic[i]]);
+    let ur = red.z.transpose() * &uy;
+    let w = complement(&ur);
+    let b = &red.a;
+    let bw = b * &w;
+    let x = ur.qr().solve_lstsq(&bw);
+    let d = w.transpose() * &bw;
+    let d_lu = d.partial_piv_lu();
+    let mut total = 0.0;
+    for (i, body) in stepper.system().bodies.iter().enumerate() {
+        let row = o0 + 3 * i + 2;
+        let Some(pos) = red.dynamic.iter().position(|&r| r == row) else {
+            return Err(SimError::InvalidParameter {
+                name: "lambda",
+                value: body.lambda,
+                reason: "heading diffusion needs λ > 0 (at λ = 0 a microbot's angle has no drag for its noise to act on)",
+            });
+        };
+        let u = Mat::from_fn(nd, 1, |r, _| if r == pos { 1.0 } else { 0.0 });
+        let bvec = red.z.transpose() * (&red.project * &u);
+        let cu = ur.qr().solve_lstsq(&bvec);
+        let g = if w.ncols() == 0 {
+            // Nothing but the rigid motions (a single microbot): all of the input is rigid.
+            cu[(2, 0)]
+        } else {
+            let cw = w.transpose() * &bvec;
+            cu[(2, 0)] - (&x * d_lu.solve(&cw))[(2, 0)]
+        };
+        total += g * g * body.rot_diffusion;
+    }
+    Ok(total)
 }

@@ -301,3 +301,30 @@ fn the_tail_hopf_point_is_supercritical() {
     assert!(hi / lo < 1.1, "A²/ε = {ratios:?}");
     assert!(ratios.iter().all(|r| r.1 < 0.0), "{ratios:?}");
 }
+
+/// A single free microbot's heading diffuses at exactly its D_r (its angle is the rigid
+/// rotation); a bucklebot's far more slowly (the beam makes the microbots turn the whole
+/// structure, whose rotational drag is of order the microbots' translational drag times the
+/// squared half-width, against λ²/12 for one microbot): D_φ/D_r between 10⁻⁵ and 10⁻³ at
+/// 𝓕 = 40, λ = 0.3.
+#[test]
+fn heading_diffusion_of_a_single_microbot_is_its_own() {
+    use bucklebot_sim::stability::heading_diffusion;
+    let body = BodyParams { rot_diffusion: 0.7, ..BodyParams::new(10.0, 0.4) };
+    let st = stepper(System::single(body));
+    let state =
+        State::with_poses(st.system(), vec![bucklebot_microbot::Pose::new(0.0, 0.0, 0.0)], st.nodes())
+            .unwrap();
+    let motion = Motion { velocity: nalgebra::Vector2::new(10.0, 0.0), omega: 0.0 };
+    let d = heading_diffusion(&st, &state, motion, BeamModel::QuasiStatic).unwrap();
+    assert!((d - 0.7).abs() < 1e-12, "{d}");
+    let (pair, s, m) =
+        bucklebot_sim::stability::bucklebot_steady(40.0, 0.3, 1, 1.0, StepperConfig::default()).unwrap();
+    let mut system = pair.system().clone();
+    for b in &mut system.bodies {
+        b.rot_diffusion = 1.0;
+    }
+    let noisy = Stepper::new(system, StepperConfig::default(), None).unwrap();
+    let d = heading_diffusion(&noisy, &s, m, BeamModel::QuasiStatic).unwrap();
+    assert!(d > 1e-5 && d < 1e-3, "{d}");
+}
