@@ -2,7 +2,7 @@
 #![allow(clippy::unwrap_used)]
 use bucklebot_sim::observables::orientation;
 use bucklebot_sim::stability::{bucklebot_steady, heading_diffusion, BeamModel};
-use bucklebot_sim::{BodyParams, Stepper, StepperConfig, System};
+use bucklebot_sim::{Stepper, StepperConfig};
 fn main() {
     let args: Vec<f64> = std::env::args().skip(1).filter_map(|a| a.parse().ok()).collect();
     let force = args.first().copied().unwrap_or(40.0);
