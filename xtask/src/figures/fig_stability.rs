@@ -95,9 +95,9 @@ fn half_waves(stepper: &Stepper, state: &State) -> usize {
     d.windows(2).filter(|w| (w[0] > 0.0) != (w[1] > 0.0)).count()
 }
 
-/// The steady state of mode `mode` at (𝓕, λ): continued from the row's last one (a Newton solve
-/// from it at the new force), or from the elastica's steady state when that fails or lands on
-/// another mode; then its leading eigenvalue.
+/// The steady state of mode `mode` at (𝓕, λ): continued from the row's last one (Newton solves
+/// from it in sub-steps of the force), or from the elastica's steady state when that fails or
+/// lands on another mode; then its leading eigenvalue.
 fn point(
     force: f64,
     lambda: f64,
@@ -107,10 +107,20 @@ fn point(
 ) -> std::result::Result<Point, String> {
     let buckled = onset::critical_force_mode(lambda, mode).map_err(|e| e.to_string())? < force;
     let on_mode = |f: &Found| !buckled || half_waves(&f.0, &f.1) == 2 * mode - 1;
-    let continued = last.as_ref().and_then(|(_, state, motion)| {
-        let stepper = Stepper::new(System::bucklebot(BodyParams::new(force, lambda)), config, None).ok()?;
-        let (s, m) = steady_motion(&stepper, state, *motion).ok()?;
-        Some((stepper, s, m)).filter(on_mode)
+    // Continuation from the row's last state in geometric sub-steps of at most 1.5 % (a grid step
+    // of 15 % is too long for Newton on mode 2 at large 𝓕).
+    let continued = last.as_ref().and_then(|(previous, state, motion)| {
+        let from = previous.system().bodies[0].force;
+        let steps = ((force / from).ln() / 1.015f64.ln()).ceil().max(1.0) as usize;
+        let (mut s, mut m) = (state.clone(), *motion);
+        let mut stepper = None;
+        for k in 1..=steps {
+            let f = from * (force / from).powf(k as f64 / steps as f64);
+            let st = Stepper::new(System::bucklebot(BodyParams::new(f, lambda)), config, None).ok()?;
+            (s, m) = steady_motion(&st, &s, m).ok()?;
+            stepper = Some(st);
+        }
+        Some((stepper?, s, m)).filter(on_mode)
     });
     let found = match continued {
         Some(f) => f,
@@ -339,7 +349,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             "mode1_straight_stable_unstable": [mode1_straight.0, mode1_straight.1],
             "mode1_arch_stable_unstable": [mode1_arch.0, mode1_arch.1],
             "mode2_stable_unstable": [mode2.0, mode2.1],
-            "mode2_not_found": "grid_failures counts mode-2 points above the mode's onset where neither continuation along the row nor the elastica's cold solve finds the symmetric mode-2 state (at large 𝓕 and λ: the elastica's mode-2 branch is not followed there either, `bucklebot steady --mode 2` reports it converged onto mode 1); an open solver limitation, not a stability result",
+            "mode2_not_found": "grid_failures counts mode-2 points above the mode's onset where no symmetric mode-2 state is found: continuation along the row (sub-steps of 1.5 %) leaves the family for looped, self-intersecting shapes (θ − χ spanning 2π; rejected by the half-wave check) and the elastica's cold solve converges onto mode 1. At λ = 0.3 the family is followed to 𝓕 ≈ 295 (example mode2_branch); whether it folds there is open (docs/STABILITY.md)",
             "tail_hopf_max_relative_difference_to_closed_form": max_hopf_difference,
         }),
         comparison,
