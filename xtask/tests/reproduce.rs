@@ -293,6 +293,11 @@ fn fig2d_has_three_main_curves_and_finite_exponents() {
     );
     let results = &meta("fig2d")["results"];
     assert!(results["msd_ratio_40_over_1000_at_max_lag"].as_f64().is_some_and(|r| r.is_finite() && r > 0.0));
+    for key in ["f40", "f1000"] {
+        let rate = results["mean_abs_turn_rate_rad_s"][key].as_f64();
+        assert!(rate.is_some_and(|r| r.is_finite() && r > 0.0), "{key}: {rate:?}");
+    }
+    assert!(column(&header, &rows, "mean_abs_turn_rate_rad_s").iter().all(|r| r.is_finite() && *r >= 0.0));
     assert!(results["simulation_time_s"].as_f64().is_some_and(|t| t > 0.0));
 }
 

@@ -22,7 +22,9 @@ fn main() {
     let spec = MicrobotSpec::paper();
     for (thickness_mm, length_mm) in [(0.191, 152.0), (0.102, 297.0)] {
         let t = thickness_mm * 1e-3;
-        let b = bucklebot_elastica::beam::YOUNGS_MODULUS_PA * bucklebot_elastica::beam::BEAM_WIDTH_M * t * t * t / 12.0;
+        let b =
+            bucklebot_elastica::beam::YOUNGS_MODULUS_PA * bucklebot_elastica::beam::BEAM_WIDTH_M * t * t * t
+                / 12.0;
         let groups = spec.groups(length_mm * 1e-3, b).unwrap();
         let body = BodyParams::from_groups(&groups);
         let t_o = groups.t_overdamped_s;
@@ -32,13 +34,16 @@ fn main() {
             let mut trajectories = Vec::new();
             let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
             for run in 0..runs {
-                let config = if contact { StepperConfig::for_contact(body.force) } else { StepperConfig::default() };
+                let config =
+                    if contact { StepperConfig::for_contact(body.force) } else { StepperConfig::default() };
                 let mut stepper = Stepper::new(System::bucklebot(body), config, Some((11, run))).unwrap();
                 if contact {
                     let world = World::from_toml_str(ROOM).unwrap().in_beam_lengths(length_mm).unwrap();
                     stepper = stepper.with_environment(Environment::for_lambda(world, body.lambda).unwrap());
                 }
-                let settled = settled_bucklebot(quiet, config, 30.0, Vector2::zeros(), 0.5 * std::f64::consts::PI).unwrap();
+                let settled =
+                    settled_bucklebot(quiet, config, 30.0, Vector2::zeros(), 0.5 * std::f64::consts::PI)
+                        .unwrap();
                 let mut state = stepper.adopt(settled);
                 let mut traj = vec![center_of_mass(&state) * length_mm];
                 let mut k = 0;

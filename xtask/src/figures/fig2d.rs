@@ -224,6 +224,9 @@ struct ExponentRow {
     msd_at_max_lag_mm2: f64,
     max_lag_s: f64,
     fallbacks: usize,
+    /// Mean |φ(t + 1 s) − φ(t)| / 1 s of the heading φ (unwrapped), rad/s: a steady rotation at ω
+    /// gives |ω|, a diffusing heading √(4D/π s) (the "mean |ω|" of the 𝓕 ≈ 1000 curve).
+    mean_abs_turn_rate_rad_s: f64,
 }
 
 /// An analysed ensemble.
@@ -322,6 +325,31 @@ fn lags_in_samples(range: (f64, f64), count: usize, sample_s: f64, max_lag: usiz
 }
 
 /// ⟨cos(φ(i + lag) − φ(i))⟩ over all runs and starting samples.
+/// Mean |φ(t + window) − φ(t)| / window over all runs and start times, φ unwrapped (rad/s).
+fn mean_abs_turn_rate(trajectories: &[Trajectory], sample_s: f64, window_s: f64) -> f64 {
+    let lag = ((window_s / sample_s).round() as usize).max(1);
+    let (mut sum, mut count) = (0.0, 0usize);
+    for traj in trajectories {
+        let mut unwrapped = Vec::with_capacity(traj.headings.len());
+        let mut acc = traj.headings.first().copied().unwrap_or(0.0);
+        for (k, h) in traj.headings.iter().enumerate() {
+            if k > 0 {
+                acc += wrap_angle(h - traj.headings[k - 1]);
+            }
+            unwrapped.push(acc);
+        }
+        for w in unwrapped.windows(lag + 1) {
+            sum += (w[lag] - w[0]).abs() / (lag as f64 * sample_s);
+            count += 1;
+        }
+    }
+    if count == 0 {
+        f64::NAN
+    } else {
+        sum / count as f64
+    }
+}
+
 fn heading_correlation(trajectories: &[Trajectory], lag: usize) -> f64 {
     let (mut sum, mut count) = (0.0, 0usize);
     for traj in trajectories {
@@ -438,6 +466,7 @@ fn analyse(ensemble: &Ensemble, trajectories: &[Trajectory], plan: &Plan, bot: &
         msd_at_max_lag_mm2: m.last().copied().unwrap_or(f64::NAN),
         max_lag_s: t.last().copied().unwrap_or(f64::NAN),
         fallbacks: trajectories.iter().map(|t| t.fallbacks).sum(),
+        mean_abs_turn_rate_rad_s: mean_abs_turn_rate(trajectories, sample_s, 1.0),
     };
     Ok(Curve { t, points, exponents, correlation, row })
 }
@@ -900,6 +929,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             "single_max_relative_error_up_to_tau": single_short_rel,
             "single_max_deviation_in_stderr_beyond_tau": single_long_sigma,
             "msd_ratio_40_over_1000_at_max_lag": ratio,
+            "mean_abs_turn_rate_rad_s": { "f40": main40.row.mean_abs_turn_rate_rad_s, "f1000": main1000.row.mean_abs_turn_rate_rad_s },
             "inset_exponent_range_10_to_600": [in_min, in_max],
             "bucklebot_steps": total_steps,
             "fallbacks": rows.iter().map(|r| r.fallbacks).sum::<usize>(),
