@@ -16,9 +16,13 @@ use nalgebra::Vector2;
 fn msd_10s(thickness_mm: f64, length_mm: f64, noise: f64, ratio: f64, runs: u64) -> f64 {
     let spec = MicrobotSpec::paper();
     let t = thickness_mm * 1e-3;
-    let b = bucklebot_elastica::beam::YOUNGS_MODULUS_PA * bucklebot_elastica::beam::BEAM_WIDTH_M * t * t * t / 12.0;
+    let b = bucklebot_elastica::beam::YOUNGS_MODULUS_PA * bucklebot_elastica::beam::BEAM_WIDTH_M * t * t * t
+        / 12.0;
     let groups = spec.groups(length_mm * 1e-3, b).unwrap();
-    let body = BodyParams { rot_diffusion: noise * BodyParams::from_groups(&groups).rot_diffusion, ..BodyParams::from_groups(&groups) };
+    let body = BodyParams {
+        rot_diffusion: noise * BodyParams::from_groups(&groups).rot_diffusion,
+        ..BodyParams::from_groups(&groups)
+    };
     let t_o = groups.t_overdamped_s;
     let (dt, duration, sample) = (0.002 / t_o, 30.0 / t_o, 5usize);
     let quiet = BodyParams { rot_diffusion: 0.0, trans_diffusion: 0.0, ..body };
@@ -28,7 +32,8 @@ fn msd_10s(thickness_mm: f64, length_mm: f64, noise: f64, ratio: f64, runs: u64)
     let trajectories: Vec<Vec<Vector2<f64>>> = (0..runs)
         .map(|run| {
             let mut stepper = Stepper::new(system.clone(), config, Some((13, run))).unwrap();
-            let settled = settled_bucklebot(quiet, config, 30.0, Vector2::zeros(), 0.5 * std::f64::consts::PI).unwrap();
+            let settled =
+                settled_bucklebot(quiet, config, 30.0, Vector2::zeros(), 0.5 * std::f64::consts::PI).unwrap();
             let mut state = stepper.adopt(settled);
             let mut traj = vec![center_of_mass(&state) * length_mm];
             let mut k = 0;

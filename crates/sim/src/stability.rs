@@ -420,20 +420,17 @@ fn reduce(k: &Mat<f64>, p: &[f64]) -> Result<Reduced, SimError> {
     Ok(Reduced { a, z, dynamic, algebraic, slave, project })
 }
 
-/// The spectrum of the steady state `state` moving with `motion` ([`steady_motion`]) under
-/// `model`: the eigenvalues of (K − ωPL) v = σ P v without the rigid-body motions, from the exact
-/// reduction of the constraints (see `reduce`) and faer's dense eigensolver.
-pub fn spectrum(
+/// The linearised dynamics of `state` moving with `motion` (in its frame: K − ωPL) under
+/// `model`, reduced to an ordinary system on the constraints; with the unknowns q of `state`.
+fn linearise(
     stepper: &Stepper,
     state: &State,
     motion: Motion,
     model: BeamModel,
-) -> Result<Spectrum, SimError> {
+) -> Result<(Vec<f64>, Reduced), SimError> {
     let q = stepper.pack(state)?;
     let m = q.len();
     let Dynamics { jacobian, mut mass, .. } = stepper.dynamics(state, &q, true)?;
-    let rigid = free(stepper.system());
-    let motion = if rigid { motion } else { Motion::REST };
     if model == BeamModel::QuasiStatic {
         let np = stepper.cheb().degree + 1;
         for b in 0..stepper.system().beams.len() {
@@ -448,7 +445,22 @@ pub fn spectrum(
         k[(o, o + 1)] += motion.omega;
         k[(o + 1, o)] -= motion.omega;
     }
-    let red = reduce(&k, &mass)?;
+    Ok((q, reduce(&k, &mass)?))
+}
+
+/// The spectrum of the steady state `state` moving with `motion` ([`steady_motion`]) under
+/// `model`: the eigenvalues of (K − ωPL) v = σ P v without the rigid-body motions, from the exact
+/// reduction of the constraints (see `reduce`) and faer's dense eigensolver.
+pub fn spectrum(
+    stepper: &Stepper,
+    state: &State,
+    motion: Motion,
+    model: BeamModel,
+) -> Result<Spectrum, SimError> {
+    let rigid = free(stepper.system());
+    let motion = if rigid { motion } else { Motion::REST };
+    let (q, red) = linearise(stepper, state, motion, model)?;
+    let m = q.len();
     let nz = red.z.ncols();
     // Remove the rigid-body motions: their directions span an invariant subspace of A.
     let (basis, rigid_values) = if rigid {
@@ -672,11 +684,7 @@ pub fn bucklebot_steady(
 /// not be steady (this is the local Jacobian's spectrum); rigid-body motions are not removed
 /// (their eigenvalues are ≈ 0 and do not limit a step).
 pub fn growth_rate(stepper: &Stepper, state: &State) -> Result<f64, SimError> {
-    let q = stepper.pack(state)?;
-    let m = q.len();
-    let Dynamics { jacobian, mass, .. } = stepper.dynamics(state, &q, true)?;
-    let k = Mat::from_fn(m, m, |i, j| jacobian[i + j * m]);
-    let red = reduce(&k, &mass)?;
+    let (_, red) = linearise(stepper, state, Motion::REST, BeamModel::Drag)?;
     if red.a.nrows() == 0 {
         return Ok(0.0);
     }
@@ -703,24 +711,8 @@ pub fn heading_diffusion(
             reason: "a system clamped to the ground has no heading to diffuse",
         });
     }
-    let q = stepper.pack(state)?;
-    let m = q.len();
-    let Dynamics { jacobian, mut mass, .. } = stepper.dynamics(state, &q, true)?;
-    if model == BeamModel::QuasiStatic {
-        let np = stepper.cheb().degree + 1;
-        for b in 0..stepper.system().beams.len() {
-            let o = b * (np + 2);
-            mass[o + 1..o + np - 1].fill(0.0);
-        }
-    }
-    let mut k = Mat::from_fn(m, m, |i, j| jacobian[i + j * m]);
+    let (q, red) = linearise(stepper, state, motion, model)?;
     let o0 = stepper.system().beams.len() * (stepper.cheb().degree + 3);
-    for i in 0..stepper.system().bodies.len() {
-        let o = o0 + 3 * i;
-        k[(o, o + 1)] += motion.omega;
-        k[(o + 1, o)] -= motion.omega;
-    }
-    let red = reduce(&k, &mass)?;
     let nd = red.dynamic.len();
     let dirs = rigid_directions(stepper, &q);
     let uy = Mat::from_fn(nd, 3, |i, j| dirs[j][red.dynamic[i]]);
