@@ -7,6 +7,8 @@
 //!
 //! * **growth:** a step is kept only if the fastest local growth rate σ₊ at the state it reached
 //!   (the largest Re σ of the linearised dynamics there, [`crate::stability::growth_rate`])
+//!   (with the beam drag: the equations the step integrates, whose nearly straight compressed beam
+//!   buckles at a rate of order 𝓕/η, so the first steps of a release are short)
 //!   satisfies σ₊Δt ≤ `growth` (default 0.2: backward Euler then grows a mode by 1.25 per step
 //!   where the exact growth is e^0.2 = 1.22, instead of damping it); otherwise it is redone with
 //!   Δt = `growth`/σ₊, and σ₊ caps the next step. σ₊ is taken on the step's result because a
@@ -22,7 +24,7 @@
 //! step).
 
 use crate::error::SimError;
-use crate::stability::growth_rate;
+use crate::stability::{growth_rate, BeamModel};
 use crate::stepper::Stepper;
 use crate::system::State;
 use serde::{Deserialize, Serialize};
@@ -173,7 +175,7 @@ pub fn advance_controlled_with(
         let mut halves = state.clone();
         stepper.advance(&mut halves, target, 0.5 * h)?;
         // The growth the step must resolve, on the state it reached.
-        let reached_sigma = growth_rate(stepper, &halves)?;
+        let reached_sigma = growth_rate(stepper, &halves, BeamModel::Drag)?;
         stats.max_growth_rate = stats.max_growth_rate.max(reached_sigma);
         if reached_sigma * h > control.growth * (1.0 + 1e-9) {
             stats.growth_limited += 1;

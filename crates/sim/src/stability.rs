@@ -679,12 +679,14 @@ pub fn bucklebot_steady(
     Ok((stepper, state, motion))
 }
 
-/// The fastest local growth rate at `state`: the largest Re σ of the linearised dynamics with the
-/// stepper's beam drag (the equations the step integrates), 0 if none is positive. `state` need
-/// not be steady (this is the local Jacobian's spectrum); rigid-body motions are not removed
-/// (their eigenvalues are ≈ 0 and do not limit a step).
-pub fn growth_rate(stepper: &Stepper, state: &State) -> Result<f64, SimError> {
-    let (_, red) = linearise(stepper, state, Motion::REST, BeamModel::Drag)?;
+/// The fastest local growth rate at `state`: the largest Re σ of the linearised dynamics under
+/// `model`, 0 if none is positive. `state` need not be steady (this is the local Jacobian's
+/// spectrum); rigid-body motions are not removed (their eigenvalues are ≈ 0 and do not limit a
+/// step). With [`BeamModel::Drag`] (the equations the step integrates) a compressed, nearly
+/// straight beam above its clamped Euler load shows its own buckling at a rate of order 𝓕/η,
+/// the regularisation's; [`BeamModel::QuasiStatic`] shows only the microbots' instability.
+pub fn growth_rate(stepper: &Stepper, state: &State, model: BeamModel) -> Result<f64, SimError> {
+    let (_, red) = linearise(stepper, state, Motion::REST, model)?;
     if red.a.nrows() == 0 {
         return Ok(0.0);
     }
