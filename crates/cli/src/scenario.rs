@@ -379,7 +379,8 @@ pub struct Plan {
     pub stepper: StepperConfig,
     /// Microbot 1's force over microbot 0's (bucklebot; 1 otherwise).
     pub force_ratio: f64,
-    /// Error and growth control of the step: for noise-free runs in free space (`None` with
+    /// Error and growth control of the step: for noise-free, overdamped runs in free space (`None` with
+    /// inertia,
     /// noise or a world, where the step is fixed at `dt`, or adaptive only where Newton fails).
     pub control: Option<StepControl>,
     /// Trajectory file name (with runs > 1, `_run<k>` goes before the extension).
@@ -660,7 +661,8 @@ fn resolve(file: ScenarioFile, overrides: Overrides) -> Result<Plan, String> {
             Some(tol) if !(tol.is_finite() && tol > 0.0) => {
                 return Err(format!("[run] error_tol must be finite and > 0 (got {tol})"));
             }
-            _ if run.noise || file.world.is_some() => None,
+            // The control linearises the overdamped equations: not for noise, a world or inertia.
+            _ if run.noise || file.world.is_some() || body.inertia > 0.0 => None,
             Some(tol) => Some(StepControl { tol, ..StepControl::default() }),
             None => Some(StepControl::default()),
         },

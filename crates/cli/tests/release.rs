@@ -190,3 +190,21 @@ fn a_noisy_run_with_a_step_too_long_is_refused() {
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("[run] dt = 0.2 s is too long") && stderr.contains("use dt <="), "{stderr}");
 }
+
+/// Microbots with inertia keep the plain adaptive step (the step control linearises the
+/// overdamped equations): a noise-free inertial release runs to its end.
+#[test]
+fn an_inertial_release_runs_without_step_control() {
+    let dir = common::scratch("inertial-release");
+    let file = dir.join("inertial.toml");
+    let text = "[system]\nkind = \"bucklebot\"\n[dimensionless]\nforce = 40\nlambda = 0.3\ninertia = 0.001\n\
+                [run]\nduration = 0.2\n";
+    std::fs::write(&file, text).unwrap_or_else(|e| panic!("{e}"));
+    let out_dir = dir.join("out");
+    let out =
+        bucklebot(&["simulate", &file.to_string_lossy(), "--out", &out_dir.to_string_lossy(), "--quiet"]);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let summary = std::fs::read_to_string(out_dir.join("summary.json")).unwrap_or_else(|e| panic!("{e}"));
+    let v: serde_json::Value = serde_json::from_str(&summary).unwrap_or_else(|e| panic!("{e}"));
+    assert!(v["run_reports"][0]["control"].is_null(), "{v}");
+}
