@@ -185,6 +185,14 @@ impl SteadyState {
         theta_from(&cheb, &coef, s.clamp(0.0, 1.0))
     }
 
+    /// θ at each of the arc lengths `s` (as [`SteadyState::theta`], with the interpolant built
+    /// once instead of once per point).
+    pub fn thetas(&self, s: &[f64]) -> Vec<f64> {
+        let cheb = self.cheb();
+        let coef = cheb.coefficients(&self.theta_half(&cheb));
+        s.iter().map(|&x| theta_from(&cheb, &coef, x.clamp(0.0, 1.0))).collect()
+    }
+
     fn theta_half(&self, _cheb: &Cheb) -> Vec<f64> {
         self.phi.iter().map(|p| p * self.psi).collect()
     }
@@ -722,6 +730,15 @@ pub fn onset_force(lambda: f64, mode: usize, config: &SteadyConfig) -> Result<f6
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn thetas_is_theta_at_each_point() {
+        let state = solve_steady(&SteadyProblem::new(40.0, 0.3), &SteadyConfig::default()).expect("steady");
+        let s: Vec<f64> = (0..=20).map(|k| k as f64 / 20.0).collect();
+        for (x, t) in s.iter().zip(state.thetas(&s)) {
+            assert!((t - state.theta(*x)).abs() <= 1e-15 * (1.0 + t.abs()), "s = {x}");
+        }
+    }
 
     #[test]
     fn even_functions_are_smooth_across_zero() {

@@ -263,7 +263,7 @@ pub fn bucklebot_guess(stepper: &Stepper, mode: usize) -> Result<(State, Motion)
         });
     }
     let nodes = stepper.nodes();
-    let theta: Vec<f64> = nodes.iter().map(|&s| steady.theta(s)).collect();
+    let theta = steady.thetas(nodes);
     // The collar positions from the shape: r(1) − r(0) = ∫ e_t ds.
     let cheb = stepper.cheb();
     let (mut dx, mut dy) = (0.0, 0.0);
