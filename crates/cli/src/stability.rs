@@ -181,6 +181,9 @@ struct StabilityOutput {
     omega: f64,
     radius: Option<f64>,
     leading_mode: Option<ModeOutput>,
+    /// |σ₁(N) − σ₁(2N)| / |σ₁(2N)|: the leading eigenvalue at the default degree N against twice
+    /// the degree (the discretisation error of the answer; null if the finer solve fails).
+    leading_relative_error: Option<f64>,
 }
 
 fn mode_output(stepper: &Stepper, spectrum: &Spectrum) -> Option<ModeOutput> {
@@ -221,6 +224,13 @@ pub fn stability(args: &StabilityArgs) -> Result<String, Error> {
         BeamArg::Drag => BeamModel::Drag,
     };
     let spectrum = stability::spectrum(&stepper, &state, motion, model).map_err(sim)?;
+    // The same at twice the degree: the discretisation error of the leading eigenvalue.
+    let fine = StepperConfig { degree: 2 * config.degree, ..config };
+    let leading_relative_error = stability::bucklebot_steady(force, lambda, mode, ratio, fine)
+        .and_then(|(st, s, m)| stability::spectrum(&st, &s, m, model))
+        .ok()
+        .and_then(|f| Some((spectrum.leading_eigenvalue()?, f.leading_eigenvalue()?)))
+        .map(|(a, b)| (a.re - b.re).hypot(a.im - b.im) / b.re.hypot(b.im).max(f64::MIN_POSITIVE));
     let g = geometry(&stepper, &state, &motion);
     let stable = spectrum.is_stable(STABLE_MARGIN * force.max(force * ratio).max(1.0));
     let out = StabilityOutput {
@@ -241,6 +251,7 @@ pub fn stability(args: &StabilityArgs) -> Result<String, Error> {
         omega: g.omega,
         radius: g.radius,
         leading_mode: mode_output(&stepper, &spectrum),
+        leading_relative_error,
     };
     if args.json {
         return json(&out);
@@ -253,6 +264,14 @@ pub fn stability(args: &StabilityArgs) -> Result<String, Error> {
     );
     let _ = writeln!(text, "steady state: ψ = {:.9} rad, ω = {:.3e} rad/T_o", g.psi, g.omega);
     let _ = writeln!(text, "{}", if stable { "stable" } else { "unstable" });
+    if let Some(e) = out.leading_relative_error {
+        let _ = writeln!(
+            text,
+            "leading eigenvalue's discretisation error (degree {} vs {}): {e:.1e}",
+            config.degree,
+            2 * config.degree
+        );
+    }
     let _ = writeln!(text, "eigenvalues (largest real part first, 1/T_o):");
     for e in spectrum.eigenvalues.iter().take(8) {
         let _ = writeln!(text, "  {:+.9e} {:+.9e}i", e.re, e.im);

@@ -29,6 +29,7 @@ fn the_arch_at_40_is_stable_and_mode_two_at_200_is_not() {
     assert!(!e.is_empty() && e.iter().all(|z| z.0 < 0.0), "{v}");
     assert!(e.windows(2).all(|w| w[0].0 >= w[1].0), "not sorted: {e:?}");
     assert!((field(&v, "psi") - 1.3749).abs() < 1e-4, "{v}");
+    assert!(field(&v, "leading_relative_error") < 1e-6, "{v}");
     let mode = v.get("leading_mode").unwrap_or(&serde_json::Value::Null);
     assert!(mode.get("bodies").and_then(serde_json::Value::as_array).is_some_and(|b| b.len() == 2), "{v}");
     assert!(mode.get("beams").and_then(serde_json::Value::as_array).is_some_and(|b| b.len() == 1), "{v}");
