@@ -57,6 +57,27 @@ pub struct ScenarioFile {
     pub stepper: StepperSection,
     /// `[world]`: walls, slits, mazes and discs from a world file.
     pub world: Option<WorldSection>,
+    /// `[[microbot]]`: per-microbot overrides, in microbot order.
+    #[serde(default)]
+    pub microbot: Vec<MicrobotOverride>,
+}
+
+/// One `[[microbot]]` entry: what differs for this microbot from the scenario's microbot. Rates
+/// in the scenario's units (`[dimensionless]`: per T_o; `[physical]`: the `_per_s` / `_rad_s`
+/// keys).
+#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct MicrobotOverride {
+    /// This microbot's propulsive force (and free speed) over the scenario's.
+    pub force_scale: Option<f64>,
+    /// D_r T_o (`[dimensionless]`).
+    pub rot_diffusion: Option<f64>,
+    /// ω_b T_o (`[dimensionless]`).
+    pub bias_rate: Option<f64>,
+    /// D_r in 1/s (`[physical]`).
+    pub rot_diffusion_per_s: Option<f64>,
+    /// ω_b in rad/s (`[physical]`).
+    pub bias_rate_rad_s: Option<f64>,
 }
 
 /// `[world]`.
@@ -379,6 +400,8 @@ pub struct Plan {
     pub stepper: StepperConfig,
     /// Microbot 1's force over microbot 0's (bucklebot; 1 otherwise).
     pub force_ratio: f64,
+    /// Each microbot's parameters after `[[microbot]]` and `force_ratio` (dimensionless).
+    pub body_params: Vec<BodyParams>,
     /// Error and growth control of the step: for noise-free, overdamped runs in free space (`None` with
     /// inertia,
     /// noise or a world, where the step is fixed at `dt`, or adaptive only where Newton fails).
@@ -399,15 +422,15 @@ impl Plan {
     /// The system of this plan.
     pub fn system(&self) -> System {
         match self.kind {
-            Kind::Single => System::single(self.body),
+            Kind::Single => System::single(self.body_params[0]),
             Kind::Bucklebot => {
                 let mut system = System::bucklebot(self.body);
-                system.bodies[1].force *= self.force_ratio;
+                system.bodies.clone_from(&self.body_params);
                 system
             }
-            Kind::Tail => System::tail(self.body),
+            Kind::Tail => System::tail(self.body_params[0]),
             Kind::Chain => System {
-                bodies: vec![self.body; self.bodies],
+                bodies: self.body_params.clone(),
                 beams: (0..self.bodies - 1)
                     .map(|k| BeamLink { start: Anchor::Body(k), end: Anchor::Body(k + 1) })
                     .collect(),
@@ -638,6 +661,7 @@ fn resolve(file: ScenarioFile, overrides: Overrides) -> Result<Plan, String> {
         },
         ..defaults
     };
+    let body_params = body_params(&file.microbot, body, bodies, force_ratio, &units)?;
     let plan = Plan {
         kind,
         bodies,
@@ -657,6 +681,7 @@ fn resolve(file: ScenarioFile, overrides: Overrides) -> Result<Plan, String> {
         frame_points,
         stepper,
         force_ratio,
+        body_params,
         control: match run.error_tol {
             Some(tol) if !(tol.is_finite() && tol > 0.0) => {
                 return Err(format!("[run] error_tol must be finite and > 0 (got {tol})"));
@@ -691,6 +716,61 @@ fn resolve(file: ScenarioFile, overrides: Overrides) -> Result<Plan, String> {
     }
     plan.system().validate().map_err(|e| e.to_string())?;
     Ok(plan)
+}
+
+/// Each microbot's parameters: the scenario's microbot, microbot 1's force times `force_ratio`,
+/// then the `[[microbot]]` entries in order (at most one per microbot).
+fn body_params(
+    entries: &[MicrobotOverride],
+    body: BodyParams,
+    bodies: usize,
+    force_ratio: f64,
+    units: &Units,
+) -> Result<Vec<BodyParams>, String> {
+    if entries.len() > bodies {
+        return Err(format!("[[microbot]] has {} entries for {bodies} microbot(s)", entries.len()));
+    }
+    let mut params = vec![body; bodies];
+    if bodies == 2 {
+        params[1].force *= force_ratio;
+    }
+    let physical = matches!(units, Units::Physical { .. });
+    let t_o = units.time_scale();
+    for (k, entry) in entries.iter().enumerate() {
+        let name = |key: &str| format!("[[microbot]] {k}: {key}");
+        let p = &mut params[k];
+        if let Some(scale) = entry.force_scale {
+            if force_ratio.to_bits() != 1f64.to_bits() {
+                return Err(format!(
+                    "{}: give either [system] force_ratio or [[microbot]] force_scale",
+                    name("force_scale")
+                ));
+            }
+            if !(scale.is_finite() && scale > 0.0) {
+                return Err(format!("{} must be finite and > 0 (got {scale})", name("force_scale")));
+            }
+            p.force *= scale;
+        }
+        let wrong = |key: &str| {
+            let section = if physical { "[physical]" } else { "[dimensionless]" };
+            Err(format!("{}: not a key of a {section} scenario", name(key)))
+        };
+        match (physical, entry.rot_diffusion, entry.rot_diffusion_per_s) {
+            (false, Some(d), None) => p.rot_diffusion = non_negative(&name("rot_diffusion"), d)?,
+            (true, None, Some(d)) => p.rot_diffusion = non_negative(&name("rot_diffusion_per_s"), d)? * t_o,
+            (_, None, None) => {}
+            (false, _, Some(_)) => return wrong("rot_diffusion_per_s"),
+            (true, Some(_), _) => return wrong("rot_diffusion"),
+        }
+        match (physical, entry.bias_rate, entry.bias_rate_rad_s) {
+            (false, Some(b), None) => p.bias_rate = finite(&name("bias_rate"), b)?,
+            (true, None, Some(b)) => p.bias_rate = finite(&name("bias_rate_rad_s"), b)? * t_o,
+            (_, None, None) => {}
+            (false, _, Some(_)) => return wrong("bias_rate_rad_s"),
+            (true, Some(_), _) => return wrong("bias_rate"),
+        }
+    }
+    Ok(params)
 }
 
 fn dimensionless_body(d: &DimensionlessSection) -> Result<BodyParams, String> {

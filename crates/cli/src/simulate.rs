@@ -740,6 +740,8 @@ struct Summary {
     t_overdamped_s: Option<f64>,
     /// The microbot, dimensionless (time in T_o, length in ℓ).
     params: BodyParams,
+    /// Each microbot's dimensionless parameters after `[system] force_ratio` and `[[microbot]]`.
+    microbots: Vec<BodyParams>,
     groups: Option<Groups>,
     microbot: Option<MicrobotSpec>,
     beam: Option<BeamSpec>,
@@ -790,6 +792,7 @@ impl Summary {
             length_unit: plan.units.length_unit(),
             t_overdamped_s: plan.units.t_overdamped_s(),
             params: plan.body,
+            microbots: plan.body_params.clone(),
             groups,
             microbot,
             beam,

@@ -119,3 +119,58 @@ fn a_scenario_with_unequal_microbots_turns_at_the_steady_rate() {
         bucklebot(&["simulate", &file.to_string_lossy(), "--out", &out_dir.to_string_lossy(), "--quiet"]);
     assert_usage_error(&out, "force_ratio on a tail", "force_ratio applies only");
 }
+
+/// `[[microbot]]` overrides: microbot 1 at 0.9 of the force turns the pair exactly like
+/// `[system] force_ratio = 0.9`; a bias rate on one microbot alone is applied to it alone;
+/// keys of the other unit system, too many entries, or both ways of giving the force are errors.
+#[test]
+fn microbot_overrides_act_on_their_microbot() {
+    let dir = common::scratch("microbot-overrides");
+    let file = dir.join("s.toml");
+    let base =
+        "[system]\nkind = \"bucklebot\"\n[dimensionless]\nforce = 40\nlambda = 0.3\n[run]\nduration = 0.5\n";
+    let run = |text: &str| {
+        std::fs::write(&file, text).unwrap_or_else(|e| panic!("{e}"));
+        let out_dir = dir.join("out");
+        let out =
+            bucklebot(&["simulate", &file.to_string_lossy(), "--out", &out_dir.to_string_lossy(), "--quiet"]);
+        let summary = std::fs::read_to_string(out_dir.join("summary.json")).unwrap_or_default();
+        let trajectory = std::fs::read_to_string(out_dir.join("trajectory.csv")).unwrap_or_default();
+        (out, summary, trajectory)
+    };
+    let (out_a, summary, traj_a) =
+        run(&format!("{base}[[microbot]]\n[[microbot]]\nforce_scale = 0.9\nbias_rate = 0.5\n"));
+    assert_eq!(out_a.status.code(), Some(0), "{}", String::from_utf8_lossy(&out_a.stderr));
+    let v: serde_json::Value = serde_json::from_str(&summary).unwrap_or_else(|e| panic!("{e}"));
+    let bots = v["microbots"].as_array().unwrap_or_else(|| panic!("{v}"));
+    assert_eq!(bots.len(), 2);
+    assert_eq!(bots[0]["force"].as_f64(), Some(40.0));
+    assert!((bots[1]["force"].as_f64().unwrap_or(f64::NAN) - 36.0).abs() < 1e-12);
+    assert_eq!(bots[0]["bias_rate"].as_f64(), Some(0.0));
+    assert_eq!(bots[1]["bias_rate"].as_f64(), Some(0.5));
+    let (out_b, _, traj_b) =
+        run(&base.replace("kind = \"bucklebot\"", "kind = \"bucklebot\"\nforce_ratio = 0.9"));
+    assert_eq!(out_b.status.code(), Some(0));
+    assert_ne!(traj_a, traj_b, "the bias rate must change the run");
+    let (out_c, _, traj_c) = run(&format!("{}[[microbot]]\n[[microbot]]\nforce_scale = 0.9\n", base));
+    assert_eq!(out_c.status.code(), Some(0));
+    assert_eq!(traj_b, traj_c, "force_scale = 0.9 on microbot 1 is force_ratio = 0.9");
+    for (bad, expect) in [
+        (
+            format!("{base}[[microbot]]\nrot_diffusion_per_s = 1.0\n"),
+            "not a key of a [dimensionless] scenario",
+        ),
+        (format!("{base}[[microbot]]\n[[microbot]]\n[[microbot]]\n"), "3 entries for 2 microbot"),
+        (
+            format!(
+                "{}[[microbot]]\n[[microbot]]\nforce_scale = 0.9\n",
+                base.replace("kind = \"bucklebot\"", "kind = \"bucklebot\"\nforce_ratio = 0.8")
+            ),
+            "either [system] force_ratio",
+        ),
+        (format!("{base}[[microbot]]\nforce_scale = -1\n"), "force_scale must be finite and > 0"),
+    ] {
+        let (out, _, _) = run(&bad);
+        assert_usage_error(&out, &bad, expect);
+    }
+}
