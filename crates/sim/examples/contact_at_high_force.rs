@@ -21,11 +21,8 @@ fn main() {
     let runs: u64 = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(4);
     let spec = MicrobotSpec::paper();
     for (thickness_mm, length_mm) in [(0.191, 152.0), (0.102, 297.0)] {
-        let t = thickness_mm * 1e-3;
-        let b =
-            bucklebot_elastica::beam::YOUNGS_MODULUS_PA * bucklebot_elastica::beam::BEAM_WIDTH_M * t * t * t
-                / 12.0;
-        let groups = spec.groups(length_mm * 1e-3, b).unwrap();
+        let beam = bucklebot_elastica::BeamSpec::polyester(thickness_mm * 1e-3, length_mm * 1e-3).unwrap();
+        let groups = spec.groups(beam.length_m, beam.bending_stiffness()).unwrap();
         let body = BodyParams::from_groups(&groups);
         let t_o = groups.t_overdamped_s;
         let (dt, duration, sample) = (0.002 / t_o, 30.0 / t_o, 5usize);

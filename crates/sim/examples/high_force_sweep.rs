@@ -15,10 +15,8 @@ use nalgebra::Vector2;
 /// MSD (mm²) at a 10 s lag of the bucklebot on the beam `thickness_mm` × `length_mm`.
 fn msd_10s(thickness_mm: f64, length_mm: f64, noise: f64, ratio: f64, runs: u64) -> f64 {
     let spec = MicrobotSpec::paper();
-    let t = thickness_mm * 1e-3;
-    let b = bucklebot_elastica::beam::YOUNGS_MODULUS_PA * bucklebot_elastica::beam::BEAM_WIDTH_M * t * t * t
-        / 12.0;
-    let groups = spec.groups(length_mm * 1e-3, b).unwrap();
+    let beam = bucklebot_elastica::BeamSpec::polyester(thickness_mm * 1e-3, length_mm * 1e-3).unwrap();
+    let groups = spec.groups(beam.length_m, beam.bending_stiffness()).unwrap();
     let body = BodyParams {
         rot_diffusion: noise * BodyParams::from_groups(&groups).rot_diffusion,
         ..BodyParams::from_groups(&groups)
