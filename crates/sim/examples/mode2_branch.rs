@@ -1,58 +1,52 @@
-//! Follows the symmetric mode-2 steady state in 𝓕 on the stepper's discretisation (1 % steps)
-//! and prints the tilt from the chord, the sign changes of θ − χ (3 on mode 2), θ − χ on the
-//! nodes and the leading eigenvalue, until the continuation fails.
-//! `cargo run --release -p bucklebot-sim --example mode2_branch -- [LAMBDA] [FROM] [TO]`
+//! Follows the symmetric mode-2 steady state in 𝓕 on the stepper's discretisation, with steps
+//! refined down to 1e-9 where Newton leaves the family, and prints the tilt from the chord, the
+//! collar-to-collar chord w and the distance between the microbots' centres (ℓ); then jumps past
+//! the last point. At λ = 0.3 the chord shrinks to 0 at 𝓕 ≈ 306.35: beyond it the family goes on
+//! only with the collars crossed (the tilt measured from the reversed chord jumps by π).
+//! `cargo run --release -p bucklebot-sim --example mode2_branch -- [LAMBDA] [FROM]`
 #![allow(clippy::unwrap_used)]
-use bucklebot_sim::stability::{bucklebot_steady, spectrum, steady_motion, BeamModel};
-use bucklebot_sim::{BodyParams, Stepper, StepperConfig, System};
+use bucklebot_sim::stability::{bucklebot_steady, steady_motion};
+use bucklebot_sim::{BodyParams, State, Stepper, StepperConfig, System};
+
+/// (sign changes of θ − χ, tilt of microbot 0 from the chord, chord length, centre distance).
+fn describe(st: &Stepper, s: &State) -> (usize, f64, f64, f64) {
+    let c0 = st.system().collar(0, &s.poses[0]);
+    let c1 = st.system().collar(1, &s.poses[1]);
+    let chi = (c1 - c0).y.atan2((c1 - c0).x);
+    let d: Vec<f64> = s.beams[0].theta.iter().map(|t| t - chi).collect();
+    let changes = d.windows(2).filter(|w| (w[0] > 0.0) != (w[1] > 0.0)).count();
+    (changes, s.poses[0].angle - chi, (c1 - c0).norm(), (s.poses[1].position - s.poses[0].position).norm())
+}
+
 fn main() {
     let args: Vec<f64> = std::env::args().skip(1).filter_map(|a| a.parse().ok()).collect();
     let lambda = args.first().copied().unwrap_or(0.3);
-    let from = args.get(1).copied().unwrap_or(100.0);
-    let to = args.get(2).copied().unwrap_or(1000.0);
+    let from = args.get(1).copied().unwrap_or(200.0);
     let cfg = StepperConfig::default();
     let (_, mut state, mut motion) = bucklebot_steady(from, lambda, 2, 1.0, cfg).unwrap();
-    let mut f = from;
-    let mut k = 0;
-    while f < to {
-        let next = f * 1.01;
+    let (mut f, mut step, mut printed) = (from, 0.01, 0.0);
+    while step > 1e-9 {
+        let next = f * (1.0 + step);
         let st = Stepper::new(System::bucklebot(BodyParams::new(next, lambda)), cfg, None).unwrap();
-        match steady_motion(&st, &state, motion) {
-            Ok((s, m)) => {
-                state = s;
-                motion = m;
-                f = next;
-                k += 1;
-                if k % 2 == 0 {
-                    let sp = spectrum(&st, &state, motion, BeamModel::QuasiStatic).unwrap();
-                    let th = &state.beams[0].theta;
-                    let c0 = st.system().collar(0, &state.poses[0]);
-                    let c1 = st.system().collar(1, &state.poses[1]);
-                    let chi = (c1 - c0).y.atan2((c1 - c0).x);
-                    let d: Vec<f64> = th.iter().map(|t| t - chi).collect();
-                    let changes = d.windows(2).filter(|w| (w[0] > 0.0) != (w[1] > 0.0)).count();
-                    println!(
-                        "𝓕 {f:.2}: tilt {:.4} changes {changes} θ−χ {:?} lead {:?} min|σ| {:.3e}",
-                        state.poses[0].angle - chi,
-                        d.iter().map(|t| (t * 100.0).round() / 100.0).collect::<Vec<_>>(),
-                        sp.eigenvalues[0],
-                        sp.eigenvalues.iter().map(|e| e.re.hypot(e.im)).fold(f64::INFINITY, f64::min)
-                    );
+        match steady_motion(&st, &state, motion).ok().filter(|(s, _)| describe(&st, s).0 == 3) {
+            Some((s, m)) => {
+                let (_, tilt, w, d) = describe(&st, &s);
+                if next - printed > 10.0 || step < 1e-6 {
+                    println!("𝓕 {next:.6}: tilt {tilt:.6}, chord {w:.5}, centres {d:.5}");
+                    printed = next;
                 }
+                (state, motion, f) = (s, m, next);
+                step = (step * 1.5).min(0.01);
             }
-            Err(e) => {
-                println!("continuation failed from 𝓕 = {f:.3} to {next:.3}: {e}");
-                let th = &state.beams[0].theta;
-                println!(
-                    "last: ψ₀ {:.4}, θ {:?}",
-                    state.poses[0].angle,
-                    th.iter().map(|t| (t * 1000.0).round() / 1000.0).collect::<Vec<_>>()
-                );
-                let p0 = state.poses[0].position;
-                let p1 = state.poses[1].position;
-                println!("bodies {:?} {:?} angles {} {}", p0, p1, state.poses[0].angle, state.poses[1].angle);
-                break;
-            }
+            None => step *= 0.25,
+        }
+    }
+    println!("mode 2 followed to 𝓕 = {f:.6}");
+    for target in [f * 1.001, f * 1.01, f * 1.03] {
+        let st = Stepper::new(System::bucklebot(BodyParams::new(target, lambda)), cfg, None).unwrap();
+        if let Ok((s, _)) = steady_motion(&st, &state, motion) {
+            let (changes, tilt, w, d) = describe(&st, &s);
+            println!("past it, 𝓕 {target:.3}: tilt {tilt:.6}, chord {w:.5}, centres {d:.5}, {changes} sign changes");
         }
     }
 }

@@ -349,7 +349,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             "mode1_straight_stable_unstable": [mode1_straight.0, mode1_straight.1],
             "mode1_arch_stable_unstable": [mode1_arch.0, mode1_arch.1],
             "mode2_stable_unstable": [mode2.0, mode2.1],
-            "mode2_not_found": "grid_failures counts mode-2 points above the mode's onset where no symmetric mode-2 state is found: continuation along the row (sub-steps of 1.5 %) leaves the family for looped, self-intersecting shapes (θ − χ spanning 2π; rejected by the half-wave check) and the elastica's cold solve converges onto mode 1. At λ = 0.3 the family is followed to 𝓕 ≈ 295 (example mode2_branch); whether it folds there is open (docs/STABILITY.md)",
+            "mode2_not_found": "grid_failures counts mode-2 points above the mode's onset where no symmetric mode-2 state is found: the continuation along the row (sub-steps of 1.5 %) and the elastica's cold solve both fail or leave the family. At λ = 0.3 the family's collar-to-collar chord reaches zero at 𝓕 = 306.35 (the microbots overlapping before) and goes on only with the collars crossed, which the half-wave check rejects (example mode2_branch, docs/STABILITY.md): not admissible states, not a stability result",
             "tail_hopf_max_relative_difference_to_closed_form": max_hopf_difference,
         }),
         comparison,
