@@ -642,20 +642,12 @@ fn execute(
     outcome
 }
 
-/// Refuses a noisy run in free space whose fixed step is too long for the fastest growing mode
-/// of the microbots at `state` (quasi-static beam): backward Euler damps a mode growing at σ once σΔt > 2 (MODEL.md §10), so the run
-/// would show a stable state that is not. (A noisy step cannot be error-controlled: its kicks are
-/// drawn per step.) Status 2: the input asks for a step the physics does not allow.
+/// Refuses a noisy run in free space whose fixed step damps the fastest growing mode of the
+/// microbots at `state` away (`control::damped_growth`), so that the run would show a stable
+/// state that is not. Status 2: the input asks for a step the physics does not allow.
 fn check_growth(plan: &Plan, stepper: &Stepper, state: &State) -> Result<(), Error> {
-    // The microbots' instability (quasi-static beam): the beam's own snap at a rate of order 𝓕/η
-    // is the regularisation's, and backward Euler at a longer step gives the quasi-static beam.
-    let sigma = bucklebot_sim::stability::growth_rate(
-        stepper,
-        state,
-        bucklebot_sim::stability::BeamModel::QuasiStatic,
-    )
-    .map_err(sim)?;
-    if sigma * plan.dt > 2.0 {
+    let damped = bucklebot_sim::control::damped_growth(stepper, state, plan.dt).map_err(sim)?;
+    if let Some(sigma) = damped {
         let ts = plan.units.time_scale();
         let unit = plan.units.time_label();
         return Err(usage(format!(

@@ -3,11 +3,10 @@
 
 use crate::args::{BeamArg, StabilityArgs, TailOnsetArgs};
 use crate::run::{json, mode, non_negative, positive, sim, Error, Failure};
-use bucklebot_sim::stability::{self, BeamModel, Eigenvalue, Motion, Spectrum};
+use bucklebot_sim::stability::{self, BeamModel, Chord, Eigenvalue, Motion, Spectrum};
 use bucklebot_sim::{State, Stepper, StepperConfig};
 use nalgebra::Vector2;
 use serde::Serialize;
-use std::f64::consts::PI;
 use std::fmt::Write;
 
 /// A state counts as stable when every eigenvalue (rigid motions aside) has
@@ -16,16 +15,6 @@ const STABLE_MARGIN: f64 = 1e-8;
 
 fn pair(z: Eigenvalue) -> [f64; 2] {
     [z.re, z.im]
-}
-
-/// Angle wrapped into (−π, π].
-fn wrap(a: f64) -> f64 {
-    let w = a.rem_euclid(2.0 * PI);
-    if w > PI {
-        w - 2.0 * PI
-    } else {
-        w
-    }
 }
 
 /// The geometry of a bucklebot's steady state: each microbot's tilt from the chord between the
@@ -44,21 +33,15 @@ struct Geometry {
 }
 
 fn geometry(stepper: &Stepper, state: &State, motion: &Motion) -> Geometry {
-    let system = stepper.system();
-    let c0 = system.collar(0, &state.poses[0]);
-    let c1 = system.collar(1, &state.poses[1]);
-    let chord = c1 - c0;
-    let chi = chord.y.atan2(chord.x);
-    let psi_0 = wrap(state.poses[0].angle - chi);
-    let psi_1 = wrap(chi + PI - state.poses[1].angle);
+    let chord = Chord::of(stepper, state);
     let mid = 0.5 * (state.poses[0].position + state.poses[1].position);
     let velocity = motion.velocity + motion.omega * Vector2::new(-mid.y, mid.x);
     let radius = motion.radius(mid);
     Geometry {
-        psi: 0.5 * (psi_0 + psi_1),
-        psi_0,
-        psi_1,
-        width: chord.norm(),
+        psi: 0.5 * (chord.psi_0 + chord.psi_1),
+        psi_0: chord.psi_0,
+        psi_1: chord.psi_1,
+        width: chord.length,
         speed: velocity.norm(),
         omega: motion.omega,
         radius: radius.is_finite().then_some(radius),

@@ -5,17 +5,13 @@
 //! only with the collars crossed (the tilt measured from the reversed chord jumps by π).
 //! `cargo run --release -p bucklebot-sim --example mode2_branch -- [LAMBDA] [FROM]`
 #![allow(clippy::unwrap_used)]
-use bucklebot_sim::stability::{bucklebot_steady, steady_motion};
+use bucklebot_sim::stability::{bucklebot_steady, steady_motion, Chord};
 use bucklebot_sim::{BodyParams, State, Stepper, StepperConfig, System};
 
 /// (sign changes of θ − χ, tilt of microbot 0 from the chord, chord length, centre distance).
 fn describe(st: &Stepper, s: &State) -> (usize, f64, f64, f64) {
-    let c0 = st.system().collar(0, &s.poses[0]);
-    let c1 = st.system().collar(1, &s.poses[1]);
-    let chi = (c1 - c0).y.atan2((c1 - c0).x);
-    let d: Vec<f64> = s.beams[0].theta.iter().map(|t| t - chi).collect();
-    let changes = d.windows(2).filter(|w| (w[0] > 0.0) != (w[1] > 0.0)).count();
-    (changes, s.poses[0].angle - chi, (c1 - c0).norm(), (s.poses[1].position - s.poses[0].position).norm())
+    let chord = Chord::of(st, s);
+    (chord.half_waves(s), chord.psi_0, chord.length, (s.poses[1].position - s.poses[0].position).norm())
 }
 
 fn main() {

@@ -199,3 +199,14 @@ pub fn advance_controlled_with(
     }
     Ok(stats)
 }
+
+/// For a run whose step is fixed at `dt` (noise: its kicks are drawn per step, so it cannot be
+/// error-controlled): the fastest growing mode of the microbots at `state` if backward Euler at
+/// `dt` damps it away (σ₊Δt > 2, MODEL.md §10), `None` if the step resolves it. σ₊ is the
+/// quasi-static rate (the beam drag's own snap of a nearly straight compressed beam, at a rate of
+/// order 𝓕/η, is the regularisation's: a step longer than η/𝓕 integrates the quasi-static beam).
+/// Free space only.
+pub fn damped_growth(stepper: &Stepper, state: &State, dt: f64) -> Result<Option<f64>, SimError> {
+    let sigma = growth_rate(stepper, state, BeamModel::QuasiStatic)?;
+    Ok((sigma * dt > 2.0).then_some(sigma))
+}

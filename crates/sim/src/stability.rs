@@ -148,12 +148,13 @@ fn rigid_directions(stepper: &Stepper, q: &[f64]) -> [Vec<f64>; 3] {
     [tx, ty, rot]
 }
 
-/// The rigid-motion velocity P·(v + ω ẑ × x, ω, ω on the beams) at `q`, and its derivatives.
-fn rigid_rate(stepper: &Stepper, mass: &[f64], q: &[f64], motion: &Motion) -> Vec<f64> {
-    let [tx, ty, rot] = rigid_directions(stepper, q);
+/// The rigid-motion velocity P·(v + ω ẑ × x, ω, ω on the beams), from the rigid directions
+/// `dirs` ([`rigid_directions`] at the same q).
+fn rigid_rate(stepper: &Stepper, mass: &[f64], dirs: &[Vec<f64>; 3], motion: &Motion) -> Vec<f64> {
+    let [tx, ty, rot] = dirs;
     let np = stepper.cheb().degree + 1;
     let nb = stepper.system().beams.len();
-    (0..q.len())
+    (0..mass.len())
         .map(|k| {
             // The beams' n and clamp rows have P = 0; positions turn about the origin.
             let is_n = k < nb * (np + 2) && k % (np + 2) >= np;
@@ -178,7 +179,8 @@ pub fn steady_motion(stepper: &Stepper, guess: &State, motion: Motion) -> Result
     let size = m + extra;
     for _ in 0..50 {
         let dyn_ = stepper.dynamics(guess, &q, true)?;
-        let pr = rigid_rate(stepper, &dyn_.mass, &q, &motion);
+        let dirs = rigid_directions(stepper, &q);
+        let pr = rigid_rate(stepper, &dyn_.mass, &dirs, &motion);
         let mut f: Vec<f64> = (0..m).map(|k| dyn_.rate[k] - pr[k]).collect();
         let mut a = Mat::<f64>::zeros(size, size);
         for col in 0..m {
@@ -187,7 +189,7 @@ pub fn steady_motion(stepper: &Stepper, guess: &State, motion: Motion) -> Result
             }
         }
         if rigid {
-            let [tx, ty, rot] = rigid_directions(stepper, &q);
+            let [tx, ty, rot] = &dirs;
             // d(P ω ẑ × x)/dx on the positions.
             for i in 0..stepper.system().bodies.len() {
                 let o = o0 + 3 * i;
@@ -237,6 +239,45 @@ pub fn steady_motion(stepper: &Stepper, guess: &State, motion: Motion) -> Result
         value: f64::NAN,
         reason: "Newton did not converge to a steady rigid motion from this guess",
     })
+}
+
+/// The chord of a two-microbot system's beam, from collar 0 to collar 1, and each microbot's
+/// tilt from it (ψ₀ = ψ₀,abs − χ and ψ₁ = χ + π − ψ₁,abs, wrapped into (−π, π]; both equal the
+/// steady ψ on the symmetric arch).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Chord {
+    /// χ, the chord's angle.
+    pub angle: f64,
+    /// Its length w (ℓ).
+    pub length: f64,
+    /// Microbot 0's tilt from the chord.
+    pub psi_0: f64,
+    /// Microbot 1's tilt from the chord.
+    pub psi_1: f64,
+}
+
+impl Chord {
+    /// The chord of `state` (beam 0 between microbots 0 and 1).
+    pub fn of(stepper: &Stepper, state: &State) -> Self {
+        let system = stepper.system();
+        let c = system.collar(1, &state.poses[1]) - system.collar(0, &state.poses[0]);
+        let angle = c.y.atan2(c.x);
+        let wrap = crate::observables::wrap_angle;
+        Self {
+            angle,
+            length: c.norm(),
+            psi_0: wrap(state.poses[0].angle - angle),
+            psi_1: wrap(angle + PI - state.poses[1].angle),
+        }
+    }
+
+    /// Sign changes of θ − χ along beam 0 (values within 1e-9 of zero skipped): 2j − 1 on the
+    /// symmetric mode j.
+    pub fn half_waves(&self, state: &State) -> usize {
+        let d: Vec<f64> =
+            state.beams[0].theta.iter().map(|t| t - self.angle).filter(|v| v.abs() > 1e-9).collect();
+        d.windows(2).filter(|w| (w[0] > 0.0) != (w[1] > 0.0)).count()
+    }
 }
 
 /// The guess of a bucklebot's steady state from the elastica's symmetric steady state of mode
@@ -722,7 +763,8 @@ pub fn heading_diffusion(
     let w = complement(&ur);
     let b = &red.a;
     let bw = b * &w;
-    let x = ur.qr().solve_lstsq(&bw);
+    let ur_qr = ur.qr();
+    let x = ur_qr.solve_lstsq(&bw);
     let d = w.transpose() * &bw;
     let d_lu = d.partial_piv_lu();
     let mut total = 0.0;
@@ -737,7 +779,7 @@ pub fn heading_diffusion(
         };
         let u = Mat::from_fn(nd, 1, |r, _| if r == pos { 1.0 } else { 0.0 });
         let bvec = red.z.transpose() * (&red.project * &u);
-        let cu = ur.qr().solve_lstsq(&bvec);
+        let cu = ur_qr.solve_lstsq(&bvec);
         let g = if w.ncols() == 0 {
             // Nothing but the rigid motions (a single microbot): all of the input is rigid.
             cu[(2, 0)]

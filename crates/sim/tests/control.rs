@@ -62,3 +62,19 @@ fn bad_settings_and_noise_are_errors() {
     let mut s = release_state(&mut noisy, 0.02).unwrap();
     assert!(advance_controlled(&mut noisy, &mut s, 0.1, 0.1, &StepControl::default(), &mut dt).is_err());
 }
+
+/// A fixed step that damps the straight bucklebot's growing mode is reported (the quasi-static
+/// rate at 𝓕 = 40, λ = 0.3 is about 1150 per T_o), one that resolves it is not.
+#[test]
+fn damped_growth_flags_a_step_too_long_for_the_instability() {
+    use bucklebot_sim::control::damped_growth;
+    use bucklebot_sim::stability::straight_bucklebot;
+    let st = bucklebot();
+    let straight = straight_bucklebot(&st).unwrap();
+    let sigma = damped_growth(&st, &straight, 0.01).unwrap();
+    assert!(sigma.is_some_and(|s| s * 0.01 > 2.0), "{sigma:?}");
+    assert_eq!(damped_growth(&st, &straight, 1e-5).unwrap(), None);
+    let (guess, motion) = bucklebot_guess(&st, 1).unwrap();
+    let (arch, _) = steady_motion(&st, &guess, motion).unwrap();
+    assert_eq!(damped_growth(&st, &arch, 10.0).unwrap(), None, "the arch is stable");
+}

@@ -184,6 +184,10 @@ fn the_arch_is_stable_and_mode_two_is_not() {
     let (guess, motion) = bucklebot_guess(&st, 1).unwrap();
     let (state, motion) = steady_motion(&st, &guess, motion).unwrap();
     assert!((state.poses[0].angle - 1.3749).abs() < 1e-4, "ψ = {}", state.poses[0].angle);
+    // The symmetric arch: both microbots tilted by ψ from the chord, θ − χ changing sign once.
+    let chord = bucklebot_sim::stability::Chord::of(&st, &state);
+    assert!((chord.psi_0 - chord.psi_1).abs() < 1e-9 && (chord.psi_0 - 1.3749).abs() < 1e-4, "{chord:?}");
+    assert_eq!(chord.half_waves(&state), 1);
     assert!(motion.omega.abs() < 1e-9);
     let s = spectrum(&st, &state, motion, BeamModel::QuasiStatic).unwrap();
     assert!(s.is_stable(1e-6), "{:?}", s.eigenvalues);

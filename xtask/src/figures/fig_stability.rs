@@ -18,7 +18,7 @@ use crate::output::{linspace, logspace, Result};
 use crate::plot::{self, Axis, HeatMap, LegendPosition, Series, Style};
 use crate::progress::Progress;
 use bucklebot_analytic::{onset, tail};
-use bucklebot_sim::stability::{bucklebot_steady, spectrum, steady_motion, tail_onset, BeamModel, Motion};
+use bucklebot_sim::stability::{bucklebot_steady, spectrum, steady_motion, tail_onset, BeamModel, Chord, Motion};
 use bucklebot_sim::{BodyParams, State, Stepper, StepperConfig, System};
 use plotters::style::RGBColor;
 use rayon::prelude::*;
@@ -88,11 +88,7 @@ type Found = (Stepper, State, Motion);
 
 /// Sign changes of θ − χ along the beam (χ: the chord's angle): 2j − 1 on mode j.
 fn half_waves(stepper: &Stepper, state: &State) -> usize {
-    let system = stepper.system();
-    let chord = system.collar(1, &state.poses[1]) - system.collar(0, &state.poses[0]);
-    let chi = chord.y.atan2(chord.x);
-    let d: Vec<f64> = state.beams[0].theta.iter().map(|t| t - chi).filter(|v| v.abs() > 1e-9).collect();
-    d.windows(2).filter(|w| (w[0] > 0.0) != (w[1] > 0.0)).count()
+    Chord::of(stepper, state).half_waves(state)
 }
 
 /// The steady state of mode `mode` at (𝓕, λ): continued from the row's last one (Newton solves
@@ -234,17 +230,15 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             let (stepper, state, motion) = bucklebot_steady(force, UNEQUAL_LAMBDA, 1, ratio, config)?;
             let s = spectrum(&stepper, &state, motion, BeamModel::QuasiStatic)?;
             let mid = 0.5 * (state.poses[0].position + state.poses[1].position);
-            let system = stepper.system();
-            let chord = system.collar(1, &state.poses[1]) - system.collar(0, &state.poses[0]);
-            let chi = chord.y.atan2(chord.x);
+            let chord = Chord::of(&stepper, &state);
             Ok(UnequalRow {
                 force,
                 lambda: UNEQUAL_LAMBDA,
                 force_ratio: ratio,
                 omega: motion.omega,
                 radius: motion.radius(mid),
-                psi_0: state.poses[0].angle - chi,
-                psi_1: chi + std::f64::consts::PI - state.poses[1].angle,
+                psi_0: chord.psi_0,
+                psi_1: chord.psi_1,
                 leading_re: s.leading_eigenvalue().map_or(f64::NAN, |e| e.re),
                 stable: s.is_stable(MARGIN * force),
             })
