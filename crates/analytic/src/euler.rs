@@ -1,7 +1,7 @@
 //! Euler buckling loads of a uniform beam under an end thrust (SI Section F).
 //!
 //! A straight elastic beam of length $\ell$ and bending stiffness $B$ loaded by a
-//! compressive end force $P$ first buckles at $P = c\,B/\ell^2$, where the constant $c$
+//! compressive end force $P$ first buckles at $P = c\\,B/\ell^2$, where the constant $c$
 //! depends only on how the ends are held. The loads here are returned in units of
 //! $B/\ell^2$, i.e. as the critical value of the elasto-active number
 //! $\mathcal F = F\ell^2/B$.

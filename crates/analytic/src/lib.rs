@@ -16,7 +16,7 @@
 //!   $\cot\sqrt{f_c/2}$);
 //! - pinned elastica ($\lambda = 0$, MODEL.md §5): $\mathcal F\cos\psi = 4(2j-1)^2K(k)^2$,
 //!   $k = \sin(\psi/2)$, width $w = 2E(k)/K(k) - 1$, speed $V/V_f = \sin\psi$, shape
-//!   $\sin(\theta/2) = k\,\operatorname{cd}(2(2j-1)K s\mid k)$;
+//!   $\sin(\theta/2) = k\\,\operatorname{cd}(2(2j-1)K s\mid k)$;
 //! - Euler loads (SI Section F): $\pi^2$, $4\pi^2$, $\pi^2/4$;
 //! - slit (SI Section F): $\delta_{\min}/\ell = \pi/\sqrt{\mathcal F}$ (the paper misprints
 //!   $\pi^2/\mathcal F$).

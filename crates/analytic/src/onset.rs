@@ -3,9 +3,9 @@
 //! Linearizing the steady state of MODEL.md §5 about the straight beam, $\theta'' = -f\theta$
 //! with $\theta(0) = \theta_0 = -\theta(1)$ and $\theta'(0) = -\tfrac12 f\lambda\theta_0$, gives the
 //! solution antisymmetric about $s = \tfrac12$,
-//! $\theta = \theta_0\sin(\sqrt f\,(\tfrac12 - s))/\sin(\sqrt f/2)$, whose slope condition
+//! $\theta = \theta_0\sin(\sqrt f\\,(\tfrac12 - s))/\sin(\sqrt f/2)$, whose slope condition
 //! $\theta'(0) = -\theta_0\sqrt f\cot(\sqrt f/2)$ reads
-//! $\theta_0 = \tfrac12\lambda\sqrt f\tan(\sqrt f/2)\,\theta_0$. A non-trivial solution
+//! $\theta_0 = \tfrac12\lambda\sqrt f\tan(\sqrt f/2)\\,\theta_0$. A non-trivial solution
 //! exists when
 //!
 //! $$\lambda = \frac{2\cot(\sqrt{f_c}/2)}{\sqrt{f_c}}
@@ -14,7 +14,7 @@
 //! The paper's eq:critical force prints $\cot\sqrt{f_c/2}$; that form does not tend to
 //! $f_c = \pi^2$ as $\lambda\to0$ and is a misprint (MODEL.md §6).
 //!
-//! Mode $j \ge 1$ of the symmetric family is the root with $x \in ((j-1)\pi,\,(j-1)\pi+\pi/2)$
+//! Mode $j \ge 1$ of the symmetric family is the root with $x \in ((j-1)\pi,\\,(j-1)\pi+\pi/2)$
 //! (the interval's right end for $\lambda = 0$): $f_c^{(j)}(0) = (2j-1)^2\pi^2$, and
 //! $f_c^{(1)}(\lambda) \approx 4/(\lambda + 1/3)$ for large $\lambda$.
 //!
@@ -53,7 +53,7 @@ pub fn lambda_at_onset(force: f64) -> f64 {
 
 /// Onset force of mode `mode` ($j \ge 1$) of the symmetric family at microbot length
 /// `lambda` ($\lambda \ge 0$): $f_c = 4x^2$ with $x$ the root of $\cot x = \lambda x$ in
-/// $((j-1)\pi,\,(j-1)\pi+\pi/2]$. Units of $B/\ell^2$.
+/// $((j-1)\pi,\\,(j-1)\pi+\pi/2]$. Units of $B/\ell^2$.
 ///
 /// The root is found as $y = x - (j-1)\pi \in [0, \pi/2]$ of
 /// $g(y) = \operatorname{arccot}(\lambda x) - y$, which is strictly decreasing and convex,

@@ -13,8 +13,8 @@
 //! | quantity | closed form |
 //! |---|---|
 //! | force | $\mathcal F\cos\psi = 4(2j-1)^2K(k)^2$ |
-//! | shape | $\sin(\theta/2) = k\,\operatorname{cd}(\mu s \mid k)$, $\mu = 2(2j-1)K(k) = \sqrt{P}$ |
-//! | width | $w = \int_0^1\cos\theta\,ds = 2E(k)/K(k) - 1$ (any mode) |
+//! | shape | $\sin(\theta/2) = k\\,\operatorname{cd}(\mu s \mid k)$, $\mu = 2(2j-1)K(k) = \sqrt{P}$ |
+//! | width | $w = \int_0^1\cos\theta\\,ds = 2E(k)/K(k) - 1$ (any mode) |
 //! | speed | $V/V_f = \sin\psi$ |
 //!
 //! The straight beam buckles into mode $j$ at $\mathcal F = (2j-1)^2\pi^2$ ($\psi\to0$), and
@@ -107,7 +107,7 @@ pub fn force_from_psi(psi: f64, mode: usize) -> Result<f64> {
 /// Returns 0 (straight beam) at and below the onset $\mathcal F = (2j-1)^2\pi^2$; above it the
 /// root in $(0, \pi/2)$ of $h(\psi) = 4(2j-1)^2K(k)^2 - \mathcal F\cos\psi$, which increases
 /// strictly. Newton's method on $h$, with
-/// $h' = 4(2j-1)^2\,K\,\tfrac{dK}{dk}\cos(\psi/2) + \mathcal F\sin\psi$ and
+/// $h' = 4(2j-1)^2\\,K\\,\tfrac{dK}{dk}\cos(\psi/2) + \mathcal F\sin\psi$ and
 /// $\tfrac{dK}{dk} = \tfrac{E}{k(1-k^2)} - \tfrac{K}{k}$, is safeguarded by bisection inside the
 /// bracket $\arccos(4(2j-1)^2K(1/\sqrt2)^2/\mathcal F) \le \psi \le
 /// \arccos((2j-1)^2\pi^2/\mathcal F)$. Accuracy: a few ulp of $h$, i.e. $|\Delta\psi| \lesssim
@@ -167,7 +167,7 @@ pub fn psi_from_force(force: f64, mode: usize) -> Result<f64> {
 }
 
 /// Width (end-to-end distance along the chord) of the pinned elastica at tilt `psi`:
-/// $w = \int_0^1\cos\theta\,ds = 2E(k)/K(k) - 1$, $k = \sin(\psi/2)$, in units of $\ell$.
+/// $w = \int_0^1\cos\theta\\,ds = 2E(k)/K(k) - 1$, $k = \sin(\psi/2)$, in units of $\ell$.
 ///
 /// The same for every mode. $w(0) = 1$ (straight), decreasing to $w \approx 0.457$ as
 /// $\psi\to\pi/2$. Returns a plain `f64`: `NaN` for `psi` outside $[0, \pi/2)$.
@@ -223,11 +223,11 @@ pub fn steady(force: f64, mode: usize) -> Result<PinnedSteady> {
 /// Tangent angle $\theta(s)$ (radians) of the mode-`mode` pinned elastica at tilt `psi`, at arc
 /// length `s` $\in [0, 1]$ (units of $\ell$):
 ///
-/// $$\sin\frac{\theta}{2} = k\,\operatorname{cd}(\mu s \mid k),\qquad k = \sin\frac\psi2,\qquad
+/// $$\sin\frac{\theta}{2} = k\\,\operatorname{cd}(\mu s \mid k),\qquad k = \sin\frac\psi2,\qquad
 /// \mu = 2(2j-1)K(k),$$
 ///
 /// so that $\theta(0) = \psi$, $\theta'(0) = 0$, $\theta(1) = -\psi$, and
-/// $\theta'' = -\mu^2\sin\theta = -\mathcal F\cos\psi\,\sin\theta$. The Jacobi function
+/// $\theta'' = -\mu^2\sin\theta = -\mathcal F\cos\psi\\,\sin\theta$. The Jacobi function
 /// $\operatorname{cd} = \operatorname{cn}/\operatorname{dn}$ is evaluated as
 /// $\operatorname{sn}(K - u)$ after reducing $u$ to $[0, K]$ by its symmetries, with
 /// $\operatorname{sn}$ from the arithmetic–geometric mean; $\theta(\tfrac12) = 0$ exactly.

@@ -176,10 +176,18 @@ pub struct SimulateArgs {
     /// The scenario file (TOML).
     #[arg(value_name = "FILE.toml")]
     pub file: std::path::PathBuf,
-    /// Output directory (created if missing; files in it are overwritten). Default: out/<name of
-    /// the scenario file without .toml>.
+    /// Output directory (created if missing; refused if it holds files, unless --overwrite).
+    /// Default: out/<name of the scenario file without .toml>.
     #[arg(long, value_name = "DIR")]
     pub out: Option<std::path::PathBuf>,
+    /// Use a non-empty output directory: the files an earlier run of this scenario's output
+    /// names wrote there (any number of runs) are deleted first; other files stay.
+    #[arg(long, conflicts_with = "resume")]
+    pub overwrite: bool,
+    /// Go on with the interrupted (or killed) job in DIR, from each run's last checkpoint: the
+    /// finished files equal an uninterrupted run's. Give the same scenario, --duration and --seed.
+    #[arg(long, value_name = "DIR", conflicts_with = "out")]
+    pub resume: Option<std::path::PathBuf>,
     /// No progress lines on stderr.
     #[arg(long)]
     pub quiet: bool,

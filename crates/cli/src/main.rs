@@ -9,7 +9,7 @@
 //! bucklebot sweep    --lambda L --from A --to B --points N [--mode K]
 //! bucklebot release  [--force F] [--lambda L] [--tilt A] [--duration D] [--dt DT]
 //!                    [--beam-thickness-mm T --beam-length-mm ELL] [--json]
-//! bucklebot simulate FILE.toml [--out DIR] [--quiet] [--duration D] [--seed S]
+//! bucklebot simulate FILE.toml [--out DIR [--overwrite] | --resume DIR] [--quiet] [--duration D] [--seed S]
 //! bucklebot stability --force F --lambda L [--mode K] [--force-ratio R]
 //!                    [--beam quasi-static|drag] [--json]
 //! bucklebot tail-onset --lambda L [--json]
@@ -19,10 +19,8 @@
 //! 130 when `simulate` was interrupted (its files are kept and valid).
 
 mod args;
-mod output;
 mod release;
 mod run;
-mod scenario;
 mod simulate;
 mod stability;
 

@@ -167,15 +167,7 @@ fn sweep_csv(args: &SweepArgs) -> Result<String, Error> {
 
 use bucklebot_elastica::continuation::log_space;
 
-/// Shortest round-trip decimal, in exponent form when it would be very long.
-pub(crate) fn number(x: f64) -> String {
-    let a = x.abs();
-    if x == 0.0 || (1e-4..1e15).contains(&a) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
-}
+pub(crate) use bucklebot_scenario::output::number;
 
 pub(crate) fn json<T: Serialize>(value: &T) -> Result<String, Error> {
     serde_json::to_string(value)

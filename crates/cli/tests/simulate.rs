@@ -404,8 +404,20 @@ const LONG: &str =
 
 /// Starts the long run, waits until its trajectory has data rows and ~0.5 s more, then sends
 /// `signal` (via kill(1)); returns the exit status and stderr.
-fn interrupt(dir: &Path, signal: &str, extra: &[&str]) -> (Option<i32>, String, PathBuf) {
-    let file = write_scenario(dir, "long.toml", LONG);
+fn interrupt(dir: &Path, signals: &[&str], extra: &[&str]) -> (Option<i32>, String, PathBuf) {
+    interrupt_text(dir, LONG, "trajectory.csv", signals, extra)
+}
+
+/// [`interrupt`] for the scenario `text`, watching the file `watch`; the signals are sent one
+/// after the other, as `timeout` sends two SIGTERMs.
+fn interrupt_text(
+    dir: &Path,
+    text: &str,
+    watch: &str,
+    signals: &[&str],
+    extra: &[&str],
+) -> (Option<i32>, String, PathBuf) {
+    let file = write_scenario(dir, "long.toml", text);
     let out = dir.join("out");
     let mut child = match Command::new(exe())
         .args(["simulate", &file, "--out", &out.display().to_string()])
@@ -418,7 +430,7 @@ fn interrupt(dir: &Path, signal: &str, extra: &[&str]) -> (Option<i32>, String, 
         Err(e) => panic!("{e}"),
     };
     let started = Instant::now();
-    let traj = out.join("trajectory.csv");
+    let traj = out.join(watch);
     while std::fs::read_to_string(&traj).map(|t| t.lines().count()).unwrap_or(0) < 3 {
         assert!(started.elapsed() < Duration::from_secs(30), "no rows after 30 s");
         if let Ok(Some(status)) = child.try_wait() {
@@ -432,8 +444,10 @@ fn interrupt(dir: &Path, signal: &str, extra: &[&str]) -> (Option<i32>, String, 
     }
     std::thread::sleep(Duration::from_millis(700));
     let pid = child.id().to_string();
-    let killed = Command::new("kill").args([signal, &pid]).status();
-    assert!(killed.is_ok_and(|s| s.success()), "kill {signal} {pid}");
+    for signal in signals {
+        let killed = Command::new("kill").args([*signal, pid.as_str()]).status();
+        assert!(killed.is_ok_and(|s| s.success()), "kill {signal} {pid}");
+    }
     let output = match child.wait_with_output() {
         Ok(o) => o,
         Err(e) => panic!("{e}"),
@@ -445,7 +459,7 @@ fn interrupt(dir: &Path, signal: &str, extra: &[&str]) -> (Option<i32>, String, 
 #[test]
 fn an_interrupted_run_keeps_valid_files_and_says_so() {
     let dir = scratch("sigint");
-    let (code, stderr, out) = interrupt(&dir, "-INT", &["--progress-interval", "0.2"]);
+    let (code, stderr, out) = interrupt(&dir, &["-INT"], &["--progress-interval", "0.2"]);
     assert_eq!(code, Some(130), "stderr {stderr}");
     let last = stderr.lines().last().unwrap_or("");
     assert!(last.starts_with("bucklebot: interrupted at t = "), "{stderr}");
@@ -469,7 +483,7 @@ fn an_interrupted_run_keeps_valid_files_and_says_so() {
 #[test]
 fn a_killed_run_leaves_a_csv_whose_complete_lines_are_valid_rows() {
     let dir = scratch("sigkill");
-    let (code, _, out) = interrupt(&dir, "-KILL", &["--quiet"]);
+    let (code, _, out) = interrupt(&dir, &["-KILL"], &["--quiet"]);
     assert_eq!(code, None, "killed by a signal");
     let (_, rows) = read_csv(&out.join("trajectory.csv"), true);
     assert!(rows.len() >= 2);
@@ -495,7 +509,269 @@ fn progress_lines_go_to_stderr_unless_quiet() {
         stderr.lines().all(|l| l.starts_with("bucklebot: simulate: ") && l.contains("% done")),
         "{stderr}"
     );
-    let quiet = bucklebot(&["simulate", &file, "--out", &out, "--progress-interval", "0.05", "--quiet"]);
+    let quiet = bucklebot(&[
+        "simulate",
+        &file,
+        "--out",
+        &out,
+        "--progress-interval",
+        "0.05",
+        "--quiet",
+        "--overwrite",
+    ]);
     assert!(quiet.status.success() && quiet.stderr.is_empty());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Two SIGTERMs in a row (what `timeout` sends) still leave a complete summary that says
+/// "interrupted", with the time each run reached; with more runs than threads, the message
+/// lists every run's time instead of the smallest one.
+#[test]
+fn any_number_of_signals_leaves_an_interrupted_summary_with_every_runs_time() {
+    let dir = scratch("two-signals");
+    let text = LONG.replace("noise = true", "noise = true\nruns = 4");
+    let (code, stderr, out) =
+        interrupt_text(&dir, &text, "trajectory_run0.csv", &["-TERM", "-TERM", "-INT"], &["--quiet"]);
+    assert_eq!(code, Some(130), "stderr {stderr}");
+    let summary = parse_json(&read(&out.join("summary.json")));
+    assert_eq!(summary["status"].as_str(), Some("interrupted"), "{summary}");
+    let reports = summary["run_reports"].as_array().map_or(0, Vec::len);
+    assert_eq!(reports, 4);
+    let reached: Vec<String> =
+        (0..4).map(|k| format!("{}", field(&summary["run_reports"][k], "time_reached"))).collect();
+    assert!(reached.iter().any(|t| t != "0"), "a run got somewhere: {reached:?}");
+    let line = stderr.lines().last().unwrap_or("");
+    assert!(line.contains(&format!("at t = {}", reached.join(", "))), "{line} vs {reached:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Output names are checked after the run numbers are added: a trajectory `a.csv` with
+/// 2 runs writes `a_run0.csv`, so a summary of that name would replace it; a trajectory named
+/// as the summary's temporary file would be renamed away.
+#[test]
+fn output_names_that_collide_after_the_run_suffix_are_refused() {
+    let dir = scratch("collide");
+    let base = "[system]\nkind = \"single\"\n[dimensionless]\nforce = 1\nlambda = 0.3\nrot_diffusion = 1\n\
+                [run]\nduration = 0.1\nnoise = true\nruns = 2\n";
+    let out = dir.join("out").display().to_string();
+    let cases = [
+        ("[output]\ntrajectory = \"a.csv\"\nsummary = \"a_run0.csv\"\n", "\"a_run0.csv\""),
+        ("[output]\ntrajectory = \"summary.json.tmp\"\nsummary = \"summary.json\"\n", "temporary"),
+        ("[output]\nframes = \"s.json.tmp\"\nsummary = \"s.json\"\n", "\"s.json.tmp\""),
+    ];
+    for (k, (output, expect)) in cases.iter().enumerate() {
+        let text = if k >= 1 {
+            format!("{}{output}", base.replace("runs = 2\n", ""))
+        } else {
+            format!("{base}{output}")
+        };
+        let file = write_scenario(&dir, &format!("c{k}.toml"), &text);
+        assert_usage_error(&bucklebot(&["simulate", &file, "--out", &out, "--quiet"]), output, expect);
+        assert!(!dir.join("out").exists(), "nothing written for {output}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A folder that holds files is refused (status 2, nothing touched); with --overwrite the old
+/// job's files go (a reused folder with fewer runs keeps no stale trajectory_run2/3) and other
+/// files stay. An --out that cannot be a folder is bad input too (status 2).
+#[test]
+fn a_reused_output_folder_is_refused_unless_overwritten() {
+    let dir = scratch("reuse");
+    let text = "[system]\nkind = \"single\"\n[dimensionless]\nforce = 1\nlambda = 0.3\nrot_diffusion = 1\n\
+                [run]\nduration = 0.05\nnoise = true\nruns = 4\n";
+    let file = write_scenario(&dir, "r.toml", text);
+    let out = dir.join("out");
+    simulate(&file, &out, &[]);
+    assert!(out.join("trajectory_run3.csv").exists());
+    std::fs::write(out.join("notes.txt"), "mine").expect("a file of the user's");
+    let again = bucklebot(&["simulate", &file, "--out", &out.display().to_string(), "--quiet"]);
+    assert_usage_error(&again, "reused folder", "not empty");
+    let fewer = write_scenario(&dir, "r2.toml", &text.replace("runs = 4", "runs = 2"));
+    let summary = simulate(&fewer, &out, &["--overwrite"]);
+    assert_eq!(summary["runs"].as_u64(), Some(2));
+    let mut names: Vec<String> = std::fs::read_dir(&out)
+        .map(|d| d.filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned())).collect())
+        .unwrap_or_default();
+    names.sort();
+    assert_eq!(names, ["notes.txt", "summary.json", "trajectory_run0.csv", "trajectory_run1.csv"]);
+    // --out naming a file, or a folder under a file.
+    let under = out.join("notes.txt").join("sub").display().to_string();
+    assert_usage_error(
+        &bucklebot(&["simulate", &file, "--out", &under, "--quiet"]),
+        "--out under a file",
+        "cannot create",
+    );
+    let onto = out.join("notes.txt").display().to_string();
+    assert_usage_error(
+        &bucklebot(&["simulate", &file, "--out", &onto, "--quiet"]),
+        "--out a file",
+        "not a folder",
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Absurd sizes are refused at once with the key named: a disc field of 10¹² discs (once an
+/// allocation failure), more discs than fit the region, and an output far over the budget.
+#[test]
+fn absurd_sizes_are_clear_errors_before_any_work() {
+    let dir = scratch("sizes");
+    let out = dir.join("out").display().to_string();
+    let world = |count: &str| {
+        format!(
+            "unit = \"beam_length\"\n[[disc_field]]\ncount = {count}\nradius = 0.1\nregion = {{ min = [-5.0, -5.0], max = [5.0, 5.0] }}\nseed = 1\n"
+        )
+    };
+    let scenario =
+        "[system]\nkind = \"bucklebot\"\n[dimensionless]\nforce = 40\nlambda = 0.3\n[run]\nduration = 1\n\
+                    [initial]\ntilt = 0.02\n[world]\nfile = \"w.toml\"\ncenter = [20.0, 20.0]\n";
+    let file = write_scenario(&dir, "s.toml", scenario);
+    for (count, expect) in [("1000000000000", "MAX_DISCS"), ("5000", "cover more of the region")] {
+        std::fs::write(dir.join("w.toml"), world(count)).expect("world");
+        let started = Instant::now();
+        let output = bucklebot(&["simulate", &file, "--out", &out, "--quiet"]);
+        assert_usage_error(&output, count, expect);
+        assert_usage_error(&output, count, "disc_field[0]");
+        assert!(started.elapsed() < Duration::from_secs(10), "refused at once");
+    }
+    let big =
+        "[system]\nkind = \"bucklebot\"\n[dimensionless]\nforce = 40\nlambda = 0.3\n[run]\nduration = 1000\n\
+               dt = 1e-4\n[output]\nsample_interval = 1e-4\nframe_interval = 1\nframe_points = 10000\n";
+    let file = write_scenario(&dir, "big.toml", big);
+    assert_usage_error(
+        &bucklebot(&["simulate", &file, "--out", &out, "--quiet"]),
+        "big output",
+        "max_output_gb",
+    );
+    let file = write_scenario(
+        &dir,
+        "ok.toml",
+        &format!("{big}max_output_gb = 1e6\n").replace("duration = 1000", "duration = 1000"),
+    );
+    let output = bucklebot(&["simulate", &file, "--out", &out, "--quiet", "--duration", "1e-4"]);
+    assert!(output.status.success(), "raised budget: {}", String::from_utf8_lossy(&output.stderr));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A world file that is not valid TOML: the one line on stderr keeps the reason, not only
+/// "TOML parse error at line 2, column 3".
+#[test]
+fn a_world_file_error_keeps_its_reason() {
+    let dir = scratch("world-reason");
+    std::fs::write(dir.join("w.toml"), "unit = \"beam_length\"\n[[segmnet]]\na = [0.0, 0.0]\n")
+        .expect("world");
+    let file = write_scenario(
+        &dir,
+        "s.toml",
+        "[system]\nkind = \"bucklebot\"\n[dimensionless]\nforce = 40\nlambda = 0.3\n[run]\nduration = 1\n[world]\nfile = \"w.toml\"\n",
+    );
+    let output = bucklebot(&["simulate", &file, "--out", &dir.join("out").display().to_string(), "--quiet"]);
+    assert_usage_error(&output, "misspelt world key", "segmnet");
+    assert_usage_error(&output, "misspelt world key", "line 2");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `[stepper] max_iter = 1` cannot converge: the error names that cause (Newton did not
+/// converge after 1 iteration at the full step), not only what the smallest split met
+/// (a singular Jacobian at Δt·2⁻²⁰); status 1, the files kept.
+#[test]
+fn a_failed_step_names_its_first_cause() {
+    let dir = scratch("max-iter");
+    let file = write_scenario(
+        &dir,
+        "s.toml",
+        "[system]\nkind = \"bucklebot\"\n[dimensionless]\nforce = 40\nlambda = 0.3\n[run]\nduration = 1\n[stepper]\nmax_iter = 1\n",
+    );
+    let output = bucklebot(&["simulate", &file, "--out", &dir.join("out").display().to_string(), "--quiet"]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("failed first: Newton did not converge after 1 iterations"), "{stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `--resume`: a noisy job of 4 runs interrupted by SIGINT part way (some runs not yet
+/// started) goes on from its checkpoints, and the finished files are byte for byte those of an
+/// uninterrupted job (summary.json but for its wall time); a second `--resume` is refused, and
+/// the checkpoints are gone once the job finished.
+#[test]
+fn an_interrupted_job_resumes_to_the_files_of_an_uninterrupted_one() {
+    let dir = scratch("resume");
+    let text = read(&scenarios_dir().join("bucklebot-noisy.toml"));
+    let extra = ["--duration", "100", "--quiet"];
+    let (code, stderr, out) = interrupt_text(&dir, &text, "trajectory_run0.csv", &["-INT"], &extra);
+    assert_eq!(code, Some(130), "{stderr}");
+    assert!(out.join("checkpoint_run0.json").exists(), "a checkpoint per run");
+    let file = dir.join("long.toml").display().to_string();
+    let resumed = bucklebot(&[
+        "simulate",
+        &file,
+        "--resume",
+        &out.display().to_string(),
+        "--duration",
+        "100",
+        "--quiet",
+    ]);
+    assert!(resumed.status.success(), "{}", String::from_utf8_lossy(&resumed.stderr));
+    let whole = dir.join("whole");
+    simulate(&file, &whole, &["--duration", "100"]);
+    let names = |d: &Path| {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .map(|r| r.filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned())).collect())
+            .unwrap_or_default();
+        v.sort();
+        v
+    };
+    assert_eq!(names(&out), names(&whole));
+    for name in names(&whole) {
+        let (a, b) = (read(&out.join(&name)), read(&whole.join(&name)));
+        if name == "summary.json" {
+            let strip =
+                |t: &str| t.lines().filter(|l| !l.contains("wall_time_s")).collect::<Vec<_>>().join("\n");
+            assert!(strip(&a) == strip(&b), "summary.json differs");
+        } else {
+            assert!(a == b, "{name} differs");
+        }
+    }
+    let again = bucklebot(&[
+        "simulate",
+        &file,
+        "--resume",
+        &out.display().to_string(),
+        "--duration",
+        "100",
+        "--quiet",
+    ]);
+    assert_usage_error(&again, "resume a finished job", "already finished");
+    let other = bucklebot(&["simulate", &file, "--resume", &out.display().to_string(), "--quiet"]);
+    assert_usage_error(&other, "resume with another duration", "already finished");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `[run] stop_outside`: a noise-free microbot heading along +x from the origin ends its run at
+/// the first sample with its centre past x = 1 ℓ; that row is the last, the run finished.
+#[test]
+fn a_run_ends_when_its_centre_leaves_the_stop_box() {
+    let dir = scratch("stop-outside");
+    let text = "[system]\nkind = \"single\"\n[dimensionless]\nforce = 1\nlambda = 0.3\n\
+                [run]\nduration = 10\ndt = 0.01\nstop_outside = { min = [-1.0, -1.0], max = [1.0, 1.0] }\n\
+                [output]\nsample_interval = 0.1\n";
+    let file = write_scenario(&dir, "s.toml", text);
+    let out = dir.join("out");
+    let summary = simulate(&file, &out, &[]);
+    let report = &summary["run_reports"][0];
+    assert_eq!(report["status"].as_str(), Some("finished"));
+    let (header, rows) = read_csv(&out.join("trajectory.csv"), false);
+    let x = column(&header, &rows, "com_x_ell");
+    assert!(x[x.len() - 1] > 1.0 && x[..x.len() - 1].iter().all(|&v| v <= 1.0), "{:?}", &x[x.len() - 3..]);
+    let stopped = field(report, "stopped_outside");
+    assert!((stopped - rows[rows.len() - 1][0]).abs() < 1e-12 && stopped < 10.0, "{stopped}");
+    // Free speed V_f = 𝓕 = 1 ℓ/T_o: the centre passes x = 1 between t = 1.0 and 1.1.
+    assert!((stopped - 1.1).abs() < 1e-9, "{stopped}");
+    let bad = write_scenario(&dir, "b.toml", &text.replace("max = [1.0, 1.0]", "max = [-2.0, 1.0]"));
+    assert_usage_error(
+        &bucklebot(&["simulate", &bad, "--out", &dir.join("o2").display().to_string(), "--quiet"]),
+        "box",
+        "stop_outside",
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -132,8 +132,14 @@ fn microbot_overrides_act_on_their_microbot() {
     let run = |text: &str| {
         std::fs::write(&file, text).unwrap_or_else(|e| panic!("{e}"));
         let out_dir = dir.join("out");
-        let out =
-            bucklebot(&["simulate", &file.to_string_lossy(), "--out", &out_dir.to_string_lossy(), "--quiet"]);
+        let out = bucklebot(&[
+            "simulate",
+            &file.to_string_lossy(),
+            "--out",
+            &out_dir.to_string_lossy(),
+            "--quiet",
+            "--overwrite",
+        ]);
         let summary = std::fs::read_to_string(out_dir.join("summary.json")).unwrap_or_default();
         let trajectory = std::fs::read_to_string(out_dir.join("trajectory.csv")).unwrap_or_default();
         (out, summary, trajectory)

@@ -296,6 +296,22 @@ pub struct DiscFieldSpec {
     pub mass: f64,
 }
 
+/// The parser's error on one line: `line L, column C: reason` (its display spreads the source
+/// line and a caret over several lines, and a one-line report would keep only the position).
+fn one_line(text: &str, e: &toml::de::Error) -> String {
+    let reason = e.message().lines().map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join(" ");
+    match e.span() {
+        Some(span) => {
+            let before = text.get(..span.start.min(text.len())).unwrap_or("");
+            let line = before.matches('\n').count() + 1;
+            let column =
+                before.rfind('\n').map_or(before.chars().count(), |i| before[i + 1..].chars().count()) + 1;
+            format!("line {line}, column {column}: {reason}")
+        }
+        None => reason,
+    }
+}
+
 fn bad(key: String, reason: impl core::fmt::Display) -> ContactError {
     ContactError::InvalidWorld { key, reason: reason.to_string() }
 }
@@ -344,7 +360,7 @@ fn check_non_negative(key: String, x: f64) -> Result<f64> {
 impl WorldFile {
     /// Parse the TOML text (schema only; [`WorldFile::build`] checks the values).
     pub fn from_toml_str(text: &str) -> Result<Self> {
-        toml::from_str(text).map_err(|e| ContactError::Parse { path: None, message: e.to_string() })
+        toml::from_str(text).map_err(|e| ContactError::Parse { path: None, message: one_line(text, &e) })
     }
 
     /// Build the world: generate walls and discs, check every value.
@@ -492,7 +508,7 @@ impl World {
         let text = std::fs::read_to_string(path)
             .map_err(|e| ContactError::Io { path: name.clone(), message: e.to_string() })?;
         let file = toml::from_str::<WorldFile>(&text)
-            .map_err(|e| ContactError::Parse { path: Some(name.clone()), message: e.to_string() })?;
+            .map_err(|e| ContactError::Parse { path: Some(name.clone()), message: one_line(&text, &e) })?;
         file.build().map_err(|e| match e {
             ContactError::InvalidWorld { key, reason } => {
                 ContactError::InvalidWorld { key: format!("{name}: {key}"), reason }

@@ -16,6 +16,7 @@ use crate::geometry::{perp, point_segment, Aabb, Disc, Polygon, Segment, Slit, V
 use crate::rng::SplitMix64;
 use crate::world::DiscBody;
 use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
 
 /// The walls of the room `[0, width] × [0, height]`.
 pub fn room(width: f64, height: f64) -> Result<Vec<Segment>> {
@@ -166,6 +167,15 @@ pub struct DiscField {
 /// Candidate positions tried per disc before [`place_discs`] gives up.
 pub const ATTEMPTS_PER_DISC: usize = 2000;
 
+/// Largest number of discs in one field. The simulator's disc step costs about as much per disc
+/// as the beam per element, so tens of thousands of discs are far beyond what a run can use.
+pub const MAX_DISCS: usize = 20_000;
+
+/// Jamming coverage of random sequential adsorption of equal discs in the plane (Hinrichsen,
+/// Feder and Jøssang 1986: 0.5472): rejection sampling cannot cover more of the region, so a
+/// field asking for more is refused at once instead of after `ATTEMPTS_PER_DISC × count` tries.
+pub const RSA_JAMMING_COVERAGE: f64 = 0.5472;
+
 /// Place `field.count` discs by rejection sampling: centres uniform in the region shrunk by the
 /// radius, accepted when clear of every wall, every disc already placed (`existing` and earlier
 /// ones) and every keep-out disc by at least `min_gap`. Deterministic for a given field and
@@ -185,6 +195,23 @@ pub fn place_discs(field: &DiscField, walls: &[Segment], existing: &[DiscBody]) 
             name: "disc_field.region",
             value: (field.region.max - field.region.min).min(),
             reason: "is smaller than a disc",
+        });
+    }
+    if field.count > MAX_DISCS {
+        return Err(ContactError::InvalidParameter {
+            name: "disc_field.count",
+            value: field.count as f64,
+            reason: "is more than MAX_DISCS = 20000 discs in one field",
+        });
+    }
+    // Each disc excludes a disc of radius r + min_gap/2 from the others.
+    let excluded = field.count as f64 * PI * (r + 0.5 * field.min_gap).powi(2);
+    let area = (field.region.max.x - field.region.min.x) * (field.region.max.y - field.region.min.y);
+    if excluded > RSA_JAMMING_COVERAGE * area {
+        return Err(ContactError::InvalidParameter {
+            name: "disc_field.count",
+            value: field.count as f64,
+            reason: "discs (with min_gap) would cover more of the region than random placement can (0.547 of its area)",
         });
     }
     let mut rng = SplitMix64::new(field.seed);
@@ -256,6 +283,18 @@ mod tests {
             seed: 1,
             keep_out: vec![],
         };
-        assert!(matches!(place_discs(&field, &[], &[]), Err(ContactError::Placement { .. })));
+        // More than random placement can cover (3.14 of the region's area): refused at once.
+        assert!(matches!(
+            place_discs(&field, &[], &[]),
+            Err(ContactError::InvalidParameter { name: "disc_field.count", .. })
+        ));
+        let huge = DiscField { count: MAX_DISCS + 1, radius: 1e-3, ..field.clone() };
+        assert!(matches!(
+            place_discs(&huge, &[], &[]),
+            Err(ContactError::InvalidParameter { name: "disc_field.count", .. })
+        ));
+        // Within the coverage bound, but a keep-out disc leaves no room: tried, then refused.
+        let blocked = DiscField { count: 10, keep_out: vec![Disc::new(Vec2::new(5.0, 5.0), 7.0)], ..field };
+        assert!(matches!(place_discs(&blocked, &[], &[]), Err(ContactError::Placement { placed: 0, .. })));
     }
 }

@@ -7,8 +7,8 @@
 //! energy `E = Φ(δ)` with `Φ' = f_n` (the [`crate::law::NormalLaw`]), so the generalized normal
 //! force on the coordinates `q` of both bodies is
 //!
-//! $$ F_n = -\partial_q E = f_n(\delta)\,\nabla_q d, \qquad
-//!    \partial_q F_n = -f_n'(\delta)\,\nabla_q d\,\nabla_q d^{\mathsf T} + f_n(\delta)\,\nabla^2_q d , $$
+//! $$ F_n = -\partial_q E = f_n(\delta)\\,\nabla_q d, \qquad
+//!    \partial_q F_n = -f_n'(\delta)\\,\nabla_q d\\,\nabla_q d^{\mathsf T} + f_n(\delta)\\,\nabla^2_q d , $$
 //!
 //! with `∇d` from the envelope theorem (`t` frozen) and `∇²d` by eliminating `t` when it is
 //! interior (`∇²d = g_zz − g_zt g_ztᵀ/g_tt`), plus the second-order terms of rigid rotation.

@@ -3,8 +3,8 @@
 //! **Normal law.** With penetration δ (the `depth` of [`crate::geometry::Contact`]), stiffness
 //! k and smoothing length s,
 //!
-//! $$ f_n(\delta) = \begin{cases} 0 & \delta \le 0 \\ k\,\delta^2/(2s) & 0 < \delta < s \\
-//! k\,(\delta - s/2) & \delta \ge s \end{cases} $$
+//! $$ f_n(\delta) = \begin{cases} 0 & \delta \le 0 \\ k\\,\delta^2/(2s) & 0 < \delta < s \\
+//! k\\,(\delta - s/2) & \delta \ge s \end{cases} $$
 //!
 //! a quadratic-to-linear ramp: continuous with a continuous derivative (C¹), so a Newton solver
 //! sees no kink at first touch, and linear (stiffness k) past s. It is the derivative of the

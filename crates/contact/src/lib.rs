@@ -17,7 +17,7 @@
 //! v_ε ([`law`]):
 //!
 //! $$ f_n(\delta) = \begin{cases} 0 & \delta\le 0\\ k\delta^2/(2s) & 0<\delta<s\\ k(\delta - s/2) & \delta\ge s\end{cases}
-//! \qquad f_t = -\mu f_n\,\frac{v_t}{\sqrt{v_t^2+v_\varepsilon^2}}, \quad |f_t| < \mu f_n . $$
+//! \qquad f_t = -\mu f_n\\,\frac{v_t}{\sqrt{v_t^2+v_\varepsilon^2}}, \quad |f_t| < \mu f_n . $$
 //!
 //! The normal force derives from an energy, so its Jacobian is symmetric; k is picked from
 //! the largest expected force and the allowed penetration

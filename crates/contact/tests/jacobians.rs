@@ -89,7 +89,9 @@ proptest! {
 
     #[test]
     fn capsule_wall_jacobians(c in capsule(), w in wall(), depth in 0.002..0.2f64, m in motion(), mu in 0.0..1.0f64) {
-        let Some(c) = pressed(c, &w, depth) else { return Ok(()) };
+        // A capsule whose axis touches the wall has no pressing direction: drawn again (a reject,
+        // which proptest counts), never passed as a success.
+        let Some(c) = pressed(c, &w, depth) else { return Err(TestCaseError::reject("the axis touches the wall")) };
         let (l, f) = (law(), friction(mu));
         let q0 = dv(&[c.center.x, c.center.y, c.angle]);
         let v0 = dv(&[m.velocity.x, m.velocity.y, m.angular_velocity]);

@@ -23,7 +23,7 @@ pub struct Cheb {
     pub d1: Vec<f64>,
     /// Second-derivative matrix, row-major, `(N+1) × (N+1)`, d²/ds².
     pub d2: Vec<f64>,
-    /// Clenshaw–Curtis weights: $\int_a^b f\,ds \approx \sum_j w_j f(s_j)$.
+    /// Clenshaw–Curtis weights: $\int_a^b f\\,ds \approx \sum_j w_j f(s_j)$.
     pub weights: Vec<f64>,
 }
 
@@ -95,7 +95,7 @@ impl Cheb {
         &self.d2[i * np..(i + 1) * np]
     }
 
-    /// $\int_a^b f\,ds$ from the nodal values.
+    /// $\int_a^b f\\,ds$ from the nodal values.
     pub fn integrate(&self, values: &[f64]) -> f64 {
         self.weights.iter().zip(values).map(|(w, v)| w * v).sum()
     }
@@ -127,7 +127,7 @@ impl Cheb {
         clenshaw(coef, self.to_x(s))
     }
 
-    /// Coefficients of the antiderivative $F(s) = \int_a^s f\,ds'$ (so $F(a) = 0$).
+    /// Coefficients of the antiderivative $F(s) = \int_a^s f\\,ds'$ (so $F(a) = 0$).
     pub fn antiderivative(&self, coef: &[f64]) -> Vec<f64> {
         // Work in x (x(a) = 1): ∫ T_k dx relations, then ds = -(b - a)/2 dx.
         let n = coef.len();

@@ -3,7 +3,7 @@
 //! Unknowns: θ(s) on the nodes and the internal force at the start, $\boldsymbol n_0 = \boldsymbol
 //! n(0)$. Equations:
 //! $$\theta'' = n_x(s)\sin\theta - n_y(s)\cos\theta,\qquad \theta(0) = \theta_0,\ \theta(1) =
-//! \theta_1,\qquad \int_0^1(\cos\theta, \sin\theta)\,ds = \boldsymbol r(1) - \boldsymbol r(0).$$
+//! \theta_1,\qquad \int_0^1(\cos\theta, \sin\theta)\\,ds = \boldsymbol r(1) - \boldsymbol r(0).$$
 //! $\boldsymbol n(s)$ is the force that the part beyond $s$ exerts on the part before $s$; it is
 //! constant in free space and jumps by $-\boldsymbol P_k$ across a nodal load $\boldsymbol P_k$
 //! (a force applied to the beam at $s_k$): $\boldsymbol n(s_k^+) = \boldsymbol n(s_k^-) -

@@ -25,7 +25,47 @@ impl std::fmt::Debug for DenseLu {
     }
 }
 
+/// The factors held by a [`DenseLu`] ([`DenseLu::factors`]), to restore them later.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LuFactors {
+    /// Order.
+    pub n: usize,
+    /// L and U, column-major, as [`DenseLu::data_mut`] holds them after a factorization.
+    pub data: Vec<f64>,
+    /// Row permutation and its inverse.
+    pub perm: Vec<usize>,
+    /// Inverse of `perm`.
+    pub perm_inv: Vec<usize>,
+}
+
 impl DenseLu {
+    /// A copy of what the workspace holds (the factors after [`DenseLu::factor`]).
+    pub fn factors(&self) -> LuFactors {
+        LuFactors {
+            n: self.n,
+            data: self.data.clone(),
+            perm: self.perm.clone(),
+            perm_inv: self.perm_inv.clone(),
+        }
+    }
+
+    /// Puts `factors` back (from a workspace of the same order); `false`, and nothing changed, if
+    /// the order or a length differs or a permutation index is out of range.
+    pub fn set_factors(&mut self, factors: &LuFactors) -> bool {
+        let n = self.n;
+        let ok = factors.n == n
+            && factors.data.len() == n * n
+            && factors.perm.len() == n
+            && factors.perm_inv.len() == n
+            && factors.perm.iter().chain(&factors.perm_inv).all(|&i| i < n);
+        if ok {
+            self.data.copy_from_slice(&factors.data);
+            self.perm.copy_from_slice(&factors.perm);
+            self.perm_inv.copy_from_slice(&factors.perm_inv);
+        }
+        ok
+    }
+
     /// Workspace for `n × n` systems.
     pub fn new(n: usize) -> Self {
         let req = StackReq::any_of(&[

@@ -2,16 +2,21 @@
 use serde::Serialize;
 
 /// What one solve cost.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct SolverStats {
     /// Newton iterations (Jacobian solves).
     pub iterations: usize,
-    /// Max-norm of the residual at the returned iterate.
+    /// Max-norm of the residual at the returned iterate (NaN, `null` in JSON, if none).
+    #[serde(deserialize_with = "nan_for_null")]
     pub residual: f64,
     /// Numeric factorizations of the Jacobian.
     pub factorizations: usize,
     /// Symbolic factorizations (sparse solvers only; reused across iterations and solves).
     pub symbolic_factorizations: usize,
+}
+
+fn nan_for_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(<Option<f64> as serde::Deserialize>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 impl SolverStats {

@@ -2,19 +2,19 @@
 //!
 //! With $\psi_0 = \psi$, $\psi_1 = \pi - \psi$ and $\boldsymbol n = (-\mathcal F\cos\psi, 0)$ the
 //! beam solves
-//! $$\theta'' = -\mathcal F\cos\psi\,\sin\theta,\quad \theta(0) = \psi,\ \theta(1) = -\psi,\quad
+//! $$\theta'' = -\mathcal F\cos\psi\\,\sin\theta,\quad \theta(0) = \psi,\ \theta(1) = -\psi,\quad
 //! \theta'(0) = \theta'(1) = -\tfrac12\mathcal F\lambda\cos\psi\sin\psi,$$
-//! and the bucklebot moves at $V/V_f = \sin\psi$ with width $w = \int_0^1\cos\theta\,ds$.
+//! and the bucklebot moves at $V/V_f = \sin\psi$ with width $w = \int_0^1\cos\theta\\,ds$.
 //!
 //! # Formulation (see `docs/NUMERICS.md`)
 //! * **Half beam.** The symmetric family has $\theta(1-s) = -\theta(s)$, so we solve on
 //!   $s\in[0,\tfrac12]$ with $\theta(\tfrac12) = 0$. This removes the near-singular direction of
 //!   the full-beam formulation at $\lambda = 0$ (where both ends carry the same Neumann condition).
-//! * **Blow-up of the trivial branch.** We write $\theta = \psi\,\varphi(s)$ with $\varphi(0) = 1$
+//! * **Blow-up of the trivial branch.** We write $\theta = \psi\\,\varphi(s)$ with $\varphi(0) = 1$
 //!   and take $q = \psi^2$ as the unknown amplitude. Every term is an even analytic function of
 //!   $\psi$, hence analytic in $q$:
-//!   $\varphi'' = -\mathcal F\,C(q)\,\varphi\,S(q\varphi^2)$,
-//!   $\varphi'(0) = -\tfrac12\mathcal F\lambda\,C(q)\,S(q)$, $\varphi(\tfrac12) = 0$, with
+//!   $\varphi'' = -\mathcal F\\,C(q)\\,\varphi\\,S(q\varphi^2)$,
+//!   $\varphi'(0) = -\tfrac12\mathcal F\lambda\\,C(q)\\,S(q)$, $\varphi(\tfrac12) = 0$, with
 //!   $S(z) = \sin\sqrt z/\sqrt z$ and $C(z) = \cos\sqrt z$ (continued to $z < 0$ by sinh, cosh).
 //!   The straight beam is no longer a solution for all $\mathcal F$: the branch crosses $q = 0$
 //!   transversally at the onset force, $q < 0$ below it (the straight beam is returned) and
@@ -156,6 +156,13 @@ pub struct ShapePoint {
 }
 
 impl SteadyState {
+    /// The amplitude q = ψ² of the solved branch, continued to q < 0 below onset where Newton
+    /// ran (the straight beam's distance below onset; NaN where the solve was skipped far below
+    /// onset). The warm-start value for [`SteadySolver::solve_from`].
+    pub fn amplitude(&self) -> f64 {
+        self.q
+    }
+
     /// An empty state used as a buffer (no nodes).
     pub(crate) fn placeholder() -> Self {
         Self {

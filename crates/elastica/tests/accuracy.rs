@@ -2,7 +2,7 @@
 //! and its convergence under refinement. `--nocapture` prints the measured errors.
 
 use bucklebot_analytic::{onset, pinned};
-use bucklebot_elastica::{onset_force, solve_steady, sweep, SteadyConfig, SteadyProblem};
+use bucklebot_elastica::{onset_force, solve_steady, sweep, SteadyConfig, SteadyProblem, SteadySolver};
 use proptest::prelude::*;
 
 fn log_forces(from: f64, to: f64, n: usize) -> Vec<f64> {
@@ -83,17 +83,39 @@ fn below_onset_is_straight_and_just_above_is_a_small_arch() {
     let config = SteadyConfig::default();
     for lambda in [0.0, 0.3, 1.5] {
         let fc = onset::critical_force(lambda).expect("f_c");
-        let below = solve_steady(&SteadyProblem::new(fc * (1.0 - 1e-6), lambda), &config).expect("solves");
-        assert!(!below.buckled);
-        assert!(below.psi.to_bits() == 0.0f64.to_bits(), "exactly straight");
-        assert!(below.width.to_bits() == 1.0f64.to_bits());
         let far_below = solve_steady(&SteadyProblem::new(0.5 * fc, lambda), &config).expect("solves");
-        assert!(!far_below.buckled);
+        assert!(!far_below.buckled && far_below.psi.to_bits() == 0.0f64.to_bits());
         for eps in [1e-6, 1e-4, 1e-2] {
             let above = solve_steady(&SteadyProblem::new(fc * (1.0 + eps), lambda), &config).expect("solves");
             assert!(above.buckled, "λ {lambda}, 𝓕 = f_c(1 + {eps})");
             // Pitchfork: ψ² ∝ (𝓕 − f_c) just above onset.
             assert!(above.psi > 0.0 && above.psi < 10.0 * eps.sqrt(), "ψ = {}", above.psi);
+        }
+        // Newton started on an arch just below onset must leave it for the straight beam: the
+        // amplitude q = ψ² of the continued branch crosses zero transversally, so at
+        // 𝓕 = f_c(1 − ε) it converges to q ≈ −q(f_c(1 + ε)), to O(ε²).
+        let mut solver = SteadySolver::new(config).expect("solver");
+        for eps in [1e-3, 1e-4] {
+            let above = solve_steady(&SteadyProblem::new(fc * (1.0 + eps), lambda), &config).expect("solves");
+            let below = solver
+                .solve_from(&SteadyProblem::new(fc * (1.0 - eps), lambda), &above, above.amplitude())
+                .expect("solves");
+            assert!(
+                !below.buckled && below.psi.to_bits() == 0.0f64.to_bits(),
+                "λ {lambda}: straight below onset"
+            );
+            let symmetric = (below.amplitude() + above.amplitude()).abs() / above.amplitude();
+            println!(
+                "λ {lambda}, ε {eps}: q above {:e}, below {:e}, asymmetry {symmetric:e}",
+                above.amplitude(),
+                below.amplitude()
+            );
+            assert!(
+                below.amplitude() < 0.0 && symmetric < 3.0 * eps,
+                "λ {lambda}, ε {eps}: {} vs {}",
+                below.amplitude(),
+                above.amplitude()
+            );
         }
     }
 }

@@ -15,15 +15,15 @@
 //! A microbot with heading $\mathbf e_\parallel = (\cos\psi, \sin\psi)$, translational drag
 //! $\gamma$, rotational drag $\Gamma$, mass $M$ and moment of inertia $I$ obeys
 //!
-//! $$ M\ddot{\mathbf x} + \gamma\dot{\mathbf x} = \gamma V\,\mathbf e_\parallel + \sqrt{2\gamma^2 D_t}\,\boldsymbol\xi(t),
-//! \qquad I\ddot\psi + \Gamma\dot\psi = \Gamma\omega_b + \sqrt{2\Gamma^2 D_r}\,\xi_\psi(t), $$
+//! $$ M\ddot{\mathbf x} + \gamma\dot{\mathbf x} = \gamma V\\,\mathbf e_\parallel + \sqrt{2\gamma^2 D_t}\\,\boldsymbol\xi(t),
+//! \qquad I\ddot\psi + \Gamma\dot\psi = \Gamma\omega_b + \sqrt{2\Gamma^2 D_r}\\,\xi_\psi(t), $$
 //!
 //! with $V$ the free speed (the active force is $F = \gamma V$), $\omega_b$ the bias rate, and
 //! $\xi$ unit white noises. Rotational diffusion enters as a **random torque**
-//! $\tau_{\rm noise} = \sqrt{2\Gamma^2 D_r}\,\xi_\psi$. Its amplitude is fixed so that a free
+//! $\tau_{\rm noise} = \sqrt{2\Gamma^2 D_r}\\,\xi_\psi$. Its amplitude is fixed so that a free
 //! microbot has angular diffusion exactly $D_r$: overdamped, $\Gamma\dot\psi = \Gamma\omega_b +
 //! \tau_{\rm noise}$ gives $\dot\psi = \omega_b + \sqrt{2D_r}\,\xi_\psi$, whose increment over
-//! $\Delta t$ is $\omega_b\Delta t + \sqrt{2D_r\Delta t}\,N(0,1)$ ([`rotational_increment`]); with
+//! $\Delta t$ is $\omega_b\Delta t + \sqrt{2D_r\Delta t}\\,N(0,1)$ ([`rotational_increment`]); with
 //! inertia, $\dot\psi$ is an Ornstein–Uhlenbeck process whose long-time angular diffusion is again
 //! $\sigma^2/(2\Gamma^2) = D_r$, whatever $I$. The translational noise likewise gives exactly
 //! $D_t$ ([`translational_increment`]). The coupled stepper adds these increments: over a step,
@@ -32,8 +32,8 @@
 //! and $\gamma = 1$).
 //!
 //! Overdamped ($M, I \to 0$), a free microbot is the active Brownian particle
-//! $\dot{\mathbf x} = V\mathbf e_\parallel + \sqrt{2D_t}\,\boldsymbol\xi$,
-//! $\dot\psi = \omega_b + \sqrt{2D_r}\,\xi_\psi$, with mean squared displacement
+//! $\dot{\mathbf x} = V\mathbf e_\parallel + \sqrt{2D_t}\\,\boldsymbol\xi$,
+//! $\dot\psi = \omega_b + \sqrt{2D_r}\\,\xi_\psi$, with mean squared displacement
 //! ([`msd_closed_form`])
 //!
 //! $$ \langle|\Delta\mathbf x(t)|^2\rangle = \frac{2V^2}{D_r^2}\left(D_r t - 1 + e^{-D_r t}\right) + 4D_t t, $$
@@ -117,9 +117,9 @@ impl InertialParams {
 }
 
 /// The angle increment over `dt` of a free overdamped microbot:
-/// $\omega_b\,\Delta t + \sqrt{2D_r\Delta t}\,\xi$, $\xi \sim N(0,1)$ (rad).
+/// $\omega_b\\,\Delta t + \sqrt{2D_r\Delta t}\\,\xi$, $\xi \sim N(0,1)$ (rad).
 ///
-/// This is what the random torque $\sqrt{2\Gamma^2D_r}\,\xi_\psi(t)$ plus the bias torque
+/// This is what the random torque $\sqrt{2\Gamma^2D_r}\\,\xi_\psi(t)$ plus the bias torque
 /// $\Gamma\omega_b$ do to $\psi$ when nothing else acts; the torque impulse over the step is
 /// $\Gamma$ times this. Draws exactly one normal deviate, even when $D_r = 0$.
 pub fn rotational_increment(params: &AbpParams, dt: f64, noise: &mut NoiseStream) -> f64 {
@@ -127,7 +127,7 @@ pub fn rotational_increment(params: &AbpParams, dt: f64, noise: &mut NoiseStream
     params.bias_rate * dt + (2.0 * params.rot_diffusion * dt).sqrt() * xi
 }
 
-/// The translational noise displacement over `dt`: $\sqrt{2D_t\Delta t}\,(\xi_x, \xi_y)$ with
+/// The translational noise displacement over `dt`: $\sqrt{2D_t\Delta t}\\,(\xi_x, \xi_y)$ with
 /// independent $\xi \sim N(0,1)$ (length).
 ///
 /// The force impulse over the step is $\gamma$ times this. Draws exactly two normal deviates,
@@ -149,7 +149,7 @@ fn sinc(h: f64) -> f64 {
 }
 
 /// The mean of the heading over a step in which $\psi$ goes linearly from `psi0` to
-/// `psi0 + dpsi`: $\mathbf e_\parallel(\psi_0 + \Delta\psi/2)\,\operatorname{sinc}(\Delta\psi/2)$.
+/// `psi0 + dpsi`: $\mathbf e_\parallel(\psi_0 + \Delta\psi/2)\\,\operatorname{sinc}(\Delta\psi/2)$.
 fn mean_heading(psi0: f64, dpsi: f64) -> Vector2<f64> {
     let half = 0.5 * dpsi;
     let (s, c) = libm::sincos(psi0 + half);
@@ -168,7 +168,7 @@ fn mean_heading(psi0: f64, dpsi: f64) -> Vector2<f64> {
 /// With rotational noise the scheme is weakly first order: its mean squared displacement exceeds
 /// [`msd_closed_form`] by a relative $D_r\Delta t/6$ at one step, rising to $D_r\Delta t/3$ at
 /// lags of many steps (the cross-step correlations use
-/// $\int_0^1 e^{-D_r\Delta t\,u^2}du$ for the exact $(1 - e^{-D_r\Delta t})/(D_r\Delta t)$), so
+/// $\int_0^1 e^{-D_r\Delta t\\,u^2}du$ for the exact $(1 - e^{-D_r\Delta t})/(D_r\Delta t)$), so
 /// always below $D_r\Delta t/2$. The tests check simulations against the exact MSD of this
 /// discrete scheme within statistical error, at every lag from one step.
 ///
@@ -189,15 +189,15 @@ pub fn step_overdamped(pose: Pose, params: &AbpParams, dt: f64, noise: &mut Nois
 /// mass and `dt` (the velocity memory factor $M/(M + \gamma\Delta t)$ lies in $(0, 1]$):
 ///
 /// $$ I\frac{\omega_{n+1}-\omega_n}{\Delta t} = -\Gamma\omega_{n+1} + \Gamma\frac{\Delta\psi_{\rm noise}}{\Delta t},
-/// \qquad \psi_{n+1} = \psi_n + \Delta t\,\omega_{n+1}, $$
+/// \qquad \psi_{n+1} = \psi_n + \Delta t\\,\omega_{n+1}, $$
 ///
 /// $$ M\frac{\mathbf v_{n+1}-\mathbf v_n}{\Delta t} = -\gamma\mathbf v_{n+1} + \gamma V\bar{\mathbf e}_\parallel + \gamma\frac{\Delta\mathbf x_{\rm noise}}{\Delta t},
-/// \qquad \mathbf x_{n+1} = \mathbf x_n + \Delta t\,\mathbf v_{n+1}, $$
+/// \qquad \mathbf x_{n+1} = \mathbf x_n + \Delta t\\,\mathbf v_{n+1}, $$
 ///
 /// where $\Delta\psi_{\rm noise}$ is [`rotational_increment`] (bias included),
 /// $\Delta\mathbf x_{\rm noise}$ is [`translational_increment`], $\bar{\mathbf e}_\parallel$ the
 /// mean heading between $\psi_n$ and $\psi_{n+1}$, and the propulsion force is $\gamma V$. The noise
-/// impulses are those of the torque $\sqrt{2\Gamma^2D_r}\,\xi$ and force $\sqrt{2\gamma^2D_t}\,\xi$,
+/// impulses are those of the torque $\sqrt{2\Gamma^2D_r}\\,\xi$ and force $\sqrt{2\gamma^2D_t}\\,\xi$,
 /// so as $M, I \to 0$ (or $\zeta \to \infty$) the step becomes [`step_overdamped`] with the same
 /// deviates, and the long-time diffusivities are $D_r$ and $D_t$ at any inertia.
 ///
@@ -224,7 +224,7 @@ pub fn step_inertial(
 }
 
 /// Integrates a free overdamped microbot for `steps` steps of `dt` with [`step_overdamped`],
-/// returning `(t, pose)` at $t = k\,\Delta t$ for $k = 0, s, 2s, \dots \le$ `steps`
+/// returning `(t, pose)` at $t = k\\,\Delta t$ for $k = 0, s, 2s, \dots \le$ `steps`
 /// (`s = sample_every`; the initial pose comes first).
 ///
 /// Errors: invalid `params` ([`AbpParams::validate`]), `dt` not finite and positive,
@@ -292,7 +292,7 @@ pub fn msd_closed_form(t: f64, speed: f64, rot_diffusion: f64, trans_diffusion: 
 /// The exact mean squared displacement of a free overdamped active Brownian particle with bias
 /// rate $\omega_b$ (a circle swimmer; van Teeffelen & Löwen 2008):
 ///
-/// $$ \mathrm{MSD}(t) = 2V^2\,\operatorname{Re}\!\left[\frac{t}{a} - \frac{1 - e^{-at}}{a^2}\right] + 4D_t t,
+/// $$ \mathrm{MSD}(t) = 2V^2\\,\operatorname{Re}\\!\left[\frac{t}{a} - \frac{1 - e^{-at}}{a^2}\right] + 4D_t t,
 /// \qquad a = D_r - i\omega_b, $$
 ///
 /// which is [`msd_closed_form`] at $\omega_b = 0$ and the chord $2R^2(1 - \cos\omega_b t)$,
@@ -322,7 +322,7 @@ pub fn msd_closed_form_biased(
 
 /// The long-time effective diffusion coefficient,
 /// $D_{\rm eff} = \dfrac{V^2 D_r}{2(D_r^2 + \omega_b^2)} + D_t$, so that
-/// $\mathrm{MSD} \simeq 4D_{\rm eff}\,t$ for $t \gg 1/D_r$ (length²/time). A noise-free biased
+/// $\mathrm{MSD} \simeq 4D_{\rm eff}\\,t$ for $t \gg 1/D_r$ (length²/time). A noise-free biased
 /// microbot stays on its circle ($D_{\rm eff} = D_t$); a noise-free unbiased one with $V > 0$ is
 /// ballistic ($D_{\rm eff} = \infty$).
 pub fn effective_diffusion(speed: f64, rot_diffusion: f64, bias_rate: f64, trans_diffusion: f64) -> f64 {

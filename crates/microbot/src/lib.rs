@@ -7,14 +7,14 @@
 //! $\gamma = F/V_f$, rotational drag $\Gamma = \gamma L^2/12$, inertia $I = ML^2/12$) with centre
 //! $\mathbf x$ and heading $\mathbf e_\parallel = (\cos\psi, \sin\psi)$ obeys, when free,
 //!
-//! $$ M\ddot{\mathbf x} + \gamma\dot{\mathbf x} = F\mathbf e_\parallel + \sqrt{2\gamma^2D_t}\,\boldsymbol\xi,
-//! \qquad I\ddot\psi + \Gamma\dot\psi = \Gamma\omega_b + \sqrt{2\Gamma^2D_r}\,\xi_\psi. $$
+//! $$ M\ddot{\mathbf x} + \gamma\dot{\mathbf x} = F\mathbf e_\parallel + \sqrt{2\gamma^2D_t}\\,\boldsymbol\xi,
+//! \qquad I\ddot\psi + \Gamma\dot\psi = \Gamma\omega_b + \sqrt{2\Gamma^2D_r}\\,\xi_\psi. $$
 //!
 //! Rotational diffusion is a random torque whose amplitude gives a free microbot exactly the
 //! angular diffusion $D_r$; $\omega_b$ is an optional bias rate (the microbot then circles with
 //! radius $V_f/|\omega_b|$) and $D_t$ optional translational noise. Overdamped, this is the active
-//! Brownian particle $\dot{\mathbf x} = V_f\mathbf e_\parallel + \sqrt{2D_t}\,\boldsymbol\xi$,
-//! $\dot\psi = \omega_b + \sqrt{2D_r}\,\xi_\psi$, with
+//! Brownian particle $\dot{\mathbf x} = V_f\mathbf e_\parallel + \sqrt{2D_t}\\,\boldsymbol\xi$,
+//! $\dot\psi = \omega_b + \sqrt{2D_r}\\,\xi_\psi$, with
 //!
 //! $$ \mathrm{MSD}(t) = \frac{2V_f^2}{D_r^2}\left(D_rt - 1 + e^{-D_rt}\right) + 4D_tt. $$
 //!

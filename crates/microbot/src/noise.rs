@@ -42,6 +42,15 @@ const TWO_POW_M52: f64 = 1.0 / 4_503_599_627_370_496.0;
 /// $2^{-53}$: spacing of the uniforms on $[0, 1)$.
 const TWO_POW_M53: f64 = 1.0 / 9_007_199_254_740_992.0;
 
+/// Where a [`NoiseStream`] stands ([`NoiseStream::position`]).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StreamPosition {
+    /// ChaCha word position (68 bits used).
+    pub word: u128,
+    /// The second deviate of the last polar pair, not yet returned.
+    pub spare: Option<f64>,
+}
+
 /// A seeded ChaCha8 stream for one microbot of one run; see the [module docs](self).
 #[derive(Debug, Clone)]
 pub struct NoiseStream {
@@ -61,6 +70,19 @@ impl NoiseStream {
         key[16..24].copy_from_slice(&body.to_le_bytes());
         key[24..32].copy_from_slice(&KEY_TAG);
         Self { rng: ChaCha8Rng::from_seed(key), spare: None, seed, run, body }
+    }
+
+    /// Where the stream stands: the ChaCha word position and the normal deviate held back for
+    /// the next call. [`NoiseStream::seek`] on a stream of the same id continues exactly there
+    /// (for checkpoints: a resumed run draws the same deviates as an uninterrupted one).
+    pub fn position(&self) -> StreamPosition {
+        StreamPosition { word: self.rng.get_word_pos(), spare: self.spare }
+    }
+
+    /// Moves the stream to `position` (taken from a stream of the same id).
+    pub fn seek(&mut self, position: &StreamPosition) {
+        self.rng.set_word_pos(position.word);
+        self.spare = position.spare;
     }
 
     /// The triple `(seed, run, body)` that identifies this stream.
@@ -115,6 +137,29 @@ impl NoiseStream {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_stream_moved_to_a_position_continues_exactly_there() {
+        let mut a = NoiseStream::new(3, 1, 0);
+        for _ in 0..7 {
+            a.standard_normal(); // an odd count: a spare deviate is held back
+        }
+        let _ = a.uniform();
+        a.standard_normal(); // the held-back one
+        a.standard_normal(); // a fresh pair: its second is held back
+        let at = a.position();
+        assert!(at.spare.is_some());
+        let json = serde_json::to_string(&at).unwrap_or_default();
+        let back: StreamPosition =
+            serde_json::from_str(&json).unwrap_or(StreamPosition { word: 0, spare: None });
+        assert_eq!(back, at);
+        let mut b = NoiseStream::new(3, 1, 0);
+        b.seek(&back);
+        for _ in 0..9 {
+            assert_eq!(a.standard_normal().to_bits(), b.standard_normal().to_bits());
+        }
+        assert_eq!(a.uniform().to_bits(), b.uniform().to_bits());
+    }
 
     #[test]
     fn consumption_pattern_does_not_matter() {

@@ -78,8 +78,8 @@ pub fn positions(samples: &[(f64, Pose)]) -> Vec<Vector2<f64>> {
 
 /// `count` log-spaced lags from 1 to `max_lag`, as unique increasing integers.
 ///
-/// Returns exactly $\min(\text{count}, \text{max\_lag})$ lags, the first 1 and the last
-/// `max_lag` (when `count ≥ 2`); where rounding $\text{max\_lag}^{i/(\text{count}-1)}$ would
+/// Returns exactly $\min(\text{count}, \text{max\\_lag})$ lags, the first 1 and the last
+/// `max_lag` (when `count ≥ 2`); where rounding $\text{max\\_lag}^{i/(\text{count}-1)}$ would
 /// repeat a lag, the next integer is taken instead. `count == 1` gives `[max_lag]`; `count == 0`
 /// or `max_lag == 0` gives an empty list.
 pub fn log_lags(max_lag: usize, count: usize) -> Vec<usize> {

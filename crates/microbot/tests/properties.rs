@@ -104,7 +104,12 @@ proptest! {
         f in prop_oneof![Just(-1.0), 1e-6..1e3f64],
     ) {
         let spec = MicrobotSpec { mass_kg: m, active_force_n: f, ..MicrobotSpec::paper() };
-        if let Ok(g) = spec.groups(l, b) {
+        // Every input in these ranges that is positive and finite gives groups (no overflow:
+        // 𝓕 ≤ 1e3·1e6/1e-12), and every other input is refused, never a NaN or a panic.
+        let valid = l.is_finite() && l > 0.0 && b.is_finite() && b > 0.0 && m > 0.0 && f > 0.0;
+        let groups = spec.groups(l, b);
+        prop_assert_eq!(groups.is_ok(), valid, "l {} b {} m {} f {}: {:?}", l, b, m, f, groups);
+        if let Ok(g) = groups {
             for x in [g.force, g.lambda, g.zeta, g.t_overdamped_s, g.t_inertial_s] {
                 prop_assert!(x.is_finite() && x > 0.0);
             }

@@ -66,7 +66,7 @@ impl StepControl {
 }
 
 /// What [`advance_controlled`] did.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct ControlStats {
     /// Steps kept.
     pub accepted: usize,

@@ -4,7 +4,7 @@
 //! Dimensionless throughout (MODEL.md §1, §3): lengths in the beam length ℓ, forces in B/ℓ²,
 //! time in the overdamped unit $T_o = \gamma\ell^3/B$, in which a free microbot moves at speed
 //! 𝓕. The overdamped microbot equations are
-//! $$\dot x = \mathcal F e_\parallel + R,\qquad \tfrac{\lambda^2}{12}\dot\psi = \tfrac\lambda2\,e_\parallel\times R + Q,$$
+//! $$\dot x = \mathcal F e_\parallel + R,\qquad \tfrac{\lambda^2}{12}\dot\psi = \tfrac\lambda2\\,e_\parallel\times R + Q,$$
 //! with R, Q the force and moment of the beam (MODEL.md §4); the beam is quasi-static up to a
 //! small documented drag (see [`stepper`]).
 //!
@@ -48,6 +48,7 @@ pub mod tail;
 pub use contact::Environment;
 pub use error::SimError;
 pub use stepper::{
-    contact_degree, median_of_counts, Dynamics, Kick, StepReport, StepTally, Stepper, StepperConfig,
+    contact_degree, median_of_counts, Dynamics, Kick, StepReport, StepTally, Stepper, StepperCheckpoint,
+    StepperConfig,
 };
 pub use system::{Anchor, BeamLink, BeamState, BodyParams, State, System};

@@ -33,10 +33,10 @@ use crate::system::{Anchor, State, System};
 use bucklebot_contact::geometry::{Aabb, Capsule, Disc};
 use bucklebot_contact::loads::Motion;
 use bucklebot_elastica::cheb::Cheb;
-use bucklebot_elastica::dense::DenseLu;
+use bucklebot_elastica::dense::{DenseLu, LuFactors};
 use bucklebot_elastica::newton::{newton_with, NewtonOptions, NewtonScratch, NewtonSystem};
 use bucklebot_elastica::SolverStats;
-use bucklebot_microbot::noise::NoiseStream;
+use bucklebot_microbot::noise::{NoiseStream, StreamPosition};
 use bucklebot_microbot::Pose;
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
@@ -288,6 +288,64 @@ impl Stepper {
         self.far_roots
     }
 
+    /// Everything the stepper carries from one step to the next besides the [`State`]: the
+    /// noise streams' positions, the drift predictor, the factorization a world's next step
+    /// starts from, and the counters. [`Stepper::restore`] on a stepper built the same way
+    /// (same system, configuration, noise id and environment) continues bit for bit as this
+    /// one would: a run resumed from a checkpoint equals an uninterrupted one.
+    pub fn checkpoint(&self) -> StepperCheckpoint {
+        StepperCheckpoint {
+            noise: self.noise.as_ref().map(|streams| streams.iter().map(NoiseStream::position).collect()),
+            drift: self.drift.clone(),
+            drift_time: self.drift_time,
+            bridged: self.bridged,
+            far_roots: self.far_roots,
+            contact_rejections: self.contact_rejections,
+            iteration_counts: self.iteration_counts.clone(),
+            stats: self.stats,
+            steps: self.steps,
+            start_checked: self.start_checked,
+            factorization: self.lu_dt.map(|dt| (dt, self.lu.factors())),
+        }
+    }
+
+    /// Puts back what [`Stepper::checkpoint`] took. Errors, changing nothing, if the checkpoint
+    /// does not fit this stepper (noise on one side only, another number of bodies, another
+    /// order of the factorization).
+    pub fn restore(&mut self, checkpoint: &StepperCheckpoint) -> Result<(), SimError> {
+        let misfit =
+            |reason: &'static str| SimError::InvalidParameter { name: "checkpoint", value: f64::NAN, reason };
+        match (&self.noise, &checkpoint.noise) {
+            (Some(streams), Some(positions)) if streams.len() == positions.len() => {}
+            (None, None) => {}
+            _ => return Err(misfit("its noise streams do not match the stepper's")),
+        }
+        if checkpoint.drift.len() != self.drift.len() {
+            return Err(misfit("its number of bodies is not the stepper's"));
+        }
+        if let Some((_, factors)) = &checkpoint.factorization {
+            if !self.lu.set_factors(factors) {
+                return Err(misfit("its factorization is not of the stepper's order"));
+            }
+        }
+        if let (Some(streams), Some(positions)) = (&mut self.noise, &checkpoint.noise) {
+            for (stream, position) in streams.iter_mut().zip(positions) {
+                stream.seek(position);
+            }
+        }
+        self.drift.clone_from(&checkpoint.drift);
+        self.drift_time = checkpoint.drift_time;
+        self.bridged = checkpoint.bridged;
+        self.far_roots = checkpoint.far_roots;
+        self.contact_rejections = checkpoint.contact_rejections;
+        self.iteration_counts.clone_from(&checkpoint.iteration_counts);
+        self.stats = checkpoint.stats;
+        self.steps = checkpoint.steps;
+        self.start_checked = checkpoint.start_checked;
+        self.lu_dt = checkpoint.factorization.as_ref().map(|(dt, _)| *dt);
+        Ok(())
+    }
+
     /// The beams' contact chains at `state` (points evenly spaced in arc length, as the contact
     /// model sees the beams; see [`crate::contact`]); empty without an environment.
     pub fn chain_points(&self, state: &State) -> Vec<Vec<Vector2<f64>>> {
@@ -525,6 +583,9 @@ impl Stepper {
         // An end within 1e-9 Δt_max is reached (no round-off sliver of a step), and a step that
         // would leave less than 1e-3 of itself is stretched to the end.
         let reached = 1e-12 * t_end.abs() + 1e-9 * dt_max;
+        // The first failure of the current run of halvings: the smallest steps often fail for
+        // reasons of their own (round-off at Δt·2⁻²⁰), so the error reports both.
+        let mut first: Option<(f64, StepFailure)> = None;
         while t_end - state.time > reached {
             let remaining = t_end - state.time;
             let h = if remaining < dt * (1.0 + 1e-3) { remaining } else { dt };
@@ -535,6 +596,7 @@ impl Stepper {
             self.draw_kicks(h);
             match self.solve_step(state, h) {
                 Ok(stats) => {
+                    first = None;
                     if stats.iterations <= 4 {
                         dt = (dt * 1.5).min(dt_max);
                     }
@@ -542,8 +604,13 @@ impl Stepper {
                 Err(failure) => {
                     dt = h * 0.5;
                     if dt < dt_max * 2f64.powi(-20) {
-                        return Err(failure.into_error(state.time, dt));
+                        let error = failure.into_error(state.time, dt);
+                        return Err(match &first {
+                            Some((h0, f0)) => error.with_first_failure(*h0, f0),
+                            None => error,
+                        });
                     }
+                    first.get_or_insert((h, failure));
                 }
             }
         }
@@ -1078,6 +1145,39 @@ impl<'a> FrameParts<'a> {
             scratch: self.scratch,
         })
     }
+}
+
+/// What a [`Stepper`] carries between steps ([`Stepper::checkpoint`]), serializable.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StepperCheckpoint {
+    /// Each body's noise stream position (`None` without noise).
+    pub noise: Option<Vec<StreamPosition>>,
+    /// Each body's deterministic velocity over the last step (the predictor).
+    pub drift: Vec<(Vector2<f64>, f64)>,
+    /// Time the drift was recorded at (T_o; NaN, `null` in JSON, before the first step).
+    #[serde(deserialize_with = "nan_for_null")]
+    pub drift_time: f64,
+    /// Steps split by their Brownian bridge.
+    pub bridged: usize,
+    /// Converged steps rejected as far roots.
+    pub far_roots: usize,
+    /// Steps rejected by the contact checks.
+    pub contact_rejections: usize,
+    /// Accepted solves by Newton iterations.
+    pub iteration_counts: Vec<u64>,
+    /// Statistics summed over all steps.
+    pub stats: SolverStats,
+    /// Steps taken.
+    pub steps: usize,
+    /// Whether the start state was checked for overlaps.
+    pub start_checked: bool,
+    /// In a world: the step size and factorization the next step of that size starts from.
+    pub factorization: Option<(f64, LuFactors)>,
+}
+
+/// Reads `null` (how JSON writes NaN) as NaN.
+fn nan_for_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 /// Why a step failed (before it is retried smaller).

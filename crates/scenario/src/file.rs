@@ -1,4 +1,4 @@
-//! Scenario files for `bucklebot simulate`: the TOML schema (every table rejects unknown keys),
+//! Scenario files: the TOML schema (every table rejects unknown keys),
 //! its validation, and its resolution into a dimensionless [`Plan`] (docs/SCENARIOS.md documents
 //! every key).
 //!
@@ -7,7 +7,7 @@
 //! T_o = γℓ³/B. The plan is always dimensionless (time in T_o, length in ℓ); [`Units`] carries
 //! the scales back to the user's units for the output.
 
-use crate::run::{usage, Error};
+use crate::error::ScenarioError;
 use bucklebot_elastica::beam::{BEAM_WIDTH_M, YOUNGS_MODULUS_PA};
 use bucklebot_elastica::BeamSpec;
 use bucklebot_microbot::{Groups, MicrobotSpec};
@@ -26,6 +26,9 @@ pub const MAX_SAMPLES: f64 = 1e7;
 pub const MAX_STEPS: f64 = 1e9;
 /// Largest number of frames.
 pub const MAX_FRAMES: usize = 10_000;
+/// Default budget of a job's output files (GB): a scenario whose rows, frames and discs would
+/// write more is refused before it runs (`[output] max_output_gb` raises it).
+pub const DEFAULT_MAX_OUTPUT_GB: f64 = 2.0;
 /// Default tilt of a chain's end microbots (rad): near π/2, the microbots side by side.
 pub const DEFAULT_CHAIN_TILT: f64 = 1.2;
 /// Default largest step, in ℓ/V_f = T_o/𝓕 (as `bucklebot_sim::release`).
@@ -219,6 +222,20 @@ pub struct RunSection {
     /// free space, whose step is error- and growth-controlled below `dt`; default 1e-4
     /// (`bucklebot_sim::control`).
     pub error_tol: Option<f64>,
+    /// End a run at the first sample time its centre of mass is outside this box (lengths in
+    /// mm when physical, ℓ when dimensionless; in the world's frame): e.g. a maze's bounds, so a
+    /// run stops once it has left by the exit.
+    pub stop_outside: Option<BoxSection>,
+}
+
+/// An axis-aligned box `{ min = [x, y], max = [x, y] }`.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxSection {
+    /// Lower-left corner.
+    pub min: [f64; 2],
+    /// Upper-right corner.
+    pub max: [f64; 2],
 }
 
 fn one() -> i64 {
@@ -260,6 +277,12 @@ pub struct OutputSection {
     pub summary: Option<String>,
     /// Discs file name (with a `[world]` that has discs); default `discs.csv`.
     pub discs: Option<String>,
+    /// Largest output of the whole job (all runs), GB; default [`DEFAULT_MAX_OUTPUT_GB`].
+    pub max_output_gb: Option<f64>,
+    /// Checkpoint file name (per run, like the trajectory); default `checkpoint.json`.
+    pub checkpoint: Option<String>,
+    /// Time between two checkpoints of a run (run's unit); default a tenth of the duration.
+    pub checkpoint_interval: Option<f64>,
 }
 
 /// `[stepper]`: the knobs of `bucklebot_sim::StepperConfig` (defaults there).
@@ -416,9 +439,28 @@ pub struct Plan {
     pub world: Option<WorldSection>,
     /// Discs file name (disc centres at the frame times).
     pub discs_file: String,
+    /// Budget of the output files, GB.
+    pub max_output_gb: f64,
+    /// `[run] stop_outside` in ℓ: a run ends at the first sample with its centre of mass
+    /// outside.
+    pub stop_outside: Option<BoxSection>,
+    /// Checkpoint file name (with runs > 1, `_run<k>` goes before the extension).
+    pub checkpoint_file: String,
+    /// Time between two checkpoints of a run (T_o).
+    pub checkpoint_interval: f64,
 }
 
 impl Plan {
+    /// A fingerprint of the plan (FNV-1a of its JSON, hex): two plans with the same
+    /// fingerprint run the same way (the world file is named, not read).
+    pub fn fingerprint(&self) -> String {
+        let text = serde_json::to_string(self).unwrap_or_default();
+        let hash = text
+            .bytes()
+            .fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
+        format!("{hash:016x}")
+    }
+
     /// The system of this plan.
     pub fn system(&self) -> System {
         match self.kind {
@@ -459,9 +501,10 @@ pub struct Overrides {
 
 /// Parses and validates `text` (the contents of `name`). Every error is one line naming the
 /// file, and where it can, the line and the table.
-pub fn parse(name: &str, text: &str, overrides: Overrides) -> Result<Plan, Error> {
-    let file: ScenarioFile = toml::from_str(text).map_err(|e| usage(toml_error(name, text, &e)))?;
-    resolve(file, overrides).map_err(|message| usage(format!("{name}: {message}")))
+pub fn parse(name: &str, text: &str, overrides: Overrides) -> Result<Plan, ScenarioError> {
+    let file: ScenarioFile =
+        toml::from_str(text).map_err(|e| ScenarioError::Invalid(toml_error(name, text, &e)))?;
+    resolve(file, overrides).map_err(|message| ScenarioError::Invalid(format!("{name}: {message}")))
 }
 
 /// One line for a TOML/serde error: `file: line L, in [table]: message`.
@@ -537,31 +580,7 @@ fn file_name(key: &str, value: Option<String>, default: &str) -> Result<String, 
 /// Validates the parsed file and converts it to the plan.
 fn resolve(file: ScenarioFile, overrides: Overrides) -> Result<Plan, String> {
     let kind = file.system.kind;
-    let bodies = match (kind, file.system.n) {
-        (Kind::Chain, Some(n)) if (2..=MAX_CHAIN as i64).contains(&n) => n as usize,
-        (Kind::Chain, Some(n)) => return Err(format!("[system] n must be in 2..={MAX_CHAIN} (got {n})")),
-        (Kind::Chain, None) => {
-            return Err("[system] n (number of microbots) is required for kind = \"chain\"".into())
-        }
-        (_, Some(_)) => {
-            return Err(format!("[system] n applies only to kind = \"chain\", not \"{}\"", kind.name()))
-        }
-        (Kind::Single | Kind::Tail, None) => 1,
-        (Kind::Bucklebot, None) => 2,
-    };
-    let force_ratio = match (kind, file.system.force_ratio) {
-        (_, None) => 1.0,
-        (Kind::Bucklebot, Some(r)) if r.is_finite() && r > 0.0 => r,
-        (Kind::Bucklebot, Some(r)) => {
-            return Err(format!("[system] force_ratio must be finite and > 0 (got {r})"))
-        }
-        (_, Some(_)) => {
-            return Err(format!(
-                "[system] force_ratio applies only to kind = \"bucklebot\", not \"{}\"",
-                kind.name()
-            ))
-        }
-    };
+    let (bodies, force_ratio) = system_counts(&file.system)?;
     let (body, units) = match (file.dimensionless, file.physical) {
         (Some(d), None) => (dimensionless_body(&d)?, Units::Dimensionless),
         (None, Some(p)) => physical_body(&p)?,
@@ -572,6 +591,7 @@ fn resolve(file: ScenarioFile, overrides: Overrides) -> Result<Plan, String> {
         return Err("a single microbot needs lambda > 0 (its rotational drag is λ²/12)".into());
     }
     let t_scale = units.time_scale();
+    let length_scale = units.length_scale();
     let unit = units.time_label();
     let run = &file.run;
     let duration_user = positive("[run] duration", overrides.duration.unwrap_or(run.duration))?;
@@ -604,63 +624,14 @@ fn resolve(file: ScenarioFile, overrides: Overrides) -> Result<Plan, String> {
             duration / sample_interval
         ));
     }
-    // Frame times in the file's unit.
-    let mut frames_user = Vec::new();
-    for &t in &out.frame_times {
-        let t = non_negative("[output] frame_times entries", t)?;
-        if t > duration_user * (1.0 + 1e-12) {
-            return Err(format!(
-                "[output] frame_times: {t} {unit} is after the end of the run ({duration_user} {unit})"
-            ));
-        }
-        frames_user.push(t.min(duration_user));
-    }
-    if let Some(every) = out.frame_interval {
-        let every = positive("[output] frame_interval", every)?;
-        let count = (duration_user / every * (1.0 + 1e-12)).floor();
-        if count + 1.0 > MAX_FRAMES as f64 {
-            return Err(format!("[output] frame_interval gives more than {MAX_FRAMES} frames"));
-        }
-        frames_user.extend((0..=count as usize).map(|k| (k as f64 * every).min(duration_user)));
-    }
-    frames_user.sort_by(f64::total_cmp);
-    frames_user.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * dt * t_scale);
-    if frames_user.len() > MAX_FRAMES {
-        return Err(format!("at most {MAX_FRAMES} frames (got {})", frames_user.len()));
-    }
+    let frames_user = frame_times_user(&out, duration_user, dt * t_scale, unit)?;
     let frame_times = frames_user.iter().map(|t| t / t_scale).collect();
     let frame_points = match out.frame_points {
         None => 41,
         Some(p) if (2..=10_000).contains(&p) => p as usize,
         Some(p) => return Err(format!("[output] frame_points must be in 2..=10000 (got {p})")),
     };
-    let defaults = StepperConfig::default();
-    let st = &file.stepper;
-    let stepper = StepperConfig {
-        degree: match st.degree {
-            // In a world the beam is resolved for contact (bucklebot_sim::contact_degree).
-            None if file.world.is_some() => bucklebot_sim::contact_degree(body.force),
-            None => defaults.degree,
-            Some(d) if (4..=256).contains(&d) => d as usize,
-            Some(d) => return Err(format!("[stepper] degree must be in 4..=256 (got {d})")),
-        },
-        beam_drag: match st.beam_drag {
-            None => defaults.beam_drag,
-            Some(v) => non_negative("[stepper] beam_drag", v)?,
-        },
-        tol: match st.tol {
-            None => defaults.tol,
-            Some(v) => positive("[stepper] tol", v)?,
-        },
-        max_iter: match st.max_iter {
-            // In a world, the contact limit (bucklebot_sim::stepper::CONTACT_MAX_ITER).
-            None if file.world.is_some() => bucklebot_sim::stepper::CONTACT_MAX_ITER,
-            None => defaults.max_iter,
-            Some(m) if (1..=1000).contains(&m) => m as usize,
-            Some(m) => return Err(format!("[stepper] max_iter must be in 1..=1000 (got {m})")),
-        },
-        ..defaults
-    };
+    let stepper = stepper_config(&file.stepper, file.world.is_some(), body.force)?;
     let body_params = body_params(&file.microbot, body, bodies, force_ratio, &units)?;
     let plan = Plan {
         kind,
@@ -694,28 +665,183 @@ fn resolve(file: ScenarioFile, overrides: Overrides) -> Result<Plan, String> {
         trajectory_file: file_name("trajectory", out.trajectory, "trajectory.csv")?,
         frames_file: file_name("frames", out.frames, "frames.csv")?,
         summary_file: file_name("summary", out.summary, "summary.json")?,
-        world: match file.world {
-            Some(w) => {
-                finite("[world] center[0]", w.center[0])?;
-                finite("[world] center[1]", w.center[1])?;
-                finite("[world] rotation", w.rotation)?;
-                if w.file.trim().is_empty() {
-                    return Err("[world] file must name a world file".into());
-                }
-                Some(w)
-            }
-            None => None,
-        },
+        world: file.world.map(world_section).transpose()?,
         discs_file: file_name("discs", out.discs, "discs.csv")?,
+        max_output_gb: match out.max_output_gb {
+            None => DEFAULT_MAX_OUTPUT_GB,
+            Some(v) => positive("[output] max_output_gb", v)?,
+        },
+        stop_outside: run.stop_outside.map(|b| stop_box(b, length_scale)).transpose()?,
+        checkpoint_file: file_name("checkpoint", out.checkpoint, "checkpoint.json")?,
+        checkpoint_interval: match out.checkpoint_interval {
+            None => 0.1 * duration,
+            Some(v) => positive("[output] checkpoint_interval", v)? / t_scale,
+        },
     };
-    let names = [&plan.trajectory_file, &plan.frames_file, &plan.summary_file, &plan.discs_file];
-    for (i, a) in names.iter().enumerate() {
-        if names[i + 1..].contains(a) {
-            return Err("[output] trajectory, frames, summary and discs must be different files".into());
-        }
-    }
+    check_output_names(&plan)?;
     plan.system().validate().map_err(|e| e.to_string())?;
     Ok(plan)
+}
+
+/// `[world]`, checked (the file is loaded by [`crate::Scenario`], which knows its folder).
+fn world_section(w: WorldSection) -> Result<WorldSection, String> {
+    finite("[world] center[0]", w.center[0])?;
+    finite("[world] center[1]", w.center[1])?;
+    finite("[world] rotation", w.rotation)?;
+    if w.file.trim().is_empty() {
+        return Err("[world] file must name a world file".into());
+    }
+    Ok(w)
+}
+
+/// `[run] stop_outside`, checked and converted to ℓ (`length_scale`: ℓ per unit of the file).
+fn stop_box(b: BoxSection, length_scale: f64) -> Result<BoxSection, String> {
+    for (k, v) in [("min[0]", b.min[0]), ("min[1]", b.min[1]), ("max[0]", b.max[0]), ("max[1]", b.max[1])] {
+        finite(&format!("[run] stop_outside.{k}"), v)?;
+    }
+    if !(b.min[0] < b.max[0] && b.min[1] < b.max[1]) {
+        return Err("[run] stop_outside: min must be below and left of max".into());
+    }
+    let ls = length_scale;
+    Ok(BoxSection { min: [b.min[0] / ls, b.min[1] / ls], max: [b.max[0] / ls, b.max[1] / ls] })
+}
+
+/// `[system]`: the number of microbots and microbot 1's force ratio.
+fn system_counts(system: &SystemSection) -> Result<(usize, f64), String> {
+    let kind = system.kind;
+    let bodies = match (kind, system.n) {
+        (Kind::Chain, Some(n)) if (2..=MAX_CHAIN as i64).contains(&n) => n as usize,
+        (Kind::Chain, Some(n)) => return Err(format!("[system] n must be in 2..={MAX_CHAIN} (got {n})")),
+        (Kind::Chain, None) => {
+            return Err("[system] n (number of microbots) is required for kind = \"chain\"".into())
+        }
+        (_, Some(_)) => {
+            return Err(format!("[system] n applies only to kind = \"chain\", not \"{}\"", kind.name()))
+        }
+        (Kind::Single | Kind::Tail, None) => 1,
+        (Kind::Bucklebot, None) => 2,
+    };
+    let force_ratio = match (kind, system.force_ratio) {
+        (_, None) => 1.0,
+        (Kind::Bucklebot, Some(r)) if r.is_finite() && r > 0.0 => r,
+        (Kind::Bucklebot, Some(r)) => {
+            return Err(format!("[system] force_ratio must be finite and > 0 (got {r})"))
+        }
+        (_, Some(_)) => {
+            return Err(format!(
+                "[system] force_ratio applies only to kind = \"bucklebot\", not \"{}\"",
+                kind.name()
+            ))
+        }
+    };
+    Ok((bodies, force_ratio))
+}
+
+/// Frame times in the file's unit: `frame_times` and every `frame_interval`, sorted, merged
+/// within 1e-9 of a step `dt_user`.
+fn frame_times_user(
+    out: &OutputSection,
+    duration_user: f64,
+    dt_user: f64,
+    unit: &str,
+) -> Result<Vec<f64>, String> {
+    let mut frames_user = Vec::new();
+    for &t in &out.frame_times {
+        let t = non_negative("[output] frame_times entries", t)?;
+        if t > duration_user * (1.0 + 1e-12) {
+            return Err(format!(
+                "[output] frame_times: {t} {unit} is after the end of the run ({duration_user} {unit})"
+            ));
+        }
+        frames_user.push(t.min(duration_user));
+    }
+    if let Some(every) = out.frame_interval {
+        let every = positive("[output] frame_interval", every)?;
+        let count = (duration_user / every * (1.0 + 1e-12)).floor();
+        if count + 1.0 > MAX_FRAMES as f64 {
+            return Err(format!("[output] frame_interval gives more than {MAX_FRAMES} frames"));
+        }
+        frames_user.extend((0..=count as usize).map(|k| (k as f64 * every).min(duration_user)));
+    }
+    frames_user.sort_by(f64::total_cmp);
+    frames_user.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * dt_user);
+    if frames_user.len() > MAX_FRAMES {
+        return Err(format!("at most {MAX_FRAMES} frames (got {})", frames_user.len()));
+    }
+    Ok(frames_user)
+}
+
+/// `[stepper]` over the defaults (in a world: the contact degree and iteration limit).
+fn stepper_config(st: &StepperSection, world: bool, force: f64) -> Result<StepperConfig, String> {
+    let defaults = StepperConfig::default();
+    Ok(StepperConfig {
+        degree: match st.degree {
+            // In a world the beam is resolved for contact (bucklebot_sim::contact_degree).
+            None if world => bucklebot_sim::contact_degree(force),
+            None => defaults.degree,
+            Some(d) if (4..=256).contains(&d) => d as usize,
+            Some(d) => return Err(format!("[stepper] degree must be in 4..=256 (got {d})")),
+        },
+        beam_drag: match st.beam_drag {
+            None => defaults.beam_drag,
+            Some(v) => non_negative("[stepper] beam_drag", v)?,
+        },
+        tol: match st.tol {
+            None => defaults.tol,
+            Some(v) => positive("[stepper] tol", v)?,
+        },
+        max_iter: match st.max_iter {
+            // In a world, the contact limit (bucklebot_sim::stepper::CONTACT_MAX_ITER).
+            None if world => bucklebot_sim::stepper::CONTACT_MAX_ITER,
+            None => defaults.max_iter,
+            Some(m) if (1..=1000).contains(&m) => m as usize,
+            Some(m) => return Err(format!("[stepper] max_iter must be in 1..=1000 (got {m})")),
+        },
+        ..defaults
+    })
+}
+
+/// Every file a job writes: each run's trajectory, frames and discs (with the run number once
+/// there are several runs) and the summary with its temporary file.
+pub fn output_files(plan: &Plan) -> Vec<(String, &'static str)> {
+    let mut names = Vec::with_capacity(3 * plan.runs + 2);
+    for run in 0..plan.runs {
+        names.push((run_file_name(&plan.trajectory_file, run, plan.runs), "trajectory"));
+        names.push((run_file_name(&plan.frames_file, run, plan.runs), "frames"));
+        names.push((run_file_name(&plan.discs_file, run, plan.runs), "discs"));
+        let checkpoint = run_file_name(&plan.checkpoint_file, run, plan.runs);
+        names.push((crate::output::temporary(&checkpoint), "checkpoint's temporary file"));
+        names.push((checkpoint, "checkpoint"));
+    }
+    names.push((plan.summary_file.clone(), "summary"));
+    names.push((crate::output::temporary(&plan.summary_file), "summary's temporary file"));
+    names
+}
+
+/// No two output files may have the same name once the run numbers are added: `a.csv` as the
+/// trajectory and `a_run0.csv` as the summary of two runs would overwrite each other.
+fn check_output_names(plan: &Plan) -> Result<(), String> {
+    let mut seen = std::collections::HashMap::new();
+    for (name, what) in output_files(plan) {
+        if let Some(other) = seen.insert(name.clone(), what) {
+            return Err(format!(
+                "[output]: the {other} and the {what} would both be written to {name:?} (with runs = {}); choose different trajectory, frames, discs and summary names",
+                plan.runs
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// `name` for run `run` of `runs`: unchanged for one run, else `stem_run<k>.ext`.
+pub fn run_file_name(name: &str, run: usize, runs: usize) -> String {
+    if runs == 1 {
+        return name.to_string();
+    }
+    match name.rfind('.') {
+        Some(i) if i > 0 => format!("{}_run{run}{}", &name[..i], &name[i..]),
+        _ => format!("{name}_run{run}"),
+    }
 }
 
 /// Each microbot's parameters: the scenario's microbot, microbot 1's force times `force_ratio`,
@@ -875,7 +1001,7 @@ mod tests {
     fn err(text: &str) -> String {
         match parse("s.toml", text, Overrides::default()) {
             Ok(plan) => panic!("expected an error, got {plan:?}"),
-            Err((message, _)) => message,
+            Err(e) => e.to_string(),
         }
     }
 
@@ -883,7 +1009,7 @@ mod tests {
     fn minimal_file_takes_the_defaults() {
         let plan = match parse("s.toml", MINIMAL, Overrides::default()) {
             Ok(p) => p,
-            Err((m, _)) => panic!("{m}"),
+            Err(e) => panic!("{e}"),
         };
         assert_eq!(plan.bodies, 2);
         assert!((plan.dt - 0.02 / 40.0).abs() < 1e-15);

@@ -25,6 +25,8 @@ pub struct RowWriter {
     block: String,
     pending: usize,
     last_write: Instant,
+    /// Bytes on disk (the header included; pending rows excluded).
+    written: u64,
     /// Rows written or pending (the header excluded).
     pub rows: usize,
 }
@@ -33,15 +35,51 @@ impl RowWriter {
     /// Creates (truncates) `path` and writes `header` at once.
     pub fn create(path: &Path, header: &str) -> std::io::Result<Self> {
         let mut file = File::create(path)?;
-        file.write_all(format!("{header}\n").as_bytes())?;
+        let header = format!("{header}\n");
+        file.write_all(header.as_bytes())?;
         Ok(Self {
             path: path.to_path_buf(),
             file,
             block: String::new(),
             pending: 0,
             last_write: Instant::now(),
+            written: header.len() as u64,
             rows: 0,
         })
+    }
+
+    /// Opens `path` to go on where a checkpoint left it: cut back to its first `bytes` bytes
+    /// (what was on disk at the checkpoint, [`RowWriter::flush_all`]) holding `rows` rows.
+    /// Errors if the file is shorter than that (it is not the file the checkpoint saw).
+    pub fn reopen(path: &Path, bytes: u64, rows: usize) -> std::io::Result<Self> {
+        let file = std::fs::OpenOptions::new().write(true).open(path)?;
+        let len = file.metadata()?.len();
+        if len < bytes {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!("it has {len} bytes, fewer than the {bytes} the checkpoint wrote"),
+            ));
+        }
+        file.set_len(bytes)?;
+        let mut file = file;
+        std::io::Seek::seek(&mut file, std::io::SeekFrom::End(0))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            file,
+            block: String::new(),
+            pending: 0,
+            last_write: Instant::now(),
+            written: bytes,
+            rows,
+        })
+    }
+
+    /// Writes the pending rows, syncs the file, and returns its length in bytes (for a
+    /// checkpoint).
+    pub fn flush_all(&mut self) -> std::io::Result<u64> {
+        self.flush()?;
+        self.file.sync_data()?;
+        Ok(self.written)
     }
 
     /// The file's path.
@@ -73,6 +111,7 @@ impl RowWriter {
     pub fn flush(&mut self) -> std::io::Result<()> {
         if !self.block.is_empty() {
             self.file.write_all(self.block.as_bytes())?;
+            self.written += self.block.len() as u64;
             self.block.clear();
         }
         self.pending = 0;
@@ -88,7 +127,22 @@ impl RowWriter {
     }
 }
 
-/// Writes `contents` to `path` through `path.tmp` and a rename.
+/// The temporary file [`write_atomic`] writes `name` through.
+pub fn temporary(name: &str) -> String {
+    format!("{name}.tmp")
+}
+
+/// Shortest round-trip decimal, in exponent form when it would be very long.
+pub fn number(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 || (1e-4..1e15).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// Writes `contents` to `path` through `path.tmp` ([`temporary`]) and a rename.
 pub fn write_atomic(path: &Path, contents: &str) -> std::io::Result<()> {
     let mut tmp = path.as_os_str().to_os_string();
     tmp.push(".tmp");

@@ -1,0 +1,1167 @@
+//! Running a scenario ([`Scenario::run`]): writes, in the output folder,
+//!
+//! * the trajectory CSV (one row per sample time: time, each body's x, y, angle, the center of
+//!   mass, the bending angle of each beam where it applies, V/V_f), in s and mm when the scenario
+//!   is physical, T_o and ℓ when dimensionless, with the unit in each column name;
+//! * the frames CSV (beam centerlines at the frame times: frame, time, beam, s, x, y, θ);
+//! * the discs CSV (disc centres at the frame times), with a world that has discs;
+//! * `summary.json` (parameters, groups, T_o, steps, wall time, seed, status and `interrupted`),
+//!   written at the start with `"status": "running"` and rewritten at the end.
+//!
+//! Rows reach the files in blocks of whole lines ([`crate::output::RowWriter`]). Setting
+//! [`RunControl::stop`] stops every run at its next check (every [`CHUNK_STEPS`] steps of `dt`),
+//! writes what is pending and marks the summary `interrupted`, with each run's time reached.
+//! Several runs go in parallel on rayon's pool; each draws from its own streams (seed, run) and
+//! writes its own files, so the files do not depend on the number of threads.
+
+use crate::error::{Result, ScenarioError};
+use crate::file::{output_files, run_file_name, Initial, Kind, Plan, Units};
+use crate::output::{number, write_atomic, RowWriter};
+use crate::{Placed, Scenario};
+use bucklebot_elastica::BeamSpec;
+use bucklebot_microbot::{Groups, MicrobotSpec, Pose};
+use bucklebot_sim::control::{advance_controlled, ControlStats};
+use bucklebot_sim::observables::{beam_shape, center_of_mass, center_velocity, wrap_angle};
+use bucklebot_sim::{release, tail, BodyParams, SimError, State, Stepper, StepperCheckpoint, StepperConfig};
+use nalgebra::Vector2;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+use std::fmt::Write as _;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// Steps of `dt` between two checks of [`RunControl::stop`] and progress reports.
+pub const CHUNK_STEPS: f64 = 16.0;
+
+/// What [`Scenario::run`] does with an output folder that already holds files.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Existing {
+    /// Refuse it (the default): old files beside new ones would mix two jobs.
+    #[default]
+    Refuse,
+    /// Delete the files an earlier job with this scenario's output names wrote (any number of
+    /// runs), then run; other files are left alone.
+    Overwrite,
+}
+
+/// How a job is watched and stopped.
+#[derive(Default)]
+pub struct RunControl<'a> {
+    /// When set (e.g. by a signal handler), every run stops at its next check; the files stay
+    /// valid and the summary says `interrupted`.
+    pub stop: Option<&'a AtomicBool>,
+    /// Called from a run's thread after every chunk of steps with the run's number and the
+    /// fraction of its duration done (1 when it ends, however it ends).
+    pub progress: Option<&'a (dyn Fn(usize, f64) + Sync)>,
+    /// A non-empty output folder.
+    pub existing: Existing,
+}
+
+impl std::fmt::Debug for RunControl<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RunControl")
+            .field("stop", &self.stop)
+            .field("progress", &self.progress.map(|_| "Fn(usize, f64)"))
+            .field("existing", &self.existing)
+            .finish()
+    }
+}
+
+impl RunControl<'_> {
+    fn stopped(&self) -> bool {
+        self.stop.is_some_and(|s| s.load(Ordering::Relaxed))
+    }
+
+    fn report(&self, run: usize, fraction: f64) {
+        if let Some(f) = self.progress {
+            f(run, fraction);
+        }
+    }
+}
+
+/// Reads `null` (how serde_json writes NaN) as NaN.
+fn nan_for_null<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+/// The state of a job or of one run (in summary.json, lower case).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    /// Started, not ended (the summary written at the start).
+    Running,
+    /// Reached the end of its duration.
+    Finished,
+    /// Stopped by [`RunControl::stop`]; its files are valid up to its `time_reached`.
+    Interrupted,
+    /// A step failed (the error says why); its files are valid up to its `time_reached`.
+    Failed,
+}
+
+impl Scenario {
+    /// Runs the scenario into `dir` (created if missing). Bad parameters and a start inside an
+    /// obstacle are found before any file is written; a non-empty `dir` is refused unless
+    /// `control.existing` is [`Existing::Overwrite`]. Returns the summary also written as
+    /// summary.json: a run that failed or was interrupted is `Ok` with that status (see
+    /// [`Summary::failure`]); `Err` means the job could not start or its summary could not be
+    /// written. Every run writes a checkpoint every `[output] checkpoint_interval` and when it
+    /// is stopped, from which [`Scenario::resume`] goes on; the checkpoints are deleted once every
+    /// run has finished.
+    pub fn run(&self, dir: &Path, control: &RunControl) -> Result<Summary> {
+        self.check_start()?;
+        prepare_folder(&self.plan, dir, control.existing)?;
+        self.run_job(dir, control, (0..self.plan.runs).map(|_| None).collect())
+    }
+
+    /// Goes on with a job that [`Scenario::run`] started in `dir` and that was interrupted (or
+    /// killed: then from each run's last periodic checkpoint, and from the start for a run that
+    /// has none). The finished files are byte for byte those of an uninterrupted run (the wall
+    /// time in summary.json excepted). Refused if `dir` holds no summary of this scenario, if the
+    /// job already finished, or if a checkpoint belongs to another scenario (or another duration
+    /// or seed).
+    pub fn resume(&self, dir: &Path, control: &RunControl) -> Result<Summary> {
+        let plan = &self.plan;
+        let output = |path: &Path, reason: String| ScenarioError::Output { path: path.to_path_buf(), reason };
+        let summary_path = dir.join(&plan.summary_file);
+        let text = std::fs::read_to_string(&summary_path)
+            .map_err(|e| output(&summary_path, format!("nothing to resume: {e}")))?;
+        let old: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| output(&summary_path, format!("not a summary: {e}")))?;
+        if old["status"].as_str() == Some("finished") {
+            return Err(output(&summary_path, "the job already finished: nothing to resume".into()));
+        }
+        let fingerprint = plan.fingerprint();
+        let mut resume = Vec::with_capacity(plan.runs);
+        for run in 0..plan.runs {
+            let path = dir.join(run_file_name(&plan.checkpoint_file, run, plan.runs));
+            let checkpoint = match std::fs::read_to_string(&path) {
+                Ok(text) => {
+                    let c: RunCheckpoint = serde_json::from_str(&text)
+                        .map_err(|e| output(&path, format!("not a checkpoint of this version: {e}")))?;
+                    if c.plan != fingerprint || c.run != run {
+                        return Err(output(
+                            &path,
+                            "is the checkpoint of another scenario (or of another duration or seed); resume with the scenario, duration and seed that started the job".into(),
+                        ));
+                    }
+                    Some(c)
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+                Err(e) => return Err(output(&path, format!("cannot read the checkpoint: {e}"))),
+            };
+            resume.push(checkpoint);
+        }
+        self.check_start()?;
+        self.run_job(dir, control, resume)
+    }
+
+    /// One stepper and initial state up front, so that a bad parameter is an input error before
+    /// any file is written.
+    fn check_start(&self) -> Result<()> {
+        let world = self.world.as_ref();
+        let mut probe = new_stepper(&self.plan, 0, world).map_err(setup)?;
+        let start = initial_state(&self.plan, &mut probe, world).map_err(setup)?;
+        if world.is_some() {
+            probe.check_overlaps(&start).map_err(|source| ScenarioError::Setup {
+                context: format!("{}: [world]", self.name),
+                source: Box::new(source),
+                hint: " (lengths in ℓ; move [world] center or rotation)".into(),
+            })?;
+        }
+        Ok(())
+    }
+
+    fn run_job(
+        &self,
+        dir: &Path,
+        control: &RunControl,
+        resume: Vec<Option<RunCheckpoint>>,
+    ) -> Result<Summary> {
+        let started = Instant::now();
+        let plan = &self.plan;
+        let job = Job { plan, dir, control, world: self.world.as_ref(), fingerprint: plan.fingerprint() };
+        let summary_path = dir.join(&plan.summary_file);
+        let mut summary = Summary::new(plan, &self.name);
+        write_summary(&summary_path, &summary)?;
+        let reports: Vec<RunReport> = if plan.runs == 1 {
+            resume.into_iter().map(|r| run_one(&job, 0, r)).collect()
+        } else {
+            resume.into_par_iter().enumerate().map(|(k, r)| run_one(&job, k, r)).collect()
+        };
+        let failed = reports.iter().any(|r| r.status == Status::Failed);
+        let was_interrupted = reports.iter().any(|r| r.status == Status::Interrupted);
+        summary.status = if failed {
+            Status::Failed
+        } else if was_interrupted {
+            Status::Interrupted
+        } else {
+            Status::Finished
+        };
+        summary.interrupted = was_interrupted;
+        summary.error = reports.iter().find_map(|r| r.error.clone());
+        summary.wall_time_s = started.elapsed().as_secs_f64();
+        summary.steps = reports.iter().map(|r| r.steps).sum();
+        summary.run_reports = reports;
+        if summary.status == Status::Finished {
+            for run in 0..plan.runs {
+                let path = job.checkpoint_path(run);
+                match std::fs::remove_file(&path) {
+                    Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                        return Err(ScenarioError::Output {
+                            path,
+                            reason: format!("cannot remove the finished run's checkpoint: {e}"),
+                        })
+                    }
+                    _ => {}
+                }
+            }
+        }
+        write_summary(&summary_path, &summary)?;
+        Ok(summary)
+    }
+}
+
+/// A simulator error while the job is set up.
+fn setup(source: SimError) -> ScenarioError {
+    ScenarioError::Setup { context: String::new(), source: Box::new(source), hint: String::new() }
+}
+
+/// Makes `dir` ready: created if missing (an input error if it cannot be), refused if it holds
+/// files unless `existing` says to overwrite, in which case this scenario's output files (of
+/// any number of runs) are deleted first.
+fn prepare_folder(plan: &Plan, dir: &Path, existing: Existing) -> Result<()> {
+    let output = |reason: String| ScenarioError::Output { path: dir.to_path_buf(), reason };
+    if dir.exists() && !dir.is_dir() {
+        return Err(output("is not a folder".into()));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| output(format!("cannot create the output folder: {e}")))?;
+    let entries: Vec<String> = std::fs::read_dir(dir)
+        .map_err(|e| output(format!("cannot list the output folder: {e}")))?
+        .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
+        .collect();
+    if entries.is_empty() {
+        return Ok(());
+    }
+    match existing {
+        Existing::Refuse => {
+            let mut shown: Vec<&str> = entries.iter().map(String::as_str).collect();
+            shown.sort_unstable();
+            let more =
+                if shown.len() > 3 { format!(", … ({} in all)", shown.len()) } else { String::new() };
+            shown.truncate(3);
+            Err(output(format!(
+                "the output folder is not empty ({}{more}); choose an empty or new folder, or overwrite it (bucklebot simulate --overwrite)",
+                shown.join(", ")
+            )))
+        }
+        Existing::Overwrite => {
+            for name in entries.iter().filter(|name| owned(plan, name)) {
+                let path = dir.join(name);
+                std::fs::remove_file(&path).map_err(|e| ScenarioError::Output {
+                    path: path.clone(),
+                    reason: format!("cannot remove the old output file: {e}"),
+                })?;
+            }
+            Ok(())
+        }
+    }
+}
+
+/// Whether `name` is one of the files a job with `plan`'s output names writes, with any number
+/// of runs: `trajectory.csv` or `trajectory_run<k>.csv`, likewise frames and discs, the summary
+/// and its temporary file.
+fn owned(plan: &Plan, name: &str) -> bool {
+    let single = Plan { runs: 1, ..plan.clone() };
+    if output_files(&single).iter().any(|(n, _)| n == name) {
+        return true;
+    }
+    let files = [&plan.trajectory_file, &plan.frames_file, &plan.discs_file, &plan.checkpoint_file];
+    let name = name
+        .strip_suffix(".tmp")
+        .filter(|_| {
+            name.starts_with(
+                &plan.checkpoint_file
+                    [..plan.checkpoint_file.rfind('.').unwrap_or(plan.checkpoint_file.len())],
+            )
+        })
+        .unwrap_or(name);
+    files.iter().any(|file| {
+        let (stem, ext) = match file.rfind('.') {
+            Some(i) if i > 0 => (&file[..i], &file[i..]),
+            _ => (file.as_str(), ""),
+        };
+        name.strip_prefix(stem)
+            .and_then(|rest| rest.strip_prefix("_run"))
+            .and_then(|rest| rest.strip_suffix(ext))
+            .is_some_and(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()))
+    })
+}
+
+fn write_summary(path: &Path, summary: &Summary) -> Result<()> {
+    let text = serde_json::to_string_pretty(summary)?;
+    write_atomic(path, &(text + "\n"))
+        .map_err(|source| ScenarioError::Write { path: path.to_path_buf(), source })
+}
+
+fn new_stepper(plan: &Plan, run: usize, world: Option<&Placed>) -> Result<Stepper, SimError> {
+    let noise = plan.noise.then_some((plan.seed, run as u64));
+    let stepper = Stepper::new(plan.system(), plan.stepper, noise)?;
+    Ok(match world {
+        Some(w) => stepper.with_environment(w.env.clone()),
+        None => stepper,
+    })
+}
+
+/// The initial state of the plan's system, placed in the world if there is one.
+fn initial_state(plan: &Plan, stepper: &mut Stepper, world: Option<&Placed>) -> Result<State, SimError> {
+    let state = base_state(plan, stepper)?;
+    Ok(match world {
+        Some(w) => {
+            let com = center_of_mass(&state);
+            stepper.adopt(state.transformed(com, w.rotation, w.center - com))
+        }
+        None => state,
+    })
+}
+
+/// The initial state of the plan's system, in free space.
+fn base_state(plan: &Plan, stepper: &mut Stepper) -> Result<State, SimError> {
+    match (plan.kind, plan.initial) {
+        (Kind::Bucklebot, Initial::Tilt(tilt)) => release::release_state(stepper, tilt),
+        (Kind::Bucklebot, Initial::Settled) => {
+            // The noise-free steady arch (30 ℓ/V_f of free travel from a release), travelling +y.
+            let quiet = BodyParams { rot_diffusion: 0.0, trans_diffusion: 0.0, ..plan.body };
+            let settled = bucklebot_sim::launch::settled_bucklebot(
+                quiet,
+                *stepper.config(),
+                30.0,
+                Vector2::zeros(),
+                0.5 * PI,
+            )?;
+            Ok(stepper.adopt(settled))
+        }
+        (Kind::Tail, Initial::Alpha(alpha)) => tail::initial_state(stepper, alpha),
+        (Kind::Chain, Initial::Tilt(tilt)) => {
+            let poses = chain_poses(plan.bodies, plan.body.lambda, tilt);
+            stepper.initial_state(poses)
+        }
+        (_, Initial::Angle(angle)) => {
+            stepper.initial_state(vec![Pose { position: Vector2::zeros(), angle }; plan.bodies])
+        }
+        _ => Err(SimError::InvalidParameter {
+            name: "initial",
+            value: f64::NAN,
+            reason: "does not match the kind of system",
+        }),
+    }
+}
+
+/// Poses of an `n`-chain: beam k joins the collars of microbots k and k + 1 (the sim clamps
+/// both ends of a beam in the front collars). The end microbots are tilted by `tilt` from the
+/// chain's axis (ψ₀ = tilt, ψ_{n−1} = π − tilt, as the bucklebot release), the middle ones face
+/// +y (ψ = π/2), and every beam is the circular arc θ(s) linear between its clamp angles (the
+/// shape `Stepper::initial_state` gives), so the collars sit exactly at the arcs' ends. For
+/// n = 2 this is the bucklebot release state.
+pub fn chain_poses(n: usize, lambda: f64, tilt: f64) -> Vec<Pose> {
+    let angles: Vec<f64> = (0..n)
+        .map(|k| match k {
+            0 => tilt,
+            k if k + 1 == n => PI - tilt,
+            _ => 0.5 * PI,
+        })
+        .collect();
+    let heading = |a: f64| Vector2::new(a.cos(), a.sin());
+    let mut collar = Vector2::zeros();
+    let mut poses = Vec::with_capacity(n);
+    for k in 0..n {
+        if k > 0 {
+            let (a, b) = (angles[k - 1], angles[k] - PI);
+            let turn = b - a;
+            collar += if turn.abs() < 1e-12 {
+                heading(a)
+            } else {
+                Vector2::new((b.sin() - a.sin()) / turn, (a.cos() - b.cos()) / turn)
+            };
+        }
+        poses.push(Pose { position: collar - 0.5 * lambda * heading(angles[k]), angle: angles[k] });
+    }
+    poses
+}
+
+/// Bending angle of beam `b` of the plan (between the bodies it joins): the mean angle of the
+/// two clamps from the chord of the body centers, as `observables::bending_angle`.
+fn bending_angle(state: &State, a: usize, b: usize) -> f64 {
+    let (p, q) = (&state.poses[a], &state.poses[b]);
+    let chord = q.position - p.position;
+    let phi = chord.y.atan2(chord.x);
+    0.5 * (wrap_angle(p.angle - phi) + wrap_angle(PI - (q.angle - phi)))
+}
+
+/// The trajectory header.
+fn trajectory_header(plan: &Plan) -> String {
+    let (tu, lu) = (plan.units.time_unit(), plan.units.length_unit());
+    let mut h = format!("time_{tu}");
+    for i in 0..plan.bodies {
+        let _ = write!(h, ",x{i}_{lu},y{i}_{lu},angle{i}_rad");
+    }
+    let _ = write!(h, ",com_x_{lu},com_y_{lu}");
+    match plan.kind {
+        Kind::Bucklebot => h.push_str(",psi_rad"),
+        Kind::Chain => {
+            for k in 0..plan.beams() {
+                let _ = write!(h, ",psi{k}_rad");
+            }
+        }
+        Kind::Single | Kind::Tail => {}
+    }
+    h.push_str(",v_over_vf");
+    h
+}
+
+fn trajectory_row(plan: &Plan, state: &State, time_user: f64) -> String {
+    let ls = plan.units.length_scale();
+    let mut row = number(time_user);
+    for pose in &state.poses {
+        let _ = write!(
+            row,
+            ",{},{},{}",
+            number(pose.position.x * ls),
+            number(pose.position.y * ls),
+            number(pose.angle)
+        );
+    }
+    let com = center_of_mass(state);
+    let _ = write!(row, ",{},{}", number(com.x * ls), number(com.y * ls));
+    match plan.kind {
+        Kind::Bucklebot | Kind::Chain => {
+            for k in 0..plan.beams() {
+                let _ = write!(row, ",{}", number(bending_angle(state, k, k + 1)));
+            }
+        }
+        Kind::Single | Kind::Tail => {}
+    }
+    let v = if plan.body.force > 0.0 { center_velocity(state).norm() / plan.body.force } else { 0.0 };
+    let _ = write!(row, ",{}", number(v));
+    row
+}
+
+fn frames_header(plan: &Plan) -> String {
+    let (tu, lu) = (plan.units.time_unit(), plan.units.length_unit());
+    format!("frame,time_{tu},beam,s_{lu},x_{lu},y_{lu},theta_rad")
+}
+
+/// One point in time where the run stops to write.
+#[derive(Debug, Clone, Copy)]
+struct Event {
+    /// T_o.
+    time: f64,
+    /// The same in the scenario's unit, as written in the files.
+    time_user: f64,
+    /// Write a trajectory row.
+    sample: bool,
+    /// Write this frame.
+    frame: Option<usize>,
+}
+
+/// Sample times k·Δ (k ≥ 0, and the end of the run) merged with the frame times, computed in
+/// the scenario's unit (so that the files show 0.01 s, not 0.009999…) and converted to T_o.
+fn events(plan: &Plan) -> Vec<Event> {
+    let ts = plan.units.time_scale();
+    let (duration, every) = (plan.duration_user, plan.sample_interval_user);
+    let tol = 1e-9 * plan.dt.min(plan.sample_interval) * ts;
+    let event = |time_user: f64, sample: bool, frame: Option<usize>| Event {
+        time: if time_user >= duration { plan.duration } else { time_user / ts },
+        time_user,
+        sample,
+        frame,
+    };
+    let count = (duration / every * (1.0 + 1e-12)).floor() as usize;
+    let mut events: Vec<Event> =
+        (0..=count).map(|k| event((k as f64 * every).min(duration), true, None)).collect();
+    if events.last().is_some_and(|e| duration - e.time_user > tol) {
+        events.push(event(duration, true, None));
+    }
+    for (f, &time_user) in plan.frame_times_user.iter().enumerate() {
+        match events.iter_mut().find(|e| (e.time_user - time_user).abs() <= tol && e.frame.is_none()) {
+            Some(e) => e.frame = Some(f),
+            None => events.push(event(time_user, false, Some(f))),
+        }
+    }
+    events.sort_by(|a, b| a.time.total_cmp(&b.time));
+    events
+}
+
+/// What one run did (in summary.json).
+#[derive(Debug, Serialize, Deserialize)]
+pub struct RunReport {
+    /// The run's number (its noise streams are (seed, run)).
+    pub run: usize,
+    /// finished | interrupted | failed.
+    pub status: Status,
+    /// Steps taken.
+    pub steps: usize,
+    /// Noisy steps whose Newton solve failed and that were redone as two half steps.
+    pub retried_steps: usize,
+    /// Newton iterations over all steps.
+    pub newton_iterations: usize,
+    /// Time of the last trajectory row (or frame) written, in the scenario's unit.
+    pub time_reached: f64,
+    /// Trajectory rows written.
+    pub rows: usize,
+    /// Frames written.
+    pub frames: usize,
+    /// Steps the contact checks rejected and redid smaller (with a `[world]`).
+    pub contact_rejections: usize,
+    /// Converged steps rejected as far roots (a beam crumpled in one step) and redone smaller.
+    pub far_roots: usize,
+    /// Fraction of the steps that were split (`retried_steps / steps`).
+    pub split_fraction: f64,
+    /// Median Newton iterations of the accepted solves (NaN, `null` in JSON, for none).
+    #[serde(deserialize_with = "nan_for_null")]
+    pub median_newton_iterations: f64,
+    /// Accepted solves by Newton iterations (entry k: solves that took k iterations).
+    pub newton_iteration_counts: Vec<u64>,
+    /// For a failed run: the state where the stepper gave up (dimensionless: lengths in ℓ, time
+    /// in T_o), to reproduce it; after splits, possibly part way through the step.
+    pub last_state: Option<State>,
+    /// The trajectory file's name.
+    pub trajectory: String,
+    /// The frames file's name, if frames are written.
+    pub frames_file: Option<String>,
+    /// The discs file's name, if discs are written.
+    pub discs_file: Option<String>,
+    /// Why the run failed.
+    pub error: Option<String>,
+    /// What the error and growth control of the step did (noise-free runs in free space).
+    pub control: Option<ControlStats>,
+    /// Time (scenario's unit) the run ended at because its centre of mass left `[run]
+    /// stop_outside`; `null` if it did not.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stopped_outside: Option<f64>,
+    /// The failure itself, with its cause.
+    #[serde(skip)]
+    pub failure: Option<ScenarioError>,
+}
+
+impl Summary {
+    /// The first failed run's error, if a run failed.
+    pub fn failure(&self) -> Option<&ScenarioError> {
+        self.run_reports.iter().find_map(|r| r.failure.as_ref())
+    }
+}
+
+/// Runs number `run` of the plan and writes its files; never panics, reports its failure.
+/// With `resume`, the run goes on from that checkpoint (or, if it had ended, keeps its report).
+fn run_one(job: &Job, run: usize, resume: Option<RunCheckpoint>) -> RunReport {
+    let plan = job.plan;
+    if let Some(ended) = resume.as_ref().filter(|c| c.ended) {
+        job.control.report(run, 1.0);
+        return ended.report.clone_without_failure();
+    }
+    let has_discs = job.world.is_some_and(|w| !w.env.world().discs.is_empty());
+    let frames = !plan.frame_times.is_empty();
+    let mut report = RunReport {
+        run,
+        status: Status::Finished,
+        steps: 0,
+        retried_steps: 0,
+        newton_iterations: 0,
+        time_reached: 0.0,
+        rows: 0,
+        frames: 0,
+        contact_rejections: 0,
+        far_roots: 0,
+        split_fraction: 0.0,
+        median_newton_iterations: f64::NAN,
+        newton_iteration_counts: Vec::new(),
+        last_state: None,
+        trajectory: run_file_name(&plan.trajectory_file, run, plan.runs),
+        frames_file: (plan.beams() > 0 && frames).then(|| run_file_name(&plan.frames_file, run, plan.runs)),
+        discs_file: (has_discs && frames).then(|| run_file_name(&plan.discs_file, run, plan.runs)),
+        error: None,
+        control: None,
+        stopped_outside: None,
+        failure: None,
+    };
+    let mut stepper = None;
+    let mut cursor = Cursor { next_event: 0, step: plan.dt, next_checkpoint: plan.checkpoint_interval };
+    let result = execute(job, run, &mut report, &mut stepper, &mut cursor, resume);
+    if let Some(stepper) = &stepper {
+        report.take_stats(stepper);
+    }
+    if let Err(failure) = result {
+        let failure = match (failure, plan.units.t_overdamped_s()) {
+            // The simulator's messages give times in T_o.
+            (ScenarioError::Run { source, .. }, Some(t_o)) => {
+                ScenarioError::Run { source, note: format!(" (times in T_o = {} s)", number(t_o)) }
+            }
+            (other, _) => other,
+        };
+        report.status = Status::Failed;
+        report.error = Some(failure.to_string());
+        report.failure = Some(failure);
+    } else if report.time_reached < plan.duration_user * (1.0 - 1e-12) && report.stopped_outside.is_none() {
+        report.status = Status::Interrupted;
+    }
+    if report.status != Status::Interrupted {
+        // The run ended: a resumed job keeps its report as it is.
+        if let Some(stepper) = &stepper {
+            let _ = job.save_ended(run, &report, stepper, &cursor);
+        }
+    }
+    job.control.report(run, 1.0);
+    report
+}
+
+impl RunReport {
+    fn take_stats(&mut self, stepper: &Stepper) {
+        self.contact_rejections = stepper.contact_rejections();
+        self.far_roots = stepper.far_roots();
+        self.steps = stepper.steps;
+        self.newton_iterations = stepper.stats.iterations;
+        self.median_newton_iterations = stepper.median_iterations();
+        self.newton_iteration_counts = stepper.iteration_counts().to_vec();
+        self.split_fraction =
+            if stepper.steps > 0 { stepper.bridged_steps() as f64 / stepper.steps as f64 } else { 0.0 };
+    }
+
+    /// The report without its `failure` (kept as `error`, its text): what a checkpoint holds.
+    fn clone_without_failure(&self) -> Self {
+        Self {
+            run: self.run,
+            status: self.status,
+            steps: self.steps,
+            retried_steps: self.retried_steps,
+            newton_iterations: self.newton_iterations,
+            time_reached: self.time_reached,
+            rows: self.rows,
+            frames: self.frames,
+            contact_rejections: self.contact_rejections,
+            far_roots: self.far_roots,
+            split_fraction: self.split_fraction,
+            median_newton_iterations: self.median_newton_iterations,
+            newton_iteration_counts: self.newton_iteration_counts.clone(),
+            last_state: self.last_state.clone(),
+            trajectory: self.trajectory.clone(),
+            frames_file: self.frames_file.clone(),
+            discs_file: self.discs_file.clone(),
+            error: self.error.clone(),
+            control: self.control,
+            stopped_outside: self.stopped_outside,
+            failure: None,
+        }
+    }
+}
+
+/// Where a run stands in its event list.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+struct Cursor {
+    /// Index of the next event to reach.
+    next_event: usize,
+    /// The controlled step's size, carried from chunk to chunk.
+    step: f64,
+    /// Time (T_o) from which the next periodic checkpoint is written.
+    next_checkpoint: f64,
+}
+
+/// A run's checkpoint file (JSON): everything needed to go on exactly as the run would have.
+#[derive(Debug, Serialize, Deserialize)]
+pub(crate) struct RunCheckpoint {
+    /// The crate version that wrote it.
+    version: String,
+    /// Fingerprint of the plan ([`Plan::fingerprint`]): another scenario's checkpoint is refused.
+    plan: String,
+    run: usize,
+    /// The run ended (finished or failed): `report` is final.
+    ended: bool,
+    cursor: Cursor,
+    /// The state (`None` once the run ended).
+    state: Option<State>,
+    stepper: StepperCheckpoint,
+    report: RunReport,
+    /// Bytes of the trajectory, frames and discs files on disk at the checkpoint.
+    bytes: [Option<u64>; 3],
+}
+
+/// What every run of a job shares.
+struct Job<'a> {
+    plan: &'a Plan,
+    dir: &'a Path,
+    control: &'a RunControl<'a>,
+    world: Option<&'a Placed>,
+    fingerprint: String,
+}
+
+impl Job<'_> {
+    fn checkpoint_path(&self, run: usize) -> std::path::PathBuf {
+        self.dir.join(run_file_name(&self.plan.checkpoint_file, run, self.plan.runs))
+    }
+
+    /// Writes run `run`'s checkpoint (atomically: the old one or the new one, never half).
+    fn save(&self, checkpoint: &RunCheckpoint) -> Result<()> {
+        let path = self.checkpoint_path(checkpoint.run);
+        let text = serde_json::to_string(checkpoint)?;
+        write_atomic(&path, &text).map_err(|source| ScenarioError::Write { path, source })
+    }
+
+    fn save_running(
+        &self,
+        report: &mut RunReport,
+        stepper: &Stepper,
+        state: &State,
+        cursor: &Cursor,
+        writers: &mut Writers,
+    ) -> Result<()> {
+        let bytes = writers.flush_all()?;
+        report.take_stats(stepper);
+        report.rows = writers.trajectory.rows;
+        let checkpoint = RunCheckpoint {
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            plan: self.fingerprint.clone(),
+            run: report.run,
+            ended: false,
+            cursor: *cursor,
+            state: Some(state.clone()),
+            stepper: stepper.checkpoint(),
+            report: report.clone_without_failure(),
+            bytes,
+        };
+        self.save(&checkpoint)
+    }
+
+    fn save_ended(&self, run: usize, report: &RunReport, stepper: &Stepper, cursor: &Cursor) -> Result<()> {
+        let checkpoint = RunCheckpoint {
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            plan: self.fingerprint.clone(),
+            run,
+            ended: true,
+            cursor: *cursor,
+            state: None,
+            stepper: stepper.checkpoint(),
+            report: report.clone_without_failure(),
+            bytes: [None; 3],
+        };
+        self.save(&checkpoint)
+    }
+}
+
+/// Advances one run through its events, writing as it goes; whatever happens, what was
+/// computed reaches the files.
+fn execute(
+    job: &Job,
+    run: usize,
+    report: &mut RunReport,
+    stepper_slot: &mut Option<Stepper>,
+    cursor: &mut Cursor,
+    resume: Option<RunCheckpoint>,
+) -> Result<()> {
+    let (plan, world) = (job.plan, job.world);
+    let stepper = stepper_slot.insert(new_stepper(plan, run, world).map_err(setup)?);
+    let (mut state, mut writers) = match resume {
+        Some(checkpoint) => {
+            stepper.restore(&checkpoint.stepper).map_err(|source| ScenarioError::Output {
+                path: job.checkpoint_path(run),
+                reason: format!("does not fit the scenario's stepper: {source}"),
+            })?;
+            let old = checkpoint.report;
+            (report.rows, report.frames, report.time_reached) = (old.rows, old.frames, old.time_reached);
+            (report.retried_steps, report.control) = (old.retried_steps, old.control);
+            *cursor = checkpoint.cursor;
+            let state = checkpoint.state.ok_or_else(|| ScenarioError::Output {
+                path: job.checkpoint_path(run),
+                reason: "holds no state to go on from".into(),
+            })?;
+            (state, Writers::reopen(job.dir, report, checkpoint.bytes)?)
+        }
+        None => {
+            (initial_state(plan, stepper, world).map_err(setup)?, Writers::create(plan, job.dir, report)?)
+        }
+    };
+    let outcome = advance_through_events(job, run, report, stepper, &mut state, &mut writers, cursor);
+    if outcome.is_err() && report.last_state.is_none() {
+        report.last_state = Some(state);
+    }
+    let rows = writers.finish();
+    report.rows = match rows {
+        Ok(rows) => rows,
+        Err(e) => return outcome.and(Err(e)),
+    };
+    outcome
+}
+
+fn advance_through_events(
+    job: &Job,
+    run: usize,
+    report: &mut RunReport,
+    stepper: &mut Stepper,
+    state: &mut State,
+    writers: &mut Writers,
+    cursor: &mut Cursor,
+) -> Result<()> {
+    let plan = job.plan;
+    let chunk = CHUNK_STEPS * plan.dt;
+    let events = events(plan);
+    while let Some(event) = events.get(cursor.next_event) {
+        while state.time < event.time - 1e-12 * event.time.abs() {
+            if job.control.stopped() {
+                return job.save_running(report, stepper, state, cursor, writers);
+            }
+            let to = (state.time + chunk).min(event.time);
+            match (&plan.control, plan.noise) {
+                (Some(c), _) => {
+                    advance_controlled(stepper, state, to, plan.dt, c, &mut cursor.step).map(|stats| {
+                        report.control.get_or_insert_with(ControlStats::default).merge(&stats);
+                    })
+                }
+                (None, true) => {
+                    let result = stepper.advance(state, to, plan.dt);
+                    // Failed noisy steps are split by the stepper into two half steps whose kicks
+                    // are the Brownian bridge of the whole step's kicks (`Stepper::step`).
+                    report.retried_steps = stepper.bridged_steps();
+                    result
+                }
+                (None, false) => stepper.advance(state, to, plan.dt),
+            }
+            .map_err(|source| ScenarioError::Run { source: Box::new(source), note: String::new() })?;
+            if plan.noise && job.world.is_none() {
+                check_growth(plan, stepper, state)?;
+            }
+            job.control.report(run, (state.time / plan.duration).clamp(0.0, 1.0));
+            writers.maybe_flush()?;
+            if state.time >= cursor.next_checkpoint {
+                while cursor.next_checkpoint <= state.time {
+                    cursor.next_checkpoint += plan.checkpoint_interval;
+                }
+                job.save_running(report, stepper, state, cursor, writers)?;
+            }
+        }
+        // The stepper stops within 1e-12 (relative) of the target: label the state with it.
+        state.time = event.time;
+        if !(state.time.is_finite() && state.poses.iter().all(|p| p.position.x.is_finite())) {
+            return Err(ScenarioError::NonFinite { time: state.time });
+        }
+        writers.write(plan, stepper, state, event)?;
+        if event.frame.is_some() {
+            report.frames += 1;
+        }
+        report.time_reached = event.time_user;
+        cursor.next_event += 1;
+        if let Some(b) = &plan.stop_outside {
+            let c = center_of_mass(state);
+            if event.sample && !(b.min[0] <= c.x && c.x <= b.max[0] && b.min[1] <= c.y && c.y <= b.max[1]) {
+                report.stopped_outside = Some(event.time_user);
+                return Ok(());
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The open files of one run.
+struct Writers {
+    trajectory: RowWriter,
+    frames: Option<RowWriter>,
+    discs: Option<RowWriter>,
+}
+
+fn write_error(path: &Path) -> impl FnOnce(std::io::Error) -> ScenarioError + '_ {
+    move |source| ScenarioError::Write { path: path.to_path_buf(), source }
+}
+
+impl Writers {
+    fn create(plan: &Plan, dir: &Path, report: &RunReport) -> Result<Self> {
+        let (tu, lu) = (plan.units.time_unit(), plan.units.length_unit());
+        let open = |name: &str, header: &str| {
+            let path = dir.join(name);
+            RowWriter::create(&path, header).map_err(write_error(&path))
+        };
+        Ok(Self {
+            discs: match &report.discs_file {
+                Some(name) => Some(open(name, &format!("frame,time_{tu},disc,x_{lu},y_{lu}"))?),
+                None => None,
+            },
+            trajectory: open(&report.trajectory, &trajectory_header(plan))?,
+            frames: match &report.frames_file {
+                Some(name) => Some(open(name, &frames_header(plan))?),
+                None => None,
+            },
+        })
+    }
+
+    /// Opens the files again where a checkpoint left them (`bytes`: trajectory, frames, discs).
+    fn reopen(dir: &Path, report: &RunReport, bytes: [Option<u64>; 3]) -> Result<Self> {
+        let open = |name: &Option<String>, bytes: Option<u64>, rows: usize| -> Result<Option<RowWriter>> {
+            match (name, bytes) {
+                (Some(name), Some(bytes)) => {
+                    let path = dir.join(name);
+                    RowWriter::reopen(&path, bytes, rows).map(Some).map_err(|e| ScenarioError::Output {
+                        path,
+                        reason: format!("cannot go on with it: {e}"),
+                    })
+                }
+                (None, None) => Ok(None),
+                _ => Err(ScenarioError::Output {
+                    path: dir.to_path_buf(),
+                    reason: "the checkpoint's files are not the scenario's".into(),
+                }),
+            }
+        };
+        let trajectory = open(&Some(report.trajectory.clone()), bytes[0], report.rows)?;
+        Ok(Self {
+            trajectory: trajectory.ok_or_else(|| ScenarioError::Output {
+                path: dir.join(&report.trajectory),
+                reason: "the checkpoint has no length for it".into(),
+            })?,
+            frames: open(&report.frames_file, bytes[1], 0)?,
+            discs: open(&report.discs_file, bytes[2], 0)?,
+        })
+    }
+
+    /// Writes every pending row and returns the files' lengths (trajectory, frames, discs).
+    fn flush_all(&mut self) -> Result<[Option<u64>; 3]> {
+        let mut flush = |w: &mut RowWriter| w.flush_all().map_err(write_error(w.path()));
+        Ok([
+            Some(flush(&mut self.trajectory)?),
+            self.frames.as_mut().map(&mut flush).transpose()?,
+            self.discs.as_mut().map(&mut flush).transpose()?,
+        ])
+    }
+
+    fn all(&mut self) -> impl Iterator<Item = &mut RowWriter> {
+        std::iter::once(&mut self.trajectory).chain(self.frames.as_mut()).chain(self.discs.as_mut())
+    }
+
+    fn maybe_flush(&mut self) -> Result<()> {
+        self.all().try_for_each(|w| w.maybe_flush().map_err(write_error(w.path())))
+    }
+
+    /// Writes what is due at `event`: a trajectory row, a frame of every beam, the discs.
+    fn write(&mut self, plan: &Plan, stepper: &Stepper, state: &State, event: &Event) -> Result<()> {
+        let ls = plan.units.length_scale();
+        let row = |w: &mut RowWriter, line: &str| w.row(line).map_err(write_error(w.path()));
+        if event.sample {
+            row(&mut self.trajectory, &trajectory_row(plan, state, event.time_user))?;
+        }
+        let Some(f) = event.frame else { return Ok(()) };
+        let t = number(event.time_user);
+        if let Some(w) = self.frames.as_mut() {
+            for b in 0..plan.beams() {
+                for p in beam_shape(stepper, state, b, plan.frame_points) {
+                    let (s, x, y) = (number(p.s * ls), number(p.x * ls), number(p.y * ls));
+                    row(w, &format!("{f},{t},{b},{s},{x},{y},{}", number(p.theta)))?;
+                }
+            }
+        }
+        if let Some(w) = self.discs.as_mut() {
+            for (k, p) in state.discs.iter().enumerate() {
+                row(w, &format!("{f},{t},{k},{},{}", number(p.x * ls), number(p.y * ls)))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Writes what is pending and closes the files; returns the trajectory's rows.
+    fn finish(self) -> Result<usize> {
+        let path = self.trajectory.path().to_path_buf();
+        let rows = self.trajectory.finish().map_err(write_error(&path))?;
+        for writer in [self.frames, self.discs].into_iter().flatten() {
+            let path = writer.path().to_path_buf();
+            writer.finish().map_err(write_error(&path))?;
+        }
+        Ok(rows)
+    }
+}
+
+/// Refuses a noisy run in free space whose fixed step damps the fastest growing mode of the
+/// microbots at `state` away (`control::damped_growth`), so that the run would show a stable
+/// state that is not: an input error, the input asks for a step the physics does not allow.
+fn check_growth(plan: &Plan, stepper: &Stepper, state: &State) -> Result<()> {
+    let damped = bucklebot_sim::control::damped_growth(stepper, state, plan.dt)
+        .map_err(|source| ScenarioError::Run { source: Box::new(source), note: String::new() })?;
+    if let Some(sigma) = damped {
+        let ts = plan.units.time_scale();
+        let unit = plan.units.time_label();
+        return Err(ScenarioError::StepTooLong(format!(
+            "[run] dt = {} {unit} is too long: at t = {} {unit} a mode grows at σ = {:.4e} per {unit} and backward Euler damps it away once σ·dt > 2; use dt <= {:.3e} {unit} (σ·dt <= 0.2, docs/STABILITY.md)",
+            number(plan.dt * ts),
+            number(state.time * ts),
+            sigma / ts,
+            0.2 / sigma * ts,
+        )));
+    }
+    Ok(())
+}
+
+/// summary.json.
+#[derive(Debug, Serialize)]
+pub struct Summary {
+    /// running | finished | interrupted | failed.
+    pub status: Status,
+    /// Whether a run was stopped before its end.
+    pub interrupted: bool,
+    /// The first failed run's error.
+    pub error: Option<String>,
+    /// The scenario's name (its path).
+    pub scenario: String,
+    /// single | bucklebot | tail | chain.
+    pub kind: &'static str,
+    /// Number of microbots.
+    pub bodies: usize,
+    /// Number of beams.
+    pub beams: usize,
+    /// physical | dimensionless.
+    pub units: &'static str,
+    /// Unit of every time in the outputs (and of the durations below): s or To (T_o).
+    pub time_unit: &'static str,
+    /// Unit of every length in the outputs: mm or ell (ℓ).
+    pub length_unit: &'static str,
+    /// T_o = γℓ³/B (s), physical only.
+    pub t_overdamped_s: Option<f64>,
+    /// The microbot, dimensionless (time in T_o, length in ℓ).
+    pub params: BodyParams,
+    /// Each microbot's dimensionless parameters after `[system] force_ratio` and `[[microbot]]`.
+    pub microbots: Vec<BodyParams>,
+    /// The dimensionless groups of a physical scenario.
+    pub groups: Option<Groups>,
+    /// The microbot of a physical scenario (SI).
+    pub microbot: Option<MicrobotSpec>,
+    /// The beam of a physical scenario (SI).
+    pub beam: Option<BeamSpec>,
+    /// B = E b t³/12 of a physical beam (N m²).
+    pub bending_stiffness_nm2: Option<f64>,
+    /// Whether the microbots have inertia.
+    pub inertial: bool,
+    /// Duration, in the scenario's time unit.
+    pub duration: f64,
+    /// Largest step, in the scenario's time unit.
+    pub dt: f64,
+    /// Time between trajectory rows, in the scenario's time unit.
+    pub sample_interval: f64,
+    /// Frame times, in the scenario's time unit.
+    pub frame_times: Vec<f64>,
+    /// Duration (T_o).
+    pub duration_to: f64,
+    /// Largest step (T_o).
+    pub dt_to: f64,
+    /// Time between trajectory rows (T_o).
+    pub sample_interval_to: f64,
+    /// Whether the microbots are noisy.
+    pub noise: bool,
+    /// The seed of every run's noise streams (seed, run).
+    pub seed: u64,
+    /// Number of runs.
+    pub runs: usize,
+    /// The initial configuration.
+    pub initial: Initial,
+    /// The stepper's settings.
+    pub stepper: StepperConfig,
+    /// Threads the runs shared.
+    pub threads: usize,
+    /// Wall time of the job (s).
+    pub wall_time_s: f64,
+    /// Steps over all runs.
+    pub steps: usize,
+    /// What each run did.
+    pub run_reports: Vec<RunReport>,
+}
+
+impl Summary {
+    /// The summary written at the start of a job (`running`).
+    pub fn new(plan: &Plan, scenario: &str) -> Self {
+        let ts = plan.units.time_scale();
+        let (groups, microbot, beam, b, inertial) = match &plan.units {
+            Units::Dimensionless => (None, None, None, None, plan.body.inertia > 0.0),
+            Units::Physical { microbot, beam, bending_stiffness_nm2, groups, inertial } => {
+                (Some(*groups), Some(*microbot), Some(*beam), Some(*bending_stiffness_nm2), *inertial)
+            }
+        };
+        Self {
+            status: Status::Running,
+            interrupted: false,
+            error: None,
+            scenario: scenario.to_string(),
+            kind: plan.kind.name(),
+            bodies: plan.bodies,
+            beams: plan.beams(),
+            units: match plan.units {
+                Units::Dimensionless => "dimensionless",
+                Units::Physical { .. } => "physical",
+            },
+            time_unit: plan.units.time_unit(),
+            length_unit: plan.units.length_unit(),
+            t_overdamped_s: plan.units.t_overdamped_s(),
+            params: plan.body,
+            microbots: plan.body_params.clone(),
+            groups,
+            microbot,
+            beam,
+            bending_stiffness_nm2: b,
+            inertial,
+            duration: plan.duration_user,
+            dt: plan.dt * ts,
+            sample_interval: plan.sample_interval_user,
+            frame_times: plan.frame_times_user.clone(),
+            duration_to: plan.duration,
+            dt_to: plan.dt,
+            sample_interval_to: plan.sample_interval,
+            noise: plan.noise,
+            seed: plan.seed,
+            runs: plan.runs,
+            initial: plan.initial,
+            stepper: plan.stepper,
+            threads: if plan.runs > 1 { rayon::current_num_threads() } else { 1 },
+            wall_time_s: 0.0,
+            steps: 0,
+            run_reports: Vec::new(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::file::run_file_name;
+
+    #[test]
+    fn run_files_get_the_run_before_the_extension() {
+        assert_eq!(run_file_name("trajectory.csv", 0, 1), "trajectory.csv");
+        assert_eq!(run_file_name("trajectory.csv", 3, 4), "trajectory_run3.csv");
+        assert_eq!(run_file_name("traj", 1, 2), "traj_run1");
+        assert_eq!(run_file_name(".hidden", 1, 2), ".hidden_run1");
+    }
+
+    #[test]
+    fn chain_of_two_is_the_release_state_and_collars_close() {
+        let poses = chain_poses(2, 0.3, 0.02);
+        let mut stepper = match Stepper::new(
+            bucklebot_sim::System::bucklebot(BodyParams::new(40.0, 0.3)),
+            StepperConfig::default(),
+            None,
+        ) {
+            Ok(s) => s,
+            Err(e) => panic!("{e}"),
+        };
+        let state = match release::release_state(&mut stepper, 0.02) {
+            Ok(s) => s,
+            Err(e) => panic!("{e}"),
+        };
+        for (p, q) in poses.iter().zip(&state.poses) {
+            assert!((p.position - q.position).norm() < 1e-12 && (p.angle - q.angle).abs() < 1e-15);
+        }
+        // A 4-chain: the closure ∫ e_t ds = r(1) − r(0) holds for each arc.
+        let poses = chain_poses(4, 0.2, 0.1);
+        for k in 0..3 {
+            let (a, b) = (poses[k].angle, poses[k + 1].angle - PI);
+            let n = 20_000;
+            let mut chord = Vector2::zeros();
+            for j in 0..n {
+                let t = a + (b - a) * (j as f64 + 0.5) / n as f64;
+                chord += Vector2::new(t.cos(), t.sin()) / n as f64;
+            }
+            let collar = |p: &Pose| p.position + 0.1 * Vector2::new(p.angle.cos(), p.angle.sin());
+            assert!((collar(&poses[k + 1]) - collar(&poses[k]) - chord).norm() < 1e-8);
+        }
+    }
+}
