@@ -89,7 +89,12 @@ pub fn simulate(args: &SimulateArgs) -> Result<String, Error> {
         // A run that failed before a resume keeps its error's text only (kind: the solver's).
         let (message, kind) = match summary.failure() {
             Some(failure) => scenario_error(failure),
-            None => (summary.error.clone().unwrap_or_default(), Failure::Solver),
+            None => {
+                let input =
+                    summary.run_reports.iter().find(|r| r.error.is_some()).and_then(|r| r.error_is_input);
+                let kind = if input == Some(true) { Failure::Usage } else { Failure::Solver };
+                (summary.error.clone().unwrap_or_default(), kind)
+            }
         };
         return Err((format!("{message} (files kept in {})", out_dir.display()), kind));
     }

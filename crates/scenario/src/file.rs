@@ -281,7 +281,8 @@ pub struct OutputSection {
     pub max_output_gb: Option<f64>,
     /// Checkpoint file name (per run, like the trajectory); default `checkpoint.json`.
     pub checkpoint: Option<String>,
-    /// Time between two checkpoints of a run (run's unit); default a tenth of the duration.
+    /// Time between two checkpoints of a run (run's unit), at least `dt`; default a tenth of the
+    /// duration (or `dt` if longer).
     pub checkpoint_interval: Option<f64>,
 }
 
@@ -674,8 +675,14 @@ fn resolve(file: ScenarioFile, overrides: Overrides) -> Result<Plan, String> {
         stop_outside: run.stop_outside.map(|b| stop_box(b, length_scale)).transpose()?,
         checkpoint_file: file_name("checkpoint", out.checkpoint, "checkpoint.json")?,
         checkpoint_interval: match out.checkpoint_interval {
-            None => 0.1 * duration,
-            Some(v) => positive("[output] checkpoint_interval", v)? / t_scale,
+            None => (0.1 * duration).max(dt),
+            Some(v) if positive("[output] checkpoint_interval", v)? / t_scale >= dt => v / t_scale,
+            Some(v) => {
+                return Err(format!(
+                    "[output] checkpoint_interval = {v} {unit} is shorter than a step (dt = {} {unit})",
+                    dt * t_scale
+                ))
+            }
         },
     };
     check_output_names(&plan)?;

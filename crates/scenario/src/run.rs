@@ -133,6 +133,10 @@ impl Scenario {
             return Err(output(&summary_path, "the job already finished: nothing to resume".into()));
         }
         let fingerprint = plan.fingerprint();
+        let another = "is of another scenario (or of another duration or seed): resume with the scenario, duration and seed that started the job";
+        if old["fingerprint"].as_str().is_some_and(|f| f != fingerprint) {
+            return Err(output(&summary_path, another.into()));
+        }
         let mut resume = Vec::with_capacity(plan.runs);
         for run in 0..plan.runs {
             let path = dir.join(run_file_name(&plan.checkpoint_file, run, plan.runs));
@@ -141,11 +145,19 @@ impl Scenario {
                     let c: RunCheckpoint = serde_json::from_str(&text)
                         .map_err(|e| output(&path, format!("not a checkpoint of this version: {e}")))?;
                     if c.plan != fingerprint || c.run != run {
+                        return Err(output(&path, another.into()));
+                    }
+                    if c.version != env!("CARGO_PKG_VERSION") {
                         return Err(output(
                             &path,
-                            "is the checkpoint of another scenario (or of another duration or seed); resume with the scenario, duration and seed that started the job".into(),
+                            format!(
+                                "was written by version {}; this is {}",
+                                c.version,
+                                env!("CARGO_PKG_VERSION")
+                            ),
                         ));
                     }
+                    self.check_checkpoint(dir, &path, &c)?;
                     Some(c)
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
@@ -155,6 +167,36 @@ impl Scenario {
         }
         self.check_start()?;
         self.run_job(dir, control, resume)
+    }
+
+    /// Whether a run's checkpoint can be gone on from, before anything is written: its state fits
+    /// the system, its stepper record fits a stepper of this scenario, and its files are there,
+    /// at least as long as it says.
+    fn check_checkpoint(&self, dir: &Path, path: &Path, c: &RunCheckpoint) -> Result<()> {
+        let refuse = |reason: String| ScenarioError::Output { path: path.to_path_buf(), reason };
+        if c.ended {
+            return Ok(());
+        }
+        let mut stepper = new_stepper(&self.plan, c.run, self.world.as_ref()).map_err(setup)?;
+        let state = c.state.as_ref().ok_or_else(|| refuse("holds no state to go on from".into()))?;
+        stepper
+            .validate_state(state)
+            .map_err(|e| refuse(format!("its state does not fit the scenario: {e}")))?;
+        stepper
+            .restore(&c.stepper)
+            .map_err(|e| refuse(format!("does not fit the scenario's stepper: {e}")))?;
+        let files = [Some(&c.report.trajectory), c.report.frames_file.as_ref(), c.report.discs_file.as_ref()];
+        for (file, bytes) in files.iter().zip(c.bytes) {
+            if let (Some(name), Some(bytes)) = (file, bytes) {
+                let len = std::fs::metadata(dir.join(name)).map(|m| m.len()).unwrap_or(0);
+                if len < bytes {
+                    return Err(refuse(format!(
+                        "{name} has {len} bytes, fewer than the {bytes} the checkpoint wrote"
+                    )));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// One stepper and initial state up front, so that a bad parameter is an input error before
@@ -204,21 +246,15 @@ impl Scenario {
         summary.wall_time_s = started.elapsed().as_secs_f64();
         summary.steps = reports.iter().map(|r| r.steps).sum();
         summary.run_reports = reports;
+        write_summary(&summary_path, &summary)?;
         if summary.status == Status::Finished {
+            // Once the summary says so: a kill in between leaves checkpoints of ended runs, which
+            // a resume would refuse as finished anyway. Best effort: a checkpoint that cannot be
+            // removed is harmless.
             for run in 0..plan.runs {
-                let path = job.checkpoint_path(run);
-                match std::fs::remove_file(&path) {
-                    Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                        return Err(ScenarioError::Output {
-                            path,
-                            reason: format!("cannot remove the finished run's checkpoint: {e}"),
-                        })
-                    }
-                    _ => {}
-                }
+                let _ = std::fs::remove_file(job.checkpoint_path(run));
             }
         }
-        write_summary(&summary_path, &summary)?;
         Ok(summary)
     }
 }
@@ -534,6 +570,10 @@ pub struct RunReport {
     pub discs_file: Option<String>,
     /// Why the run failed.
     pub error: Option<String>,
+    /// For a failed run: whether its failure is the input's (exit status 2) rather than the
+    /// solver's (1), kept for a resumed job.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error_is_input: Option<bool>,
     /// What the error and growth control of the step did (noise-free runs in free space).
     pub control: Option<ControlStats>,
     /// Time (scenario's unit) the run ended at because its centre of mass left `[run]
@@ -581,13 +621,15 @@ fn run_one(job: &Job, run: usize, resume: Option<RunCheckpoint>) -> RunReport {
         frames_file: (plan.beams() > 0 && frames).then(|| run_file_name(&plan.frames_file, run, plan.runs)),
         discs_file: (has_discs && frames).then(|| run_file_name(&plan.discs_file, run, plan.runs)),
         error: None,
+        error_is_input: None,
         control: None,
         stopped_outside: None,
         failure: None,
     };
     let mut stepper = None;
     let mut cursor = Cursor { next_event: 0, step: plan.dt, next_checkpoint: plan.checkpoint_interval };
-    let result = execute(job, run, &mut report, &mut stepper, &mut cursor, resume);
+    let mut set_up = false;
+    let result = execute(job, run, &mut report, &mut stepper, &mut cursor, resume, &mut set_up);
     if let Some(stepper) = &stepper {
         report.take_stats(stepper);
     }
@@ -601,12 +643,14 @@ fn run_one(job: &Job, run: usize, resume: Option<RunCheckpoint>) -> RunReport {
         };
         report.status = Status::Failed;
         report.error = Some(failure.to_string());
+        report.error_is_input = Some(failure.is_input());
         report.failure = Some(failure);
     } else if report.time_reached < plan.duration_user * (1.0 - 1e-12) && report.stopped_outside.is_none() {
         report.status = Status::Interrupted;
     }
-    if report.status != Status::Interrupted {
-        // The run ended: a resumed job keeps its report as it is.
+    if report.status != Status::Interrupted && set_up {
+        // The run ended: a resumed job keeps its report as it is. (A run that could not even be
+        // set up keeps the checkpoint it had.)
         if let Some(stepper) = &stepper {
             let _ = job.save_ended(run, &report, stepper, &cursor);
         }
@@ -648,6 +692,7 @@ impl RunReport {
             frames_file: self.frames_file.clone(),
             discs_file: self.discs_file.clone(),
             error: self.error.clone(),
+            error_is_input: self.error_is_input,
             control: self.control,
             stopped_outside: self.stopped_outside,
             failure: None,
@@ -756,6 +801,7 @@ fn execute(
     stepper_slot: &mut Option<Stepper>,
     cursor: &mut Cursor,
     resume: Option<RunCheckpoint>,
+    set_up: &mut bool,
 ) -> Result<()> {
     let (plan, world) = (job.plan, job.world);
     let stepper = stepper_slot.insert(new_stepper(plan, run, world).map_err(setup)?);
@@ -779,6 +825,7 @@ fn execute(
             (initial_state(plan, stepper, world).map_err(setup)?, Writers::create(plan, job.dir, report)?)
         }
     };
+    *set_up = true;
     let outcome = advance_through_events(job, run, report, stepper, &mut state, &mut writers, cursor);
     if outcome.is_err() && report.last_state.is_none() {
         report.last_state = Some(state);
@@ -831,9 +878,9 @@ fn advance_through_events(
             job.control.report(run, (state.time / plan.duration).clamp(0.0, 1.0));
             writers.maybe_flush()?;
             if state.time >= cursor.next_checkpoint {
-                while cursor.next_checkpoint <= state.time {
-                    cursor.next_checkpoint += plan.checkpoint_interval;
-                }
+                // The first multiple of the interval after now (no loop: any interval ≥ dt).
+                cursor.next_checkpoint =
+                    ((state.time / plan.checkpoint_interval).floor() + 1.0) * plan.checkpoint_interval;
                 job.save_running(report, stepper, state, cursor, writers)?;
             }
         }
@@ -1063,6 +1110,9 @@ pub struct Summary {
     pub wall_time_s: f64,
     /// Steps over all runs.
     pub steps: usize,
+    /// The plan's fingerprint ([`Plan::fingerprint`]): `--resume` refuses another scenario's
+    /// folder.
+    pub fingerprint: String,
     /// What each run did.
     pub run_reports: Vec<RunReport>,
 }
@@ -1114,6 +1164,7 @@ impl Summary {
             threads: if plan.runs > 1 { rayon::current_num_threads() } else { 1 },
             wall_time_s: 0.0,
             steps: 0,
+            fingerprint: plan.fingerprint(),
             run_reports: Vec::new(),
         }
     }

@@ -169,3 +169,50 @@ fn a_checkpoint_of_another_scenario_or_a_finished_job_is_refused() {
     assert!(e.is_some_and(|e| e.is_input() && e.to_string().contains("nothing to resume")));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A resume that cannot go on is refused before anything is written, and the checkpoints stay
+/// usable: a trajectory cut shorter than its checkpoint says, a folder whose summary is another
+/// scenario's (killed before its first checkpoint), a checkpoint interval below a step.
+#[test]
+fn a_resume_that_cannot_go_on_is_refused_and_keeps_the_checkpoints() {
+    let scenario = Scenario::from_toml_str(NOISY).unwrap_or_else(|e| panic!("{e}"));
+    let dir = scratch("cut");
+    let stop = AtomicBool::new(false);
+    let calls = AtomicUsize::new(0);
+    let progress = |_: usize, _: f64| {
+        if calls.fetch_add(1, Ordering::SeqCst) >= 20 {
+            stop.store(true, Ordering::SeqCst);
+        }
+    };
+    let control = RunControl { stop: Some(&stop), progress: Some(&progress), ..RunControl::default() };
+    assert_eq!(scenario.run(&dir, &control).map(|s| s.status).ok(), Some(Status::Interrupted));
+    let checkpoint = dir.join("checkpoint_run0.json");
+    let before = std::fs::read_to_string(&checkpoint).unwrap_or_default();
+    let trajectory = dir.join("trajectory_run0.csv");
+    let whole = std::fs::read(&trajectory).unwrap_or_default();
+    std::fs::write(&trajectory, &whole[..10]).expect("cut");
+    let e = scenario.resume(&dir, &RunControl::default()).err();
+    assert!(e.as_ref().is_some_and(|e| e.is_input() && e.to_string().contains("fewer than")), "{e:?}");
+    assert_eq!(std::fs::read_to_string(&checkpoint).unwrap_or_default(), before, "checkpoint kept");
+    // Put the file back: the resume goes on.
+    std::fs::write(&trajectory, &whole).expect("restore");
+    assert_eq!(scenario.resume(&dir, &RunControl::default()).map(|s| s.status).ok(), Some(Status::Finished));
+    // Another scenario in a folder without checkpoints: the summary's fingerprint refuses it.
+    let other =
+        Scenario::from_toml_str(&NOISY.replace("runs = 3", "runs = 2")).unwrap_or_else(|e| panic!("{e}"));
+    let stop = AtomicBool::new(true);
+    let dir2 = scratch("other");
+    let control = RunControl { stop: Some(&stop), ..RunControl::default() };
+    assert_eq!(scenario.run(&dir2, &control).map(|s| s.status).ok(), Some(Status::Interrupted));
+    for k in 0..3 {
+        let _ = std::fs::remove_file(dir2.join(format!("checkpoint_run{k}.json")));
+    }
+    let e = other.resume(&dir2, &RunControl::default()).err().map(|e| e.to_string()).unwrap_or_default();
+    assert!(e.contains("another scenario"), "{e}");
+    let tiny =
+        Scenario::from_toml_str(&NOISY.replace("checkpoint_interval = 0.04", "checkpoint_interval = 1e-300"));
+    assert!(tiny.err().is_some_and(|e| e.to_string().contains("shorter than a step")));
+    for d in [dir, dir2] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}

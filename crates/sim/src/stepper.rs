@@ -693,6 +693,36 @@ impl Stepper {
         newton_with(&mut sys, x, options, scratch)
     }
 
+    /// Checks that `state` fits this stepper: one pose, velocity and angular velocity per body,
+    /// one shape per beam with one θ per node, one position and velocity per disc of the
+    /// environment, all finite (e.g. a state read back from a file).
+    pub fn validate_state(&self, state: &State) -> Result<(), SimError> {
+        self.check_state(state)?;
+        let np = self.cheb.degree + 1;
+        let k = self.system.bodies.len();
+        let shaped = state.velocities.len() == k
+            && state.angular_velocities.len() == k
+            && state.beams.iter().all(|b| b.theta.len() == np);
+        let finite = state.time.is_finite()
+            && state
+                .poses
+                .iter()
+                .all(|p| p.position.x.is_finite() && p.position.y.is_finite() && p.angle.is_finite())
+            && state
+                .beams
+                .iter()
+                .all(|b| b.theta.iter().all(|t| t.is_finite()) && b.n.x.is_finite() && b.n.y.is_finite())
+            && state.discs.iter().all(|d| d.x.is_finite() && d.y.is_finite());
+        if !(shaped && finite) {
+            return Err(SimError::InvalidParameter {
+                name: "state",
+                value: state.time,
+                reason: "must hold a finite velocity per body and one finite θ per node of each beam (the stepper's degree + 1)",
+            });
+        }
+        Ok(())
+    }
+
     /// A state that fits this stepper (discs of the environment).
     fn check_state(&self, state: &State) -> Result<(), SimError> {
         let nd = self.env.as_ref().map_or(0, |e| e.world().discs.len());
