@@ -1,7 +1,7 @@
 //! Project tasks, run as `cargo xtask <task>` (the alias in `.cargo/config.toml` builds this crate
 //! in release mode).
 //!
-//! # `cargo xtask reproduce [FIGURE ...] [--list] [--quick] [--out DIR]`
+//! # `cargo xtask reproduce [FIGURE ...] [--list] [--quick] [--force] [--out DIR]`
 //!
 //! Recomputes the data behind the paper's figures (Xi et al., PNAS 121(45), 2024) and writes, per
 //! figure, a folder `OUT/<id>/` with the data as CSV (one header row), plots as SVG and a
@@ -12,7 +12,15 @@
 //! |---|---|
 //! | `--list` | print each figure's id and one-line description, and exit |
 //! | `--quick` | small grids (tests, CI): the whole quick run takes a few seconds |
+//! | `--force` | recompute a figure even if its inputs are unchanged |
 //! | `--out DIR` | output root (default `<workspace root>/out`, which is gitignored) |
+//!
+//! A figure whose inputs did not change since it was last made (the same figure, quick flag
+//! and code: `inputs` in its meta.json, a fingerprint of every source file, manifest, lock file
+//! and world file of the workspace) and whose files are all there is skipped, and says so;
+//! `--force` recomputes it. A figure is written into a temporary folder `OUT/.<id>.partial-PID`
+//! that replaces `OUT/<id>` only once the figure is complete, so an interrupted or failed run
+//! leaves the previous figure whole (new CSVs never sit beside an old meta.json).
 //!
 //! Exit status: 0 on success, 1 if a figure failed (the others still run), 2 for a usage error
 //! such as an unknown figure id. Progress goes to stderr.
@@ -29,7 +37,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
-const USAGE: &str = "usage: cargo xtask reproduce [FIGURE ...] [--list] [--quick] [--out DIR]";
+const USAGE: &str = "usage: cargo xtask reproduce [FIGURE ...] [--list] [--quick] [--force] [--out DIR]";
 
 /// The parsed `reproduce` command line.
 #[derive(Debug, Clone)]
@@ -37,6 +45,7 @@ struct Reproduce {
     figures: Vec<&'static Figure>,
     list: bool,
     quick: bool,
+    force: bool,
     out: PathBuf,
 }
 
@@ -45,12 +54,14 @@ fn parse_reproduce(args: &[String]) -> std::result::Result<Reproduce, String> {
     let mut figures: Vec<&'static Figure> = Vec::new();
     let mut list = false;
     let mut quick = false;
+    let mut force = false;
     let mut out = None;
     let mut iter = args.iter();
     while let Some(arg) = iter.next() {
         match arg.as_str() {
             "--list" => list = true,
             "--quick" => quick = true,
+            "--force" => force = true,
             "--out" => match iter.next() {
                 Some(dir) => out = Some(PathBuf::from(dir)),
                 None => return Err("--out needs a directory".to_string()),
@@ -73,34 +84,66 @@ fn parse_reproduce(args: &[String]) -> std::result::Result<Reproduce, String> {
     if figures.is_empty() {
         figures = FIGURES.iter().collect();
     }
-    Ok(Reproduce { figures, list, quick, out: out.unwrap_or_else(|| output::workspace_root().join("out")) })
+    let out = out.unwrap_or_else(|| output::workspace_root().join("out"));
+    Ok(Reproduce { figures, list, quick, force, out })
 }
 
-/// Runs one figure and writes its `meta.json`; returns the run time in seconds.
-fn run_figure(figure: &Figure, cmd: &Reproduce, git: &GitInfo) -> Result<(f64, PathBuf)> {
+/// The fingerprint of one figure's inputs: its id, the quick flag and the workspace's code.
+fn figure_inputs(figure: &Figure, cmd: &Reproduce, code: &str) -> String {
+    output::fnv_hex(format!("{}|quick={}|{code}", figure.id, cmd.quick).as_bytes())
+}
+
+/// Whether `dir` holds a complete figure made from `inputs`: its meta.json says so and every file
+/// it lists is there.
+fn unchanged(dir: &std::path::Path, inputs: &str) -> bool {
+    let Ok(text) = std::fs::read_to_string(dir.join("meta.json")) else { return false };
+    let Ok(meta) = serde_json::from_str::<serde_json::Value>(&text) else { return false };
+    meta["inputs"].as_str() == Some(inputs)
+        && meta["files"].as_array().is_some_and(|files| {
+            files.iter().all(|f| f.as_str().is_some_and(|name| dir.join(name).is_file()))
+        })
+}
+
+/// Runs one figure into a temporary folder, writes its `meta.json`, then puts the folder in
+/// place of `OUT/<id>`; returns the run time in seconds and the folder.
+fn run_figure(figure: &Figure, cmd: &Reproduce, git: &GitInfo, inputs: &str) -> Result<(f64, PathBuf)> {
     let start = Instant::now();
-    let ctx = Ctx { quick: cmd.quick, out: FigureDir::create(cmd.out.join(figure.id))? };
-    let report = (figure.run)(&ctx)?;
-    let run_time_s = start.elapsed().as_secs_f64();
-    let mut files = ctx.out.files();
-    files.push("meta.json".to_string());
-    let meta = serde_json::json!({
-        "figure": figure.id,
-        "description": figure.description,
-        "quick": cmd.quick,
-        "parameters": report.parameters,
-        "solver": report.solver,
-        "results": report.results,
-        "comparison": report.comparison,
-        "paper_constants": paper::constants_json(),
-        "git": git,
-        "run_time_s": run_time_s,
-        "files": files,
-        "generated_unix_s": SystemTime::now().duration_since(UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0),
-        "xtask_version": env!("CARGO_PKG_VERSION"),
+    let target = cmd.out.join(figure.id);
+    let partial = cmd.out.join(format!(".{}.partial-{}", figure.id, std::process::id()));
+    let _ = std::fs::remove_dir_all(&partial);
+    let ctx = Ctx { quick: cmd.quick, out: FigureDir::create(partial.clone())? };
+    let result = (figure.run)(&ctx).and_then(|report| {
+        let run_time_s = start.elapsed().as_secs_f64();
+        let mut files = ctx.out.files();
+        files.push("meta.json".to_string());
+        let meta = serde_json::json!({
+            "figure": figure.id,
+            "description": figure.description,
+            "quick": cmd.quick,
+            "parameters": report.parameters,
+            "solver": report.solver,
+            "results": report.results,
+            "comparison": report.comparison,
+            "paper_constants": paper::constants_json(),
+            "git": git,
+            "inputs": inputs,
+            "run_time_s": run_time_s,
+            "files": files,
+            "generated_unix_s": SystemTime::now().duration_since(UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0),
+            "xtask_version": env!("CARGO_PKG_VERSION"),
+        });
+        ctx.out.write_json("meta.json", &meta)?;
+        Ok(run_time_s)
     });
-    ctx.out.write_json("meta.json", &meta)?;
-    Ok((run_time_s, ctx.out.path().to_path_buf()))
+    let run_time_s = match result {
+        Ok(t) => t,
+        Err(e) => {
+            let _ = std::fs::remove_dir_all(&partial);
+            return Err(e);
+        }
+    };
+    output::replace_dir(&partial, &target)?;
+    Ok((run_time_s, target))
 }
 
 fn reproduce(cmd: &Reproduce) -> ExitCode {
@@ -111,12 +154,22 @@ fn reproduce(cmd: &Reproduce) -> ExitCode {
         return ExitCode::SUCCESS;
     }
     let git = GitInfo::probe(&output::workspace_root());
+    let code = output::code_fingerprint(&output::workspace_root());
     let start = Instant::now();
     let mut failed = Vec::new();
     for figure in &cmd.figures {
+        let inputs = figure_inputs(figure, cmd, &code);
+        if !cmd.force && unchanged(&cmd.out.join(figure.id), &inputs) {
+            eprintln!(
+                "[{}] unchanged (inputs {inputs}): skipped; --force recomputes it -> {}",
+                figure.id,
+                cmd.out.join(figure.id).display()
+            );
+            continue;
+        }
         eprintln!("[{}] start{}: {}", figure.id, if cmd.quick { " (quick)" } else { "" }, figure.description);
         let figure_start = Instant::now();
-        match run_figure(figure, cmd, &git) {
+        match run_figure(figure, cmd, &git, &inputs) {
             Ok((seconds, dir)) => eprintln!("[{}] done in {seconds:.2} s -> {}", figure.id, dir.display()),
             Err(err) => {
                 eprintln!(

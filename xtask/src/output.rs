@@ -50,14 +50,9 @@ pub struct FigureDir {
 
 impl FigureDir {
     /// Creates (if needed) the folder `path`.
-    pub fn create(path: PathBuf) -> std::io::Result<Self> {
-        fs::create_dir_all(&path)?;
+    pub fn create(path: PathBuf) -> Result<Self> {
+        fs::create_dir_all(&path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
         Ok(Self { path, files: Mutex::new(Vec::new()) })
-    }
-
-    /// The folder.
-    pub fn path(&self) -> &Path {
-        &self.path
     }
 
     /// The file names written so far, in order.
@@ -131,6 +126,61 @@ impl GitInfo {
     }
 }
 
+/// FNV-1a of `bytes`, as 16 hex digits.
+pub fn fnv_hex(bytes: &[u8]) -> String {
+    let hash = bytes
+        .iter()
+        .fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(*b)).wrapping_mul(0x0100_0000_01b3));
+    format!("{hash:016x}")
+}
+
+/// A fingerprint of the code the figures are made from: every `.rs` and `Cargo.toml` under
+/// `crates/` and `xtask/`, the workspace's `Cargo.toml` and `Cargo.lock`, and `worlds/`, by
+/// path and contents (sorted, so the order of the file system does not matter).
+pub fn code_fingerprint(root: &Path) -> String {
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        let Ok(entries) = fs::read_dir(dir) else { return };
+        for entry in entries.flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                walk(&path, out);
+            } else if path.extension().is_some_and(|e| e == "rs" || e == "toml") {
+                out.push(path);
+            }
+        }
+    }
+    let mut files = vec![root.join("Cargo.toml"), root.join("Cargo.lock")];
+    for dir in ["crates", "xtask", "worlds"] {
+        walk(&root.join(dir), &mut files);
+    }
+    files.sort();
+    let mut all = Vec::new();
+    for file in files {
+        all.extend_from_slice(file.strip_prefix(root).unwrap_or(&file).to_string_lossy().as_bytes());
+        all.push(0);
+        all.extend_from_slice(&fs::read(&file).unwrap_or_default());
+        all.push(0);
+    }
+    fnv_hex(&all)
+}
+
+/// Puts the folder `new` in place of `target` (the old one, if any, removed): `target` is the
+/// old folder or the new one, never a mix.
+pub fn replace_dir(new: &Path, target: &Path) -> Result<()> {
+    let old = target.with_file_name(format!(
+        ".{}.old-{}",
+        target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+        std::process::id()
+    ));
+    if target.exists() {
+        fs::rename(target, &old).map_err(|e| format!("cannot move {} aside: {e}", target.display()))?;
+    }
+    fs::rename(new, target)
+        .map_err(|e| format!("cannot put {} in place of {}: {e}", new.display(), target.display()))?;
+    let _ = fs::remove_dir_all(&old);
+    Ok(())
+}
+
 /// `n` values log-spaced from `lo` to `hi` (both included; `n = 1` gives `[lo]`).
 pub use bucklebot_elastica::continuation::log_space as logspace;
 
@@ -166,9 +216,9 @@ mod tests {
         let out = FigureDir::create(dir.path().join("x")).unwrap();
         out.write("a.txt", b"one").unwrap();
         out.write("a.txt", b"two").unwrap();
-        assert_eq!(fs::read(out.path().join("a.txt")).unwrap(), b"two");
+        assert_eq!(fs::read(out.path.join("a.txt")).unwrap(), b"two");
         assert_eq!(out.files(), vec!["a.txt".to_string()]);
-        let names: Vec<_> = fs::read_dir(out.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        let names: Vec<_> = fs::read_dir(&out.path).unwrap().map(|e| e.unwrap().file_name()).collect();
         assert_eq!(names.len(), 1, "{names:?}");
     }
 

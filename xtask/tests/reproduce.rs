@@ -32,7 +32,7 @@ fn quick_run() -> &'static (PathBuf, Output) {
     RUN.get_or_init(|| {
         let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("xtask-reproduce-quick");
         let _ = std::fs::remove_dir_all(&out);
-        let output = xtask(&["reproduce", "--quick", "--out", out.to_str().unwrap()]);
+        let output = xtask(&["reproduce", "--quick", "--force", "--out", out.to_str().unwrap()]);
         assert!(
             output.status.success(),
             "quick run failed: {}\n{}",
@@ -236,6 +236,36 @@ fn a_single_figure_runs_alone() {
     assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
     assert!(out.join("figS/meta.json").is_file());
     assert!(!out.join("fig2bc").exists());
+}
+
+/// A figure made again from unchanged inputs is skipped and says so; `--force` makes it again;
+/// no temporary folder is left beside the figures.
+#[test]
+fn an_unchanged_figure_is_skipped_unless_forced() {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("xtask-reproduce-skip");
+    let _ = std::fs::remove_dir_all(&out);
+    let arg = format!("--out={}", out.display());
+    let first = xtask(&["reproduce", "figS", "--quick", &arg]);
+    assert!(first.status.success(), "{}", String::from_utf8_lossy(&first.stderr));
+    let meta = std::fs::read_to_string(out.join("figS/meta.json")).unwrap();
+    let inputs = serde_json::from_str::<Value>(&meta).unwrap()["inputs"].as_str().unwrap().to_string();
+    assert_eq!(inputs.len(), 16, "{inputs}");
+    let second = xtask(&["reproduce", "figS", "--quick", &arg]);
+    let stderr = String::from_utf8_lossy(&second.stderr);
+    assert!(
+        second.status.success() && stderr.contains("[figS] unchanged") && !stderr.contains("[figS] start"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read_to_string(out.join("figS/meta.json")).unwrap(), meta, "nothing rewritten");
+    let forced = xtask(&["reproduce", "figS", "--quick", "--force", &arg]);
+    assert!(String::from_utf8_lossy(&forced.stderr).contains("[figS] start"));
+    // A figure whose files are not all there is made again.
+    std::fs::remove_file(out.join("figS/plot.svg")).unwrap();
+    let again = xtask(&["reproduce", "figS", "--quick", &arg]);
+    assert!(String::from_utf8_lossy(&again.stderr).contains("[figS] start"));
+    let names: Vec<String> =
+        std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    assert_eq!(names, ["figS"], "no partial or old folders left: {names:?}");
 }
 
 /// A CSV column by name, parsed as numbers (empty cells are NaN).
