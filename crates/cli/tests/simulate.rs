@@ -545,14 +545,21 @@ fn any_number_of_signals_leaves_an_interrupted_summary_with_every_runs_time() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A noisy single microbot (𝓕 = 1, λ = 0.3, D_r = 1) for `duration` T_o in `runs` runs.
+fn single_noisy(duration: f64, runs: usize) -> String {
+    format!(
+        "[system]\nkind = \"single\"\n[dimensionless]\nforce = 1\nlambda = 0.3\nrot_diffusion = 1\n\
+         [run]\nduration = {duration}\nnoise = true\nruns = {runs}\n"
+    )
+}
+
 /// Output names are checked after the run numbers are added: a trajectory `a.csv` with
 /// 2 runs writes `a_run0.csv`, so a summary of that name would replace it; a trajectory named
 /// as the summary's temporary file would be renamed away.
 #[test]
 fn output_names_that_collide_after_the_run_suffix_are_refused() {
     let dir = scratch("collide");
-    let base = "[system]\nkind = \"single\"\n[dimensionless]\nforce = 1\nlambda = 0.3\nrot_diffusion = 1\n\
-                [run]\nduration = 0.1\nnoise = true\nruns = 2\n";
+    let base = single_noisy(0.1, 2);
     let out = dir.join("out").display().to_string();
     let cases = [
         ("[output]\ntrajectory = \"a.csv\"\nsummary = \"a_run0.csv\"\n", "\"a_run0.csv\""),
@@ -578,9 +585,8 @@ fn output_names_that_collide_after_the_run_suffix_are_refused() {
 #[test]
 fn a_reused_output_folder_is_refused_unless_overwritten() {
     let dir = scratch("reuse");
-    let text = "[system]\nkind = \"single\"\n[dimensionless]\nforce = 1\nlambda = 0.3\nrot_diffusion = 1\n\
-                [run]\nduration = 0.05\nnoise = true\nruns = 4\n";
-    let file = write_scenario(&dir, "r.toml", text);
+    let text = single_noisy(0.05, 4);
+    let file = write_scenario(&dir, "r.toml", &text);
     let out = dir.join("out");
     simulate(&file, &out, &[]);
     assert!(out.join("trajectory_run3.csv").exists());

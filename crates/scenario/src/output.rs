@@ -37,15 +37,19 @@ impl RowWriter {
         let mut file = File::create(path)?;
         let header = format!("{header}\n");
         file.write_all(header.as_bytes())?;
-        Ok(Self {
+        Ok(Self::at(path, file, header.len() as u64, 0))
+    }
+
+    fn at(path: &Path, file: File, written: u64, rows: usize) -> Self {
+        Self {
             path: path.to_path_buf(),
             file,
             block: String::new(),
             pending: 0,
             last_write: Instant::now(),
-            written: header.len() as u64,
-            rows: 0,
-        })
+            written,
+            rows,
+        }
     }
 
     /// Opens `path` to go on where a checkpoint left it: cut back to its first `bytes` bytes
@@ -63,15 +67,7 @@ impl RowWriter {
         file.set_len(bytes)?;
         let mut file = file;
         std::io::Seek::seek(&mut file, std::io::SeekFrom::End(0))?;
-        Ok(Self {
-            path: path.to_path_buf(),
-            file,
-            block: String::new(),
-            pending: 0,
-            last_write: Instant::now(),
-            written: bytes,
-            rows,
-        })
+        Ok(Self::at(path, file, bytes, rows))
     }
 
     /// Writes the pending rows, syncs the file, and returns its length in bytes (for a
