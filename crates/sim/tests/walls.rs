@@ -35,8 +35,8 @@ fn quiet(body: BodyParams) -> BodyParams {
     BodyParams { rot_diffusion: 0.0, trans_diffusion: 0.0, bias_rate: 0.0, ..body }
 }
 
-fn launches(launcher: &Launcher, alpha: f64, runs: u64) -> Vec<WallEncounter> {
-    (0..runs).map(|r| launcher.wall(alpha, Some((SEED, r))).expect("launch")).collect()
+fn launches(launcher: &Launcher, alpha: f64, runs: u64, seed: u64) -> Vec<WallEncounter> {
+    (0..runs).map(|r| launcher.wall(alpha, Some((seed, r))).expect("launch")).collect()
 }
 
 /// Without noise a bucklebot sent head-on stays pinned, symmetric: it never moves along the
@@ -63,15 +63,26 @@ fn a_noise_free_head_on_bucklebot_stays_pinned() {
 /// active particles gather at walls.)
 #[test]
 fn a_bucklebot_follows_a_wall_and_leaves_it_a_single_microbot_does_not_follow() {
+    use rayon::prelude::*;
     let body = microbot();
     // Twice the default step keeps the test quick: residence times come out about a third
     // shorter than at the converged 0.002 (docs/CONTACT.md), the behaviour is the same.
     let config = EncounterConfig { max_contact: 20.0, dt: 0.004, ..EncounterConfig::default() };
     let alpha = PI / 3.0;
-    let runs = 6;
-    let bucklebot =
-        launches(&Launcher::new(Structure::Bucklebot, body, config).expect("launcher"), alpha, runs);
-    let single = launches(&Launcher::new(Structure::Single, body, config).expect("launcher"), alpha, runs);
+    let runs = 6u64;
+    // Three independent seeds, the thresholds on all their launches together: the test does
+    // not rest on one chosen stream.
+    let seeds = [SEED, 1, 2];
+    let per_seed: Vec<(Vec<WallEncounter>, Vec<WallEncounter>)> = seeds
+        .par_iter()
+        .map(|&seed| {
+            let b = Launcher::new(Structure::Bucklebot, body, config).expect("launcher");
+            let s = Launcher::new(Structure::Single, body, config).expect("launcher");
+            (launches(&b, alpha, runs, seed), launches(&s, alpha, runs, seed))
+        })
+        .collect();
+    let bucklebot: Vec<WallEncounter> = per_seed.iter().flat_map(|p| p.0.clone()).collect();
+    let single: Vec<WallEncounter> = per_seed.iter().flat_map(|p| p.1.clone()).collect();
     for e in bucklebot.iter().chain(&single) {
         println!(
             "{:?} τ_r = {:?} β = {:?} following {:.2} distance {:.2}",
@@ -85,12 +96,18 @@ fn a_bucklebot_follows_a_wall_and_leaves_it_a_single_microbot_does_not_follow() 
         let n = t.len();
         0.5 * (t[(n - 1) / 2] + t[n / 2])
     };
-    assert!(follows(&bucklebot) >= 5, "bucklebot followed in {} of {runs}", follows(&bucklebot));
-    assert!(
-        2 * follows(&single) <= runs as usize,
-        "single microbot followed in {} of {runs}",
-        follows(&single)
-    );
+    for (seed, (b, s)) in seeds.iter().zip(&per_seed) {
+        println!(
+            "seed {seed:#x}: bucklebot follows {} of {runs}, single {}; median following {:.2} vs {:.2}",
+            follows(b),
+            follows(s),
+            median_following(b),
+            median_following(s)
+        );
+    }
+    let n = bucklebot.len();
+    assert!(5 * follows(&bucklebot) >= 4 * n, "bucklebot followed in {} of {n}", follows(&bucklebot));
+    assert!(2 * follows(&single) <= n, "single microbot followed in {} of {n}", follows(&single));
     assert!(
         median_following(&single) < 0.4 * median_following(&bucklebot),
         "median following: single {} vs bucklebot {}",
@@ -101,7 +118,7 @@ fn a_bucklebot_follows_a_wall_and_leaves_it_a_single_microbot_does_not_follow() 
     // departed about perpendicular to the wall (median within π/2 ± π/6, most launches within
     // π/2 ± π/4).
     let left: Vec<&WallEncounter> = bucklebot.iter().filter(|e| e.outcome == WallOutcome::Left).collect();
-    assert!(left.len() >= 4, "{} left", left.len());
+    assert!(3 * left.len() >= 2 * n, "{} of {n} left", left.len());
     let mut betas = Vec::new();
     for e in &left {
         let (tau, beta) = (e.residence_time.expect("τ_r"), e.beta.expect("β"));
