@@ -26,6 +26,25 @@ impl Layout {
         b * (self.np + 2)
     }
 
+    /// The unknowns θ_0 … θ_N of beam `b`.
+    #[inline]
+    pub fn theta(&self, b: usize) -> core::ops::Range<usize> {
+        self.beam(b)..self.beam(b) + self.np
+    }
+
+    /// The unknown n_x of beam `b` (n_y follows).
+    #[inline]
+    pub fn force(&self, b: usize) -> usize {
+        self.beam(b) + self.np
+    }
+
+    /// Whether unknown `k` is a beam's force component (n_x or n_y) rather than an angle or a
+    /// body's coordinate.
+    #[inline]
+    pub fn is_force(&self, k: usize) -> bool {
+        k < self.beams * (self.np + 2) && k % (self.np + 2) >= self.np
+    }
+
     /// First unknown of body `i` (its x; y and ψ follow).
     #[inline]
     pub fn body(&self, i: usize) -> usize {

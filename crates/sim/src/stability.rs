@@ -26,6 +26,7 @@
 //!   so the beam's own relaxation modes (σ ≈ −k²/η) appear too.
 
 use crate::error::SimError;
+use crate::layout::Layout;
 use crate::stepper::{Dynamics, Stepper, StepperConfig};
 use crate::system::{Anchor, BodyParams, State, System};
 use bucklebot_elastica::steady::{SteadyConfig, SteadyProblem, SteadySolver};
@@ -132,13 +133,13 @@ fn rigid_directions(stepper: &Stepper, q: &[f64]) -> [Vec<f64>; 3] {
     let mut ty = vec![0.0; m];
     let mut rot = vec![0.0; m];
     for b in 0..nb {
-        let o = b * (np + 2);
+        let o = layout_of(stepper).beam(b);
         rot[o..o + np].fill(1.0);
         rot[o + np] = -q[o + np + 1];
         rot[o + np + 1] = q[o + np];
     }
     for i in 0..stepper.system().bodies.len() {
-        let o = nb * (np + 2) + 3 * i;
+        let o = layout_of(stepper).body(i);
         tx[o] = 1.0;
         ty[o + 1] = 1.0;
         rot[o] = -q[o + 1];
@@ -152,16 +153,19 @@ fn rigid_directions(stepper: &Stepper, q: &[f64]) -> [Vec<f64>; 3] {
 /// `dirs` ([`rigid_directions`] at the same q).
 fn rigid_rate(stepper: &Stepper, mass: &[f64], dirs: &[Vec<f64>; 3], motion: &Motion) -> Vec<f64> {
     let [tx, ty, rot] = dirs;
-    let np = stepper.cheb().degree + 1;
-    let nb = stepper.system().beams.len();
     (0..mass.len())
         .map(|k| {
             // The beams' n and clamp rows have P = 0; positions turn about the origin.
-            let is_n = k < nb * (np + 2) && k % (np + 2) >= np;
+            let is_n = layout_of(stepper).is_force(k);
             let turn = if is_n { 0.0 } else { rot[k] };
             mass[k] * (motion.velocity.x * tx[k] + motion.velocity.y * ty[k] + motion.omega * turn)
         })
         .collect()
+}
+
+/// Where each unknown of `stepper`'s step lives ([`Layout`]).
+fn layout_of(stepper: &Stepper) -> Layout {
+    Layout::new(stepper.cheb().degree + 1, stepper.system().beams.len(), stepper.system().bodies.len())
 }
 
 /// The steady rigid motion nearest `guess` (state and motion): Newton on G(q) = P·(rigid
@@ -192,14 +196,12 @@ pub fn steady_motion(stepper: &Stepper, guess: &State, motion: Motion) -> Result
             let [tx, ty, rot] = &dirs;
             // d(P ω ẑ × x)/dx on the positions.
             for i in 0..stepper.system().bodies.len() {
-                let o = o0 + 3 * i;
+                let o = layout_of(stepper).body(i);
                 a[(o, o + 1)] += motion.omega;
                 a[(o + 1, o)] -= motion.omega;
             }
-            let np = stepper.cheb().degree + 1;
-            let nb = stepper.system().beams.len();
             for k in 0..m {
-                let is_n = k < nb * (np + 2) && k % (np + 2) >= np;
+                let is_n = layout_of(stepper).is_force(k);
                 a[(k, m)] = -dyn_.mass[k] * tx[k];
                 a[(k, m + 1)] = -dyn_.mass[k] * ty[k];
                 a[(k, m + 2)] = if is_n { 0.0 } else { -dyn_.mass[k] * rot[k] };
@@ -475,14 +477,13 @@ fn linearise(
     if model == BeamModel::QuasiStatic {
         let np = stepper.cheb().degree + 1;
         for b in 0..stepper.system().beams.len() {
-            let o = b * (np + 2);
+            let o = layout_of(stepper).beam(b);
             mass[o + 1..o + np - 1].fill(0.0);
         }
     }
     let mut k = Mat::from_fn(m, m, |i, j| jacobian[i + j * m]);
-    let o0 = stepper.system().beams.len() * (stepper.cheb().degree + 3);
     for i in 0..stepper.system().bodies.len() {
-        let o = o0 + 3 * i;
+        let o = layout_of(stepper).body(i);
         k[(o, o + 1)] += motion.omega;
         k[(o + 1, o)] -= motion.omega;
     }
@@ -755,7 +756,6 @@ pub fn heading_diffusion(
         });
     }
     let (q, red) = linearise(stepper, state, motion, model)?;
-    let o0 = stepper.system().beams.len() * (stepper.cheb().degree + 3);
     let nd = red.dynamic.len();
     let dirs = rigid_directions(stepper, &q);
     let uy = Mat::from_fn(nd, 3, |i, j| dirs[j][red.dynamic[i]]);
@@ -769,7 +769,7 @@ pub fn heading_diffusion(
     let d_lu = d.partial_piv_lu();
     let mut total = 0.0;
     for (i, body) in stepper.system().bodies.iter().enumerate() {
-        let row = o0 + 3 * i + 2;
+        let row = layout_of(stepper).body(i) + 2;
         let Some(pos) = red.dynamic.iter().position(|&r| r == row) else {
             return Err(SimError::InvalidParameter {
                 name: "lambda",

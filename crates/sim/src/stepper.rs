@@ -621,12 +621,12 @@ impl Stepper {
     /// velocity plus this step's kicks, and each beam's θ is shifted linearly in s so that it
     /// matches the predicted clamp angles.
     fn load_guess(&mut self, state: &State, dt: f64, predict: bool) {
-        let np = self.cheb.degree + 1;
-        let nb = self.system.beams.len();
+        let layout = self.layout;
+        let np = layout.np;
         let h = if predict { dt } else { 0.0 };
         let own = self.drift_time.to_bits() == state.time.to_bits();
         for (i, pose) in state.poses.iter().enumerate() {
-            let o = nb * (np + 2) + 3 * i;
+            let o = layout.body(i);
             let (v, w) = if own { self.drift[i] } else { (state.velocities[i], state.angular_velocities[i]) };
             let kick = if predict { self.kicks[i] } else { Kick::default() };
             let guess = pose.position + h * v + kick.dx;
@@ -635,10 +635,10 @@ impl Stepper {
             self.x[o + 2] = pose.angle + h * w;
         }
         for (b, beam) in state.beams.iter().enumerate() {
-            let o = b * (np + 2);
+            let o = layout.beam(b);
             let link = self.system.beams[b];
             let shift = |anchor: Anchor, x: &[f64]| match anchor {
-                Anchor::Body(i) => x[nb * (np + 2) + 3 * i + 2] - state.poses[i].angle,
+                Anchor::Body(i) => x[layout.body(i) + 2] - state.poses[i].angle,
                 Anchor::Fixed { .. } => 0.0,
             };
             let (d0, d1) = (shift(link.start, &self.x), shift(link.end, &self.x));
@@ -806,8 +806,6 @@ impl Stepper {
                 ))
             }
         };
-        let np = self.cheb.degree + 1;
-        let nb = self.system.beams.len();
         let discs = if self.env.is_some() {
             match self.contact_step(state, dt) {
                 Ok(d) => Some(d),
@@ -829,13 +827,14 @@ impl Stepper {
             state.discs = pos;
             state.disc_velocities = vel;
         }
+        let layout = self.layout;
         for (b, beam) in state.beams.iter_mut().enumerate() {
-            let o = b * (np + 2);
-            beam.theta.copy_from_slice(&self.x[o..o + np]);
-            beam.n = Vector2::new(self.x[o + np], self.x[o + np + 1]);
+            beam.theta.copy_from_slice(&self.x[layout.theta(b)]);
+            let f = layout.force(b);
+            beam.n = Vector2::new(self.x[f], self.x[f + 1]);
         }
         for (i, pose) in state.poses.iter_mut().enumerate() {
-            let o = nb * (np + 2) + 3 * i;
+            let o = layout.body(i);
             let new_position = Vector2::new(self.x[o], self.x[o + 1]);
             state.velocities[i] = (new_position - pose.position) / dt;
             state.angular_velocities[i] = (self.x[o + 2] - pose.angle) / dt;
@@ -1552,7 +1551,7 @@ impl<'a> StepContext<'a> {
     }
 
     fn body_offset(&self, i: usize) -> usize {
-        self.system.beams.len() * (self.cheb.degree + 3) + 3 * i
+        Layout::new(self.cheb.degree + 1, self.system.beams.len(), self.system.bodies.len()).body(i)
     }
 
     fn eval(&self, x: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) {
@@ -1721,10 +1720,10 @@ impl NewtonSystem for StepSystem<'_> {
         // Angles and lengths as they are, forces n relative to the structure's push Σ𝓕.
         let np = self.ctx.cheb.degree + 1;
         let push: f64 = self.ctx.system.bodies.iter().map(|b| b.force).sum::<f64>().max(1.0);
-        let nb = self.ctx.system.beams.len();
+        let layout = Layout::new(np, self.ctx.system.beams.len(), self.ctx.system.bodies.len());
         dx.iter()
             .enumerate()
-            .map(|(k, v)| if k < nb * (np + 2) && k % (np + 2) >= np { v.abs() / push } else { v.abs() })
+            .map(|(k, v)| if layout.is_force(k) { v.abs() / push } else { v.abs() })
             .fold(0.0, f64::max)
     }
 }
