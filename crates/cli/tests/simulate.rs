@@ -545,6 +545,15 @@ fn any_number_of_signals_leaves_an_interrupted_summary_with_every_runs_time() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The names of the files in `dir`, sorted.
+fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .map(|r| r.filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned())).collect())
+        .unwrap_or_default();
+    v.sort();
+    v
+}
+
 /// A noisy single microbot (𝓕 = 1, λ = 0.3, D_r = 1) for `duration` T_o in `runs` runs.
 fn single_noisy(duration: f64, runs: usize) -> String {
     format!(
@@ -596,11 +605,7 @@ fn a_reused_output_folder_is_refused_unless_overwritten() {
     let fewer = write_scenario(&dir, "r2.toml", &text.replace("runs = 4", "runs = 2"));
     let summary = simulate(&fewer, &out, &["--overwrite"]);
     assert_eq!(summary["runs"].as_u64(), Some(2));
-    let mut names: Vec<String> = std::fs::read_dir(&out)
-        .map(|d| d.filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned())).collect())
-        .unwrap_or_default();
-    names.sort();
-    assert_eq!(names, ["notes.txt", "summary.json", "trajectory_run0.csv", "trajectory_run1.csv"]);
+    assert_eq!(names(&out), ["notes.txt", "summary.json", "trajectory_run0.csv", "trajectory_run1.csv"]);
     // --out naming a file, or a folder under a file.
     let under = out.join("notes.txt").join("sub").display().to_string();
     assert_usage_error(
@@ -708,25 +713,12 @@ fn an_interrupted_job_resumes_to_the_files_of_an_uninterrupted_one() {
     assert_eq!(code, Some(130), "{stderr}");
     assert!(out.join("checkpoint_run0.json").exists(), "a checkpoint per run");
     let file = dir.join("long.toml").display().to_string();
-    let resumed = bucklebot(&[
-        "simulate",
-        &file,
-        "--resume",
-        &out.display().to_string(),
-        "--duration",
-        "100",
-        "--quiet",
-    ]);
+    let out_arg = out.display().to_string();
+    let resume = || bucklebot(&["simulate", &file, "--resume", &out_arg, "--duration", "100", "--quiet"]);
+    let resumed = resume();
     assert!(resumed.status.success(), "{}", String::from_utf8_lossy(&resumed.stderr));
     let whole = dir.join("whole");
     simulate(&file, &whole, &["--duration", "100"]);
-    let names = |d: &Path| {
-        let mut v: Vec<String> = std::fs::read_dir(d)
-            .map(|r| r.filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned())).collect())
-            .unwrap_or_default();
-        v.sort();
-        v
-    };
     assert_eq!(names(&out), names(&whole));
     for name in names(&whole) {
         let (a, b) = (read(&out.join(&name)), read(&whole.join(&name)));
@@ -738,15 +730,7 @@ fn an_interrupted_job_resumes_to_the_files_of_an_uninterrupted_one() {
             assert!(a == b, "{name} differs");
         }
     }
-    let again = bucklebot(&[
-        "simulate",
-        &file,
-        "--resume",
-        &out.display().to_string(),
-        "--duration",
-        "100",
-        "--quiet",
-    ]);
+    let again = resume();
     assert_usage_error(&again, "resume a finished job", "already finished");
     let other = bucklebot(&["simulate", &file, "--resume", &out.display().to_string(), "--quiet"]);
     assert_usage_error(&other, "resume with another duration", "already finished");
