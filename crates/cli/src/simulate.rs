@@ -99,13 +99,13 @@ pub fn simulate(args: &SimulateArgs) -> Result<String, Error> {
         return Err((format!("{message} (files kept in {})", out_dir.display()), kind));
     }
     if summary.status == Status::Interrupted {
-        return Err((interrupted_text(&scenario, &summary, &out_dir), Failure::Interrupted));
+        return Err((interrupted_text(&scenario, &summary, &out_dir, args), Failure::Interrupted));
     }
     Ok(stdout_text(&scenario, &summary, &out_dir))
 }
 
-/// Where each run stopped.
-fn interrupted_text(scenario: &Scenario, summary: &Summary, dir: &Path) -> String {
+/// Where each run stopped, and the command that goes on from there.
+fn interrupted_text(scenario: &Scenario, summary: &Summary, dir: &Path, args: &SimulateArgs) -> String {
     let plan = scenario.plan();
     let times: Vec<String> = summary.run_reports.iter().map(|r| number(r.time_reached)).collect();
     let reached = if times.len() == 1 {
@@ -113,8 +113,15 @@ fn interrupted_text(scenario: &Scenario, summary: &Summary, dir: &Path) -> Strin
     } else {
         format!("with runs 0..{} at t = {} {}", times.len() - 1, times.join(", "), plan.units.time_label())
     };
+    let mut again = format!("bucklebot simulate {} --resume {}", args.file.display(), dir.display());
+    if let Some(d) = args.duration {
+        again.push_str(&format!(" --duration {d}"));
+    }
+    if let Some(seed) = args.seed {
+        again.push_str(&format!(" --seed {seed}"));
+    }
     format!(
-        "interrupted {reached}; files in {} are valid up to there ({} says \"interrupted\": true)",
+        "interrupted {reached}; files in {} are valid up to there ({} says \"interrupted\": true); go on with: {again}",
         dir.display(),
         plan.summary_file
     )

@@ -711,6 +711,8 @@ fn an_interrupted_job_resumes_to_the_files_of_an_uninterrupted_one() {
     let extra = ["--duration", "100", "--quiet"];
     let (code, stderr, out) = interrupt_text(&dir, &text, "trajectory_run0.csv", &["-INT"], &extra);
     assert_eq!(code, Some(130), "{stderr}");
+    assert!(stderr.contains("go on with: bucklebot simulate") && stderr.contains("--resume"), "{stderr}");
+    assert!(stderr.contains("--duration 100"), "the override is repeated: {stderr}");
     assert!(out.join("checkpoint_run0.json").exists(), "a checkpoint per run");
     let file = dir.join("long.toml").display().to_string();
     let out_arg = out.display().to_string();
