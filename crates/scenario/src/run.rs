@@ -20,7 +20,8 @@ use crate::output::{number, write_atomic, RowWriter};
 use crate::{Placed, Scenario};
 use bucklebot_elastica::BeamSpec;
 use bucklebot_microbot::{Groups, MicrobotSpec, Pose};
-use bucklebot_sim::control::{advance_controlled, ControlStats};
+use bucklebot_sim::control::ControlStats;
+use bucklebot_sim::driver::{drive, Observer, Outcome, Sample, Schedule};
 use bucklebot_sim::observables::{beam_shape, center_of_mass, center_velocity, wrap_angle};
 use bucklebot_sim::{release, tail, BodyParams, SimError, State, Stepper, StepperCheckpoint, StepperConfig};
 use nalgebra::Vector2;
@@ -28,6 +29,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 use std::fmt::Write as _;
+use std::ops::ControlFlow;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -848,62 +850,117 @@ fn advance_through_events(
     cursor: &mut Cursor,
 ) -> Result<()> {
     let plan = job.plan;
-    let chunk = CHUNK_STEPS * plan.dt;
     let events = events(plan);
-    while let Some(event) = events.get(cursor.next_event) {
-        while state.time < event.time - 1e-12 * event.time.abs() {
-            if job.control.stopped() {
-                return job.save_running(report, stepper, state, cursor, writers);
+    let first = cursor.next_event.min(events.len());
+    let times: Vec<f64> = events[first..].iter().map(|e| e.time).collect();
+    let schedule = Schedule::Times {
+        times: &times,
+        dt: plan.dt,
+        chunk: CHUNK_STEPS * plan.dt,
+        control: plan.control,
+        control_step: cursor.step,
+    };
+    let mut writer = EventWriter { job, run, report, writers, cursor, events: &events[first..] };
+    let driven = drive(stepper, state, &schedule, &mut [&mut writer]).map_err(setup)?;
+    match driven.outcome {
+        Outcome::Stopped(result) => result,
+        Outcome::Finished => Ok(()),
+        Outcome::Failed(source) => {
+            if plan.noise && plan.control.is_none() {
+                report.retried_steps = stepper.bridged_steps();
             }
-            let to = (state.time + chunk).min(event.time);
-            match (&plan.control, plan.noise) {
-                (Some(c), _) => {
-                    advance_controlled(stepper, state, to, plan.dt, c, &mut cursor.step).map(|stats| {
-                        report.control.get_or_insert_with(ControlStats::default).merge(&stats);
-                    })
-                }
-                (None, true) => {
-                    let result = stepper.advance(state, to, plan.dt);
-                    // Failed noisy steps are split by the stepper into two half steps whose kicks
-                    // are the Brownian bridge of the whole step's kicks (`Stepper::step`).
-                    report.retried_steps = stepper.bridged_steps();
-                    result
-                }
-                (None, false) => stepper.advance(state, to, plan.dt),
-            }
-            .map_err(|source| ScenarioError::Run { source: Box::new(source), note: String::new() })?;
-            if plan.noise && job.world.is_none() {
-                check_growth(plan, stepper, state)?;
-            }
-            job.control.report(run, (state.time / plan.duration).clamp(0.0, 1.0));
-            writers.maybe_flush()?;
-            if state.time >= cursor.next_checkpoint {
-                // The first multiple of the interval after now (no loop: any interval ≥ dt).
-                cursor.next_checkpoint =
-                    ((state.time / plan.checkpoint_interval).floor() + 1.0) * plan.checkpoint_interval;
-                job.save_running(report, stepper, state, cursor, writers)?;
-            }
+            Err(ScenarioError::Run { source: Box::new(source), note: String::new() })
         }
-        // The stepper stops within 1e-12 (relative) of the target: label the state with it.
-        state.time = event.time;
+    }
+}
+
+/// The scenario runner's observer: after each chunk the step statistics, the growth check of
+/// noisy free runs, progress, flushing, periodic checkpoints and the stop request; at each event
+/// its rows and the `stop_outside` check. It stops the run with `Ok` (stopped or outside) or the
+/// error.
+struct EventWriter<'a> {
+    job: &'a Job<'a>,
+    run: usize,
+    report: &'a mut RunReport,
+    writers: &'a mut Writers,
+    cursor: &'a mut Cursor,
+    /// The events still to reach (the schedule's times).
+    events: &'a [Event],
+}
+
+impl EventWriter<'_> {
+    /// After a chunk; `Ok(true)` stops the run (a stop was requested; the checkpoint is written).
+    fn chunk_done(
+        &mut self,
+        stepper: &Stepper,
+        state: &State,
+        control: Option<(ControlStats, f64)>,
+    ) -> Result<bool> {
+        let plan = self.job.plan;
+        match control {
+            Some((stats, step)) => {
+                self.report.control.get_or_insert_with(ControlStats::default).merge(&stats);
+                self.cursor.step = step;
+            }
+            // Failed noisy steps are split by the stepper into two half steps whose kicks are
+            // the Brownian bridge of the whole step's kicks (`Stepper::step`).
+            None if plan.noise => self.report.retried_steps = stepper.bridged_steps(),
+            None => {}
+        }
+        if plan.noise && self.job.world.is_none() {
+            check_growth(plan, stepper, state)?;
+        }
+        self.job.control.report(self.run, (state.time / plan.duration).clamp(0.0, 1.0));
+        self.writers.maybe_flush()?;
+        if state.time >= self.cursor.next_checkpoint {
+            // The first multiple of the interval after now (no loop: any interval ≥ dt).
+            self.cursor.next_checkpoint =
+                ((state.time / plan.checkpoint_interval).floor() + 1.0) * plan.checkpoint_interval;
+            self.job.save_running(self.report, stepper, state, self.cursor, self.writers)?;
+        }
+        if self.job.control.stopped() {
+            self.job.save_running(self.report, stepper, state, self.cursor, self.writers)?;
+            return Ok(true);
+        }
+        Ok(false)
+    }
+
+    /// At event `i` of [`EventWriter::events`]; `Ok(true)` stops the run (it left `stop_outside`).
+    fn event_reached(&mut self, stepper: &Stepper, state: &State, i: usize) -> Result<bool> {
+        let plan = self.job.plan;
+        let event = &self.events[i];
         if !(state.time.is_finite() && state.poses.iter().all(|p| p.position.x.is_finite())) {
             return Err(ScenarioError::NonFinite { time: state.time });
         }
-        writers.write(plan, stepper, state, event)?;
+        self.writers.write(plan, stepper, state, event)?;
         if event.frame.is_some() {
-            report.frames += 1;
+            self.report.frames += 1;
         }
-        report.time_reached = event.time_user;
-        cursor.next_event += 1;
+        self.report.time_reached = event.time_user;
+        self.cursor.next_event += 1;
         if let Some(b) = &plan.stop_outside {
             let c = center_of_mass(state);
             if event.sample && !(b.min[0] <= c.x && c.x <= b.max[0] && b.min[1] <= c.y && c.y <= b.max[1]) {
-                report.stopped_outside = Some(event.time_user);
-                return Ok(());
+                self.report.stopped_outside = Some(event.time_user);
+                return Ok(true);
             }
         }
+        Ok(false)
     }
-    Ok(())
+}
+
+impl Observer<Result<()>> for EventWriter<'_> {
+    fn observe(&mut self, seen: &Sample<'_>) -> ControlFlow<Result<()>> {
+        let done = match seen.at {
+            None => self.chunk_done(seen.stepper, seen.state, seen.control),
+            Some(i) => self.event_reached(seen.stepper, seen.state, i),
+        };
+        match done {
+            Ok(false) => ControlFlow::Continue(()),
+            Ok(true) => ControlFlow::Break(Ok(())),
+            Err(e) => ControlFlow::Break(Err(e)),
+        }
+    }
 }
 
 /// The open files of one run.

@@ -50,6 +50,7 @@
 //! (adaptive, steps of at most `dt`).
 
 use crate::contact::Environment;
+use crate::driver::{drive, Outcome, Sample, Schedule, StepMode};
 use crate::error::SimError;
 use crate::launch::settled_bucklebot;
 use crate::observables::{bending_angle, center_of_mass};
@@ -61,6 +62,7 @@ use bucklebot_contact::World;
 use bucklebot_microbot::Pose;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;
+use std::ops::ControlFlow;
 
 /// What is launched.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -644,35 +646,25 @@ impl Launcher {
         let mut sampled = (center_of_mass(&state), false);
         // End times of the sampled intervals that count as following (kept up to the last contact).
         let mut following: Vec<f64> = Vec::new();
-        let mut k = 0usize;
         let mut folded_for = 0.0;
-        while rec.decided == Decision::Running {
-            let result = if noise.is_some() {
-                stepper.step(&mut state, dt).map(|_| ())
-            } else {
-                let t_end = state.time + dt;
-                stepper.advance(&mut state, t_end, dt)
-            };
-            k += 1;
+        let mut decide = |seen: &Sample<'_>| {
+            let (k, stepper, state) = (seen.step, seen.stepper, seen.state);
+            if k == 0 {
+                return ControlFlow::Continue(());
+            }
             let t = k as f64 * c.dt;
             rec.duration = t;
-            if let Err(e) = result {
-                rec.failure = Some(e.to_string());
-                rec.decided = Decision::Failed;
-                break;
-            }
-            observer(&stepper, &state);
-            if let Some(reason) = self.leaked(&stepper, &state, gap) {
+            observer(stepper, state);
+            if let Some(reason) = self.leaked(stepper, state, gap) {
                 rec.failure = Some(reason);
-                rec.decided = Decision::Failed;
-                break;
+                return ControlFlow::Break(Decision::Failed);
             }
-            let com = center_of_mass(&state);
+            let com = center_of_mass(state);
             if bucklebot {
-                rec.final_psi = bending_angle(&state);
+                rec.final_psi = bending_angle(state);
                 rec.min_psi = rec.min_psi.min(rec.final_psi);
             }
-            let touching = self.touching(&stepper, &state);
+            let touching = self.touching(stepper, state);
             if touching {
                 if rec.first_contact.is_none() {
                     rec.first_contact = Some(t);
@@ -695,9 +687,9 @@ impl Launcher {
                 folded_for = 0.0;
             }
             let quiet = rec.last_contact.map_or(0.0, |t1| t - t1);
-            rec.decided = match (task, rec.first_contact) {
+            let decided = match (task, rec.first_contact) {
                 _ if folded_for >= c.fold_time => Decision::Folded,
-                (Task::Slit(_), _) if self.beyond_line(&stepper, &state) => Decision::Passed,
+                (Task::Slit(_), _) if self.beyond_line(stepper, state) => Decision::Passed,
                 (Task::Wall, None) if t >= c.max_approach => Decision::Missed,
                 (Task::Slit(_), None) if t >= c.max_approach => Decision::Stuck,
                 (_, None) => Decision::Running,
@@ -712,6 +704,23 @@ impl Launcher {
                 (_, Some(t0)) if t - t0 >= c.max_contact => Decision::Stuck,
                 _ => Decision::Running,
             };
+            match decided {
+                Decision::Running => ControlFlow::Continue(()),
+                decided => ControlFlow::Break(decided),
+            }
+        };
+        // Noisy launches take fixed steps (their kicks are drawn per step); noise-free ones
+        // halve a step that fails.
+        let schedule = Schedule::Steps { dt, mode: StepMode::Auto, max_steps: None, until: None };
+        let driven = drive(&mut stepper, &mut state, &schedule, &mut [&mut decide])?;
+        match driven.outcome {
+            Outcome::Stopped(decided) => rec.decided = decided,
+            Outcome::Finished => unreachable!("a schedule without an end runs until it is decided"),
+            Outcome::Failed(e) => {
+                rec.duration = (driven.steps + 1) as f64 * c.dt;
+                rec.failure = Some(e.to_string());
+                rec.decided = Decision::Failed;
+            }
         }
         let until = rec.last_contact.map_or(f64::NEG_INFINITY, |t1| t1 + sample);
         rec.following = following.iter().filter(|&&t| t <= until + 1e-9).count() as f64 * sample;

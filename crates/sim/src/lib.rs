@@ -21,6 +21,7 @@
 //! | [`launch`] | a bucklebot settled in free space, placed and aimed ([`State::transformed`], [`Stepper::adopt`]) |
 //! | [`tail`] | the single tail: time for ψ to go from α to π, onset and period of self-oscillation |
 //! | [`stability`] | linear stability of steady states: the spectrum of the step's own semi-discrete dynamics ([`Stepper::dynamics`]), steady rigid motions (unequal microbots turn), the tail's Hopf onset |
+//! | [`driver`] | the run driver: one loop for every run, with observers, an outcome and one failure policy |
 //! | [`control`] | error- and growth-controlled noise-free steps: `dt` is a maximum, and no step damps a growing mode away |
 //!
 //! # Example
@@ -34,6 +35,7 @@
 pub mod clusters;
 pub mod contact;
 pub mod control;
+pub mod driver;
 pub mod encounter;
 pub mod error;
 pub mod launch;

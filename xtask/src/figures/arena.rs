@@ -25,10 +25,12 @@ use crate::plot::{self, Shape};
 use bucklebot_contact::geometry::{Segment, Vec2};
 use bucklebot_contact::World;
 use bucklebot_microbot::Pose;
+use bucklebot_sim::driver::{drive, Outcome as DriveOutcome, Sample, Schedule, StepMode};
 use bucklebot_sim::launch::settled_bucklebot;
 use bucklebot_sim::observables::{beam_shape, center_of_mass};
 use bucklebot_sim::{BodyParams, Environment, State, StepTally, Stepper, StepperConfig, System};
 use serde::Serialize;
+use std::ops::ControlFlow;
 
 /// Points on the beam's centreline for the frames.
 const BEAM_POINTS: usize = 41;
@@ -219,18 +221,6 @@ pub fn beam_tangled(stepper: &Stepper, state: &State) -> bool {
     stepper.chain_points(state).iter().any(|chain| crosses_itself(chain))
 }
 
-/// One step of `dt` (T_o): `Err` with the reason if it failed or left the beam across itself.
-fn checked_step(stepper: &mut Stepper, state: &mut State, dt: f64) -> std::result::Result<(), String> {
-    stepper.step(state, dt).map_err(|e| e.to_string())?;
-    if beam_tangled(stepper, state) {
-        return Err(format!(
-            "the beam crossed itself at t = {} T_o (a bug: the stepper holds self-contact)",
-            state.time
-        ));
-    }
-    Ok(())
-}
-
 /// The paper's thinnest shim (0.102 mm), used by the maze and path figures: 𝓕 is set by the beam
 /// length, ℓ = √(𝓕B/F) rounded to a millimetre, as in the paper's Fig. 2b inset.
 pub const THIN_SHIM_M: f64 = 0.102e-3;
@@ -287,20 +277,22 @@ pub fn run(spec: &RunSpec, done: &mut dyn FnMut(&Probe) -> bool) -> Result<RunRe
             beam: centreline(stepper, state).into_iter().map(|p| p * ell).collect(),
         });
     };
-    if spec.frame_every_s.is_some() {
-        record(&stepper, &state, &mut frames);
-        next_frame += spec.frame_every_s.unwrap_or(f64::INFINITY);
-    }
-    let mut k = 0usize;
-    let outcome = loop {
-        if state.time >= cap * (1.0 - 1e-12) {
-            break Outcome::TimeCap;
+    let mut watch = |seen: &Sample<'_>| {
+        let (k, stepper, state) = (seen.step, seen.stepper, seen.state);
+        if k == 0 {
+            if let Some(every) = spec.frame_every_s {
+                record(stepper, state, &mut frames);
+                next_frame += every;
+            }
+            return ControlFlow::Continue(());
         }
-        if let Err(reason) = checked_step(&mut stepper, &mut state, dt) {
-            break Outcome::SolverFailed(reason);
+        if beam_tangled(stepper, state) {
+            return ControlFlow::Break(Outcome::SolverFailed(format!(
+                "the beam crossed itself at t = {} T_o (a bug: the stepper holds self-contact)",
+                state.time
+            )));
         }
-        k += 1;
-        let c = center_of_mass(&state) * ell;
+        let c = center_of_mass(state) * ell;
         travelled += (c - last).norm();
         last = c;
         let time_s = state.time * t_o;
@@ -309,13 +301,21 @@ pub fn run(spec: &RunSpec, done: &mut dyn FnMut(&Probe) -> bool) -> Result<RunRe
         }
         if let Some(every) = spec.frame_every_s {
             if time_s >= next_frame {
-                record(&stepper, &state, &mut frames);
+                record(stepper, state, &mut frames);
                 next_frame += every;
             }
         }
-        if done(&Probe { time_s, center_mm: c, travelled_mm: travelled }) {
-            break Outcome::Done;
+        match done(&Probe { time_s, center_mm: c, travelled_mm: travelled }) {
+            true => ControlFlow::Break(Outcome::Done),
+            false => ControlFlow::Continue(()),
         }
+    };
+    let schedule = Schedule::Steps { dt, mode: StepMode::Fixed, max_steps: None, until: Some(cap) };
+    let driven = drive(&mut stepper, &mut state, &schedule, &mut [&mut watch])?;
+    let outcome = match driven.outcome {
+        DriveOutcome::Stopped(outcome) => outcome,
+        DriveOutcome::Finished => Outcome::TimeCap,
+        DriveOutcome::Failed(e) => Outcome::SolverFailed(e.to_string()),
     };
     let end = center_of_mass(&state) * ell;
     if path.last().is_none_or(|p| p.0 < state.time * t_o) {

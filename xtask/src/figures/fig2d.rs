@@ -40,6 +40,7 @@ use bucklebot_microbot::abp::{msd_closed_form, simulate_free};
 use bucklebot_microbot::noise::NoiseStream;
 use bucklebot_microbot::observables::{local_exponent, long_time_exponent, msd};
 use bucklebot_microbot::{MicrobotSpec, Pose};
+use bucklebot_sim::driver::{drive, Outcome, Sample, Schedule, StepMode};
 use bucklebot_sim::observables::{bending_angle, center_of_mass, orientation, wrap_angle};
 use bucklebot_sim::release::release_state;
 use bucklebot_sim::{BodyParams, State, Stepper, StepperConfig, System};
@@ -47,6 +48,7 @@ use nalgebra::Vector2;
 use rayon::prelude::*;
 use serde::Serialize;
 use serde_json::json;
+use std::ops::ControlFlow;
 use std::time::Instant;
 
 /// The figure's registry entry.
@@ -280,8 +282,10 @@ fn simulate(ensemble: &Ensemble, run: usize, plan: &Plan, bot: &MicrobotSpec) ->
             let l_mm = beam.length_m * 1e3;
             let burn_in = (plan.burn_in_s / plan.dt_s).round() as usize;
             let mut out = Trajectory::default();
-            for _ in 0..burn_in {
-                stepper.step(&mut state, dt)?;
+            let fixed = |count: usize| Schedule::Steps { dt, mode: StepMode::Fixed, max_steps: Some(count), until: None };
+            let burn = drive::<()>(&mut stepper, &mut state, &fixed(burn_in), &mut [])?;
+            if let Outcome::Failed(e) = burn.outcome {
+                return Err(e.into());
             }
             let system = System::bucklebot(body);
             let record = |state: &State, out: &mut Trajectory| {
@@ -300,12 +304,15 @@ fn simulate(ensemble: &Ensemble, run: usize, plan: &Plan, bot: &MicrobotSpec) ->
                     }
                 }
             };
-            record(&state, &mut out);
-            for k in 1..=steps {
-                stepper.step(&mut state, dt)?;
-                if k % plan.sample_every == 0 {
-                    record(&state, &mut out);
+            let mut sampler = |seen: &Sample<'_>| {
+                if seen.step % plan.sample_every == 0 {
+                    record(seen.state, &mut out);
                 }
+                ControlFlow::<()>::Continue(())
+            };
+            let run = drive(&mut stepper, &mut state, &fixed(steps), &mut [&mut sampler])?;
+            if let Outcome::Failed(e) = run.outcome {
+                return Err(e.into());
             }
             out.steps = burn_in + steps;
             out.fallbacks = stepper.bridged_steps();

@@ -52,6 +52,7 @@ use bucklebot_contact::rng::SplitMix64;
 use bucklebot_contact::World;
 use bucklebot_microbot::Pose;
 use bucklebot_sim::clusters::{clusters, disc_overlaps, fit_coagulation, fit_saturating, Clusters};
+use bucklebot_sim::driver::{self, drive, Outcome, Schedule, StepMode};
 use bucklebot_sim::launch::settled_bucklebot;
 use bucklebot_sim::observables::{beam_shape, center_of_mass};
 use bucklebot_sim::{BodyParams, Environment, State, StepTally, Stepper, StepperConfig, System};
@@ -60,6 +61,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 use serde_json::json;
 use std::f64::consts::PI;
+use std::ops::ControlFlow;
 use std::time::Instant;
 
 /// The figure's registry entry.
@@ -331,17 +333,21 @@ fn simulate(setup: &Setup, kind: Kind, run: usize, plan: &Plan) -> Result<Record
         });
         Ok(())
     };
-    record(&state, &stepper, 0)?;
-    let mut failure = None;
-    'run: for k in 1..=plan.samples() {
-        for _ in 0..plan.sample_every {
-            if let Err(e) = stepper.step(&mut state, dt) {
-                failure = Some(format!("failed at t = {:.3} s: {e}", state.time * g.t_overdamped_s));
-                break 'run;
-            }
-        }
-        record(&state, &stepper, k)?;
-    }
+    let mut sampler = |seen: &driver::Sample<'_>| match seen.step % plan.sample_every {
+        0 => match record(seen.state, seen.stepper, seen.step / plan.sample_every) {
+            Ok(()) => ControlFlow::Continue(()),
+            Err(e) => ControlFlow::Break(e),
+        },
+        _ => ControlFlow::Continue(()),
+    };
+    let steps = plan.samples() * plan.sample_every;
+    let schedule = Schedule::Steps { dt, mode: StepMode::Fixed, max_steps: Some(steps), until: None };
+    let driven = drive(&mut stepper, &mut state, &schedule, &mut [&mut sampler])?;
+    let failure = match driven.outcome {
+        Outcome::Stopped(e) => return Err(e),
+        Outcome::Finished => None,
+        Outcome::Failed(e) => Some(format!("failed at t = {:.3} s: {e}", state.time * g.t_overdamped_s)),
+    };
     let wall_s = start.elapsed().as_secs_f64();
     let simulated_s = state.time * g.t_overdamped_s;
     let clusters = state_clusters(setup, &state)?;
