@@ -34,6 +34,9 @@ pub enum Command {
     /// Linear stability of a steady state of the dynamic model (docs/STABILITY.md): whether it
     /// is stable, its eigenvalues (largest real part first) and its leading mode.
     Stability(StabilityArgs),
+    /// Writes one self-contained HTML file (no network) that plays the runs of a `simulate`
+    /// output folder: beam, microbots, walls, discs, the trace; play, scrub, zoom, pan.
+    View(ViewArgs),
     /// The onset of the single tail's beating (a Hopf bifurcation) from the eigenvalues of the
     /// straight tail: critical force and beating frequency.
     TailOnset(TailOnsetArgs),
@@ -202,6 +205,20 @@ pub struct SimulateArgs {
     pub progress_interval: f64,
 }
 
+/// Arguments of `bucklebot view`.
+#[derive(Debug, Args)]
+pub struct ViewArgs {
+    /// An output folder of `bucklebot simulate` (holds summary.json).
+    #[arg(value_name = "DIR")]
+    pub dir: std::path::PathBuf,
+    /// The HTML file to write (default: DIR/view.html).
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<std::path::PathBuf>,
+    /// Largest count of numbers put in the page (longer runs are thinned uniformly in time).
+    #[arg(long, value_name = "N", default_value_t = 600_000)]
+    pub max_numbers: usize,
+}
+
 /// Why parsing did not give a command.
 #[derive(Debug)]
 pub enum Parsed {
@@ -227,7 +244,7 @@ where
             }
             ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand | ErrorKind::MissingSubcommand => {
                 Err(Parsed::Usage(
-                    "a subcommand is required: steady, critical, sweep, release, simulate, stability or tail-onset (see bucklebot --help)".into(),
+                    "a subcommand is required: steady, critical, sweep, release, simulate, view, stability or tail-onset (see bucklebot --help)".into(),
                 ))
             }
             _ => Err(Parsed::Usage(one_line(&err.to_string()))),

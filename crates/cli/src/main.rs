@@ -10,6 +10,7 @@
 //! bucklebot release  [--force F] [--lambda L] [--tilt A] [--duration D] [--dt DT]
 //!                    [--beam-thickness-mm T --beam-length-mm ELL] [--json]
 //! bucklebot simulate FILE.toml [--out DIR [--overwrite] | --resume DIR] [--quiet] [--duration D] [--seed S]
+//! bucklebot view     DIR [--out FILE] [--max-numbers N]
 //! bucklebot stability --force F --lambda L [--mode K] [--force-ratio R]
 //!                    [--beam quasi-static|drag] [--json]
 //! bucklebot tail-onset --lambda L [--json]

@@ -47,8 +47,25 @@ pub fn run(command: &Command) -> Result<String, Error> {
         Command::Sweep(args) => sweep_csv(args),
         Command::Release(args) => crate::release::release(args),
         Command::Simulate(args) => crate::simulate::simulate(args),
+        Command::View(args) => view(args),
         Command::Stability(args) => crate::stability::stability(args),
         Command::TailOnset(args) => crate::stability::tail_onset(args),
+    }
+}
+
+/// `bucklebot view`: writes the page and prints its path.
+fn view(args: &crate::args::ViewArgs) -> Result<String, Error> {
+    use bucklebot_scenario::view::{view_folder, ViewOptions};
+    if args.max_numbers == 0 {
+        return Err(("--max-numbers must be > 0".into(), Failure::Usage));
+    }
+    let options = ViewOptions { max_numbers: args.max_numbers };
+    match view_folder(&args.dir, args.out.as_deref(), &options) {
+        Ok(path) => Ok(format!("{}\n", path.display())),
+        Err(e) => {
+            let kind = if e.is_input() { Failure::Usage } else { Failure::Solver };
+            Err((e.to_string(), kind))
+        }
     }
 }
 

@@ -28,6 +28,9 @@
 //! # Ok::<(), bucklebot_scenario::ScenarioError>(())
 //! ```
 //!
+//! [`view::view_folder`] turns an output folder into one self-contained HTML page that plays its
+//! runs (`bucklebot view`).
+//!
 //! Units. A `[physical]` scenario is written in seconds and millimetres, a `[dimensionless]` one
 //! in ℓ and T_o = γℓ³/B; the [`Plan`] is always dimensionless and [`Units`] carries the scales back
 //! to the user's units for the output.
@@ -36,10 +39,11 @@ pub mod error;
 pub mod file;
 pub mod output;
 mod run;
+pub mod view;
 
 pub use error::ScenarioError;
 pub use file::{Initial, Kind, Overrides, Plan, Units};
-pub use run::{chain_poses, Existing, RunControl, RunReport, Status, Summary, CHUNK_STEPS};
+pub use run::{chain_poses, Existing, RunControl, RunReport, Scene, Status, Summary, CHUNK_STEPS};
 
 use bucklebot_contact::world::LengthUnit;
 use bucklebot_contact::World;

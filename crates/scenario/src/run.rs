@@ -228,6 +228,7 @@ impl Scenario {
         let job = Job { plan, dir, control, world: self.world.as_ref(), fingerprint: plan.fingerprint() };
         let summary_path = dir.join(&plan.summary_file);
         let mut summary = Summary::new(plan, &self.name);
+        summary.scene = Scene::of(plan, self.world.as_ref());
         write_summary(&summary_path, &summary)?;
         let reports: Vec<RunReport> = if plan.runs == 1 {
             resume.into_iter().map(|r| run_one(&job, 0, r)).collect()
@@ -1172,6 +1173,59 @@ pub struct Summary {
     pub fingerprint: String,
     /// What each run did.
     pub run_reports: Vec<RunReport>,
+    /// What a viewer draws besides the runs' files (`bucklebot view`).
+    pub scene: Scene,
+}
+
+/// The fixed parts of a job's picture, in the output's length unit (summary.json's `scene`):
+/// the world's walls, its discs at the start, each microbot's contact capsule and the beam ends
+/// clamped to the ground. With the trajectory, frames and discs files it is all `bucklebot view`
+/// needs to draw a run.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+pub struct Scene {
+    /// Wall segments `[x_a, y_a, x_b, y_b]` (zero thickness).
+    pub walls: Vec<[f64; 4]>,
+    /// Discs at the start `[x, y, radius]`.
+    pub discs: Vec<[f64; 3]>,
+    /// Each microbot's capsule `[length, width]` (L = λℓ, W = L/3, as the contact model sees it).
+    pub microbots: Vec<[f64; 2]>,
+    /// Beam ends clamped to the ground `[x, y, angle]` (the tail's clamp).
+    pub anchors: Vec<[f64; 3]>,
+}
+
+impl Scene {
+    /// The scene of `plan` in `world`.
+    fn of(plan: &Plan, world: Option<&Placed>) -> Self {
+        let l = plan.units.length_scale();
+        let system = plan.system();
+        let (walls, discs) = match world {
+            Some(w) => {
+                let world = w.env.world();
+                (
+                    world.walls.iter().map(|s| [s.a.x * l, s.a.y * l, s.b.x * l, s.b.y * l]).collect(),
+                    world
+                        .discs
+                        .iter()
+                        .map(|d| [d.disc.center.x * l, d.disc.center.y * l, d.disc.radius * l])
+                        .collect(),
+                )
+            }
+            None => (Vec::new(), Vec::new()),
+        };
+        let anchors = system
+            .beams
+            .iter()
+            .flat_map(|b| [b.start, b.end])
+            .filter_map(|a| match a {
+                bucklebot_sim::Anchor::Fixed { position, angle } => {
+                    Some([position.x * l, position.y * l, angle])
+                }
+                bucklebot_sim::Anchor::Body(_) => None,
+            })
+            .collect();
+        let microbots = system.bodies.iter().map(|b| [b.lambda * l, b.lambda / 3.0 * l]).collect();
+        Self { walls, discs, microbots, anchors }
+    }
 }
 
 impl Summary {
@@ -1223,6 +1277,7 @@ impl Summary {
             steps: 0,
             fingerprint: plan.fingerprint(),
             run_reports: Vec::new(),
+            scene: Scene::default(),
         }
     }
 }

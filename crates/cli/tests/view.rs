@@ -1,0 +1,153 @@
+//! `bucklebot view`: the page is self-contained, carries every run, and a real browser renders it
+//! without a script error to a picture that is not blank.
+//!
+//! The browser part needs Chromium (`BUCKLEBOT_CHROMIUM`, else `chromium` or
+//! `chromium-browser` on PATH). Without one it is skipped with a message, unless
+//! `BUCKLEBOT_REQUIRE_BROWSER=1` (set by `.ci/run`, which installs Chromium): then it fails.
+
+#![allow(clippy::unwrap_used)] // tests may panic on failure
+
+mod common;
+
+use common::{bucklebot, stdout};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("bucklebot-view-test-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn scenario(name: &str) -> String {
+    format!("{}/../../scenarios/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+/// `simulate` of the disc room for 1 s, then `view --out`.
+fn disc_room_page(name: &str) -> (PathBuf, PathBuf) {
+    let dir = temp(name);
+    let out = dir.join("D");
+    let page = dir.join("v.html");
+    stdout(&bucklebot(&[
+        "simulate",
+        &scenario("bucklebot-discs.toml"),
+        "--out",
+        out.to_str().unwrap(),
+        "--duration",
+        "1",
+        "--quiet",
+    ]));
+    let printed = stdout(&bucklebot(&["view", out.to_str().unwrap(), "--out", page.to_str().unwrap()]));
+    assert_eq!(printed.trim(), page.to_str().unwrap());
+    (dir, page)
+}
+
+#[test]
+fn the_page_is_self_contained_and_holds_the_scene() {
+    let (dir, page) = disc_room_page("self-contained");
+    let html = std::fs::read_to_string(&page).unwrap();
+    for link in ["src=\"http", "href=\"http", "src='http", "href='http", "url(http", "@import"] {
+        assert!(!html.contains(link), "the page loads {link}…");
+    }
+    // The room's four walls and 50 discs, two microbots, and the disc positions per frame.
+    let start = html.find("const DATA = ").unwrap() + "const DATA = ".len();
+    let end = start + html[start..].find(";\n").unwrap();
+    let data: serde_json::Value = serde_json::from_str(&html[start..end].replace("<\\/", "</")).unwrap();
+    assert_eq!(data["scene"]["discs"].as_array().unwrap().len(), 50);
+    assert!(data["scene"]["walls"].as_array().unwrap().len() >= 4);
+    assert_eq!(data["scene"]["microbots"].as_array().unwrap().len(), 2);
+    let run = &data["runs"][0];
+    assert_eq!(run["t"].as_array().unwrap().len(), 51, "0, 0.02, …, 1 s");
+    assert_eq!(run["discs"][0].as_array().unwrap().len(), 100);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn view_without_out_writes_view_html_into_the_folder_and_bad_folders_are_usage_errors() {
+    let dir = temp("default-out");
+    let out = dir.join("D");
+    stdout(&bucklebot(&[
+        "simulate",
+        &scenario("single-microbot.toml"),
+        "--out",
+        out.to_str().unwrap(),
+        "--duration",
+        "0.5",
+        "--quiet",
+    ]));
+    let printed = stdout(&bucklebot(&["view", out.to_str().unwrap()]));
+    assert_eq!(Path::new(printed.trim()), out.join("view.html"));
+    assert!(out.join("view.html").exists());
+    let missing = bucklebot(&["view", dir.join("nothing").to_str().unwrap()]);
+    assert_eq!(missing.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&missing.stderr);
+    assert!(err.contains("summary.json") && err.lines().count() == 1, "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The Chromium to use, if any.
+fn chromium() -> Option<PathBuf> {
+    if let Some(path) = std::env::var_os("BUCKLEBOT_CHROMIUM") {
+        return Some(PathBuf::from(path));
+    }
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path)
+        .flat_map(|d| ["chromium", "chromium-browser"].map(|n| d.join(n)))
+        .find(|p| p.is_file())
+}
+
+fn headless(browser: &Path, args: &[&str]) -> std::process::Output {
+    let profile = temp("chromium-profile");
+    let out = Command::new(browser)
+        .args(["--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", "--window-size=1200,800"])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {}: {e}", browser.display()));
+    let _ = std::fs::remove_dir_all(&profile);
+    out
+}
+
+#[test]
+fn a_headless_browser_renders_the_page_without_a_script_error() {
+    let Some(browser) = chromium() else {
+        if std::env::var_os("BUCKLEBOT_REQUIRE_BROWSER").is_some_and(|v| v == "1") {
+            panic!("BUCKLEBOT_REQUIRE_BROWSER=1 but no Chromium found (install Debian's chromium, or set BUCKLEBOT_CHROMIUM)");
+        }
+        eprintln!("skipped: no Chromium on PATH (set BUCKLEBOT_CHROMIUM, or install Debian's chromium)");
+        return;
+    };
+    let (dir, page) = disc_room_page("browser");
+    let url = format!("file://{}", page.display());
+    // The script marks <body data-viewer="ready"> once it has drawn, "error" on any error.
+    let dom = headless(&browser, &["--dump-dom", &url]);
+    let dom = String::from_utf8_lossy(&dom.stdout);
+    assert!(
+        dom.contains("data-viewer=\"ready\""),
+        "the viewer's script did not finish: {}",
+        &dom[..dom.len().min(600)]
+    );
+    let shot = dir.join("shot.png");
+    headless(&browser, &[&format!("--screenshot={}", shot.display()), &url]);
+    let decoder =
+        png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&shot).expect("a screenshot")));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let channels = info.color_type.samples();
+    let pixels = &buf[..info.buffer_size()];
+    // Not blank: many pixels differ from white, in several colours (walls, discs, microbots, beam).
+    let mut colours = std::collections::HashSet::new();
+    let mut inked = 0usize;
+    for p in pixels.chunks(channels) {
+        let rgb = (p[0] >> 4, p[1] >> 4, p[2] >> 4);
+        colours.insert(rgb);
+        if p[0] < 230 || p[1] < 230 || p[2] < 230 {
+            inked += 1;
+        }
+    }
+    let total = pixels.len() / channels;
+    assert!(inked * 50 > total, "only {inked} of {total} pixels are drawn");
+    assert!(colours.len() >= 8, "only {} colours: the scene is not drawn", colours.len());
+    std::fs::remove_dir_all(&dir).ok();
+}
