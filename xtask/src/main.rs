@@ -105,8 +105,9 @@ fn unchanged(dir: &std::path::Path, inputs: &str) -> bool {
 }
 
 /// Runs one figure into a temporary folder, writes its `meta.json`, then puts the folder in
-/// place of `OUT/<id>`; returns the run time in seconds and the folder.
-fn run_figure(figure: &Figure, cmd: &Reproduce, git: &GitInfo, inputs: &str) -> Result<(f64, PathBuf)> {
+/// place of `OUT/<id>`; returns the run time in seconds, the folder and the number of its runs
+/// that failed (`solver.step_report.failed_runs`, 0 for figures without runs).
+fn run_figure(figure: &Figure, cmd: &Reproduce, git: &GitInfo, inputs: &str) -> Result<(f64, PathBuf, u64)> {
     let start = Instant::now();
     let target = cmd.out.join(figure.id);
     let partial = cmd.out.join(format!(".{}.partial-{}", figure.id, std::process::id()));
@@ -133,9 +134,9 @@ fn run_figure(figure: &Figure, cmd: &Reproduce, git: &GitInfo, inputs: &str) -> 
             "xtask_version": env!("CARGO_PKG_VERSION"),
         });
         ctx.out.write_json("meta.json", &meta)?;
-        Ok(run_time_s)
+        Ok((run_time_s, meta["solver"]["step_report"]["failed_runs"].as_u64().unwrap_or(0)))
     });
-    let run_time_s = match result {
+    let (run_time_s, failed_runs) = match result {
         Ok(t) => t,
         Err(e) => {
             let _ = std::fs::remove_dir_all(&partial);
@@ -143,7 +144,7 @@ fn run_figure(figure: &Figure, cmd: &Reproduce, git: &GitInfo, inputs: &str) -> 
         }
     };
     output::replace_dir(&partial, &target)?;
-    Ok((run_time_s, target))
+    Ok((run_time_s, target, failed_runs))
 }
 
 fn reproduce(cmd: &Reproduce) -> ExitCode {
@@ -170,7 +171,14 @@ fn reproduce(cmd: &Reproduce) -> ExitCode {
         eprintln!("[{}] start{}: {}", figure.id, if cmd.quick { " (quick)" } else { "" }, figure.description);
         let figure_start = Instant::now();
         match run_figure(figure, cmd, &git, &inputs) {
-            Ok((seconds, dir)) => eprintln!("[{}] done in {seconds:.2} s -> {}", figure.id, dir.display()),
+            Ok((seconds, dir, failed_runs)) => {
+                // A figure whose runs failed says so here, not only in its meta.json.
+                let failures = match failed_runs {
+                    0 => String::new(),
+                    n => format!(", {n} run(s) FAILED (meta.json solver.step_report; a failed run is a bug)"),
+                };
+                eprintln!("[{}] done in {seconds:.2} s{failures} -> {}", figure.id, dir.display())
+            }
             Err(err) => {
                 eprintln!(
                     "[{}] FAILED after {:.2} s: {err}",

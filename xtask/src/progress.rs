@@ -1,72 +1,52 @@
-//! A minimal, thread-safe progress bar on stderr for long grids.
+//! Progress of a figure's runs on stderr (indicatif), with the tally of their outcomes.
 //!
-//! It draws only when stderr is a terminal (a log file or CI gets the figure start/end lines
-//! only), at most ten times a second. Written here rather than taken from `indicatif` to keep the
-//! xtask's dependencies few.
+//! The bar is drawn only when stderr is a terminal (a log file or CI gets the figure's start and
+//! `done` lines only); its message counts the outcomes reported so far, e.g. `exited 5 · time_cap
+//! 1 · failed 0`, so a failing figure shows it while it runs.
 
-use std::io::{IsTerminal, Write};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::collections::BTreeMap;
 use std::sync::Mutex;
-use std::time::{Duration, Instant};
 
 /// Progress of `total` work items.
 #[derive(Debug)]
 pub struct Progress {
-    label: String,
-    total: usize,
-    done: AtomicUsize,
-    start: Instant,
-    last_draw: Mutex<Option<Instant>>,
-    enabled: bool,
+    bar: ProgressBar,
+    outcomes: Mutex<BTreeMap<String, usize>>,
 }
 
 impl Progress {
     /// A bar labelled `label` for `total` items (hidden unless stderr is a terminal).
     pub fn new(label: impl Into<String>, total: usize) -> Self {
-        Self {
-            label: label.into(),
-            total,
-            done: AtomicUsize::new(0),
-            start: Instant::now(),
-            last_draw: Mutex::new(None),
-            enabled: std::io::stderr().is_terminal(),
-        }
+        let bar = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
+        let style = ProgressStyle::with_template(
+            "  {prefix} [{bar:30}] {pos}/{len} ({elapsed_precise}, eta {eta}) {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("#>-");
+        bar.set_style(style);
+        bar.set_prefix(label.into());
+        Self { bar, outcomes: Mutex::new(BTreeMap::new()) }
     }
 
     /// Marks `n` more items done.
     pub fn inc(&self, n: usize) {
-        let done = self.done.fetch_add(n, Ordering::Relaxed) + n;
-        if !self.enabled {
-            return;
-        }
-        let Ok(mut last) = self.last_draw.lock() else { return };
-        let now = Instant::now();
-        if last.is_some_and(|t| now - t < Duration::from_millis(100)) && done < self.total {
-            return;
-        }
-        *last = Some(now);
-        self.draw(done);
+        self.bar.inc(n as u64);
     }
 
-    fn draw(&self, done: usize) {
-        const WIDTH: usize = 30;
-        let fraction = if self.total == 0 { 1.0 } else { (done as f64 / self.total as f64).min(1.0) };
-        let filled = (fraction * WIDTH as f64).round() as usize;
-        let bar: String = "#".repeat(filled) + &"-".repeat(WIDTH - filled);
-        let _ = write!(
-            std::io::stderr(),
-            "\r  {} [{bar}] {done}/{} ({:.1} s)",
-            self.label,
-            self.total,
-            self.start.elapsed().as_secs_f64()
-        );
+    /// Marks one item done with its outcome (`exited`, `time_cap`, `failed`, …), counted in the
+    /// bar's message.
+    pub fn done(&self, outcome: &str) {
+        if let Ok(mut outcomes) = self.outcomes.lock() {
+            *outcomes.entry(outcome.to_string()).or_default() += 1;
+            let message: Vec<String> = outcomes.iter().map(|(k, v)| format!("{k} {v}")).collect();
+            self.bar.set_message(message.join(" · "));
+        }
+        self.bar.inc(1);
     }
 
-    /// Ends the bar (moves to a new line if it was drawn).
+    /// Ends the bar (left on screen with its final counts).
     pub fn finish(&self) {
-        if self.enabled {
-            self.draw(self.done.load(Ordering::Relaxed));
-            let _ = writeln!(std::io::stderr());
-        }
+        self.bar.finish();
     }
 }

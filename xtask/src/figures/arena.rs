@@ -98,6 +98,16 @@ impl Outcome {
     }
 }
 
+/// The word a progress bar counts a run under: `failed` for a failed run, else `label` (the
+/// figure's own outcome), or the arena's outcome (`time_cap`) when `label` is empty.
+pub fn progress_label<'a>(result: &RunResult, label: &'a str) -> &'a str {
+    match (&result.outcome, label) {
+        (Outcome::SolverFailed(_), _) => "failed",
+        (outcome, "") => outcome.label(),
+        (_, label) => label,
+    }
+}
+
 /// What the stop rule sees after each step.
 #[derive(Debug, Clone, Copy)]
 pub struct Probe {

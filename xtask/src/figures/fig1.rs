@@ -183,7 +183,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
                 true
             })
             .map_err(|e| format!("{} run {r}: {e}", robots[k].0))?;
-            progress.inc(1);
+            progress.done(arena::progress_label(&result, label));
             Ok(((k, r), result, label, cells))
         })
         .collect::<Result<Vec<_>>>()?;

@@ -333,7 +333,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             let e = launchers[t.launcher]
                 .wall(t.alpha, Some((SEED, t.run)))
                 .map_err(|e| format!("launch {} (α = {}): {e}", t.run, t.alpha_label))?;
-            progress.inc(1);
+            progress.done(&format!("{:?}", e.outcome).to_lowercase());
             Ok(e)
         })
         .collect::<Result<Vec<_>>>()?;

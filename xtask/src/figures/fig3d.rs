@@ -193,7 +193,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             let e = launchers[k]
                 .slit(plan.gaps[g], 0.0, Some((SEED, run)))
                 .map_err(|e| format!("launch {run} (δ = {}): {e}", plan.gaps[g]))?;
-            progress.inc(1);
+            progress.done(&format!("{:?}", e.outcome).to_lowercase());
             Ok(e)
         })
         .collect::<Result<Vec<_>>>()?;

@@ -210,7 +210,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             };
             let mut trip = Trip::new(Vec2::new(PATH_LENGTH_MM, 0.0), END_REACH_MM, start_x);
             let result = arena::run(&spec, &mut |p| trip.update(p)).map_err(|e| format!("{} run {i}: {e}", robots[k].0))?;
-            progress.inc(1);
+            progress.done(arena::progress_label(&result, trip.label()));
             Ok(((k, i), result, trip))
         })
         .collect::<Result<Vec<_>>>()?;

@@ -170,7 +170,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             let mut trip = Trip::new(path.end(), END_REACH_MM, start_x);
             let result = arena::run(&spec, &mut |probe| trip.update(probe))
                 .map_err(|e| format!("{} path run {r}: {e}", path.name))?;
-            progress.inc(1);
+            progress.done(arena::progress_label(&result, trip.label()));
             Ok(((p, r), result, trip))
         })
         .collect::<Result<Vec<_>>>()?;
