@@ -194,6 +194,10 @@ pub struct SimulateArgs {
     /// No progress lines on stderr.
     #[arg(long)]
     pub quiet: bool,
+    /// Also write every frame as VTK PolyData for ParaView (DIR/vtk/run<k>_<frame>.vtp and a
+    /// run<k>.pvd time series), as `[output] vtk = true` does.
+    #[arg(long)]
+    pub vtk: bool,
     /// Override `[run] duration` (same unit as the file: s when physical, T_o when dimensionless).
     #[arg(long, value_name = "D", allow_negative_numbers = true)]
     pub duration: Option<f64>,

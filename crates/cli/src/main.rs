@@ -9,7 +9,7 @@
 //! bucklebot sweep    --lambda L --from A --to B --points N [--mode K]
 //! bucklebot release  [--force F] [--lambda L] [--tilt A] [--duration D] [--dt DT]
 //!                    [--beam-thickness-mm T --beam-length-mm ELL] [--json]
-//! bucklebot simulate FILE.toml [--out DIR [--overwrite] | --resume DIR] [--quiet] [--duration D] [--seed S]
+//! bucklebot simulate FILE.toml [--out DIR [--overwrite] | --resume DIR] [--quiet] [--duration D] [--seed S] [--vtk]
 //! bucklebot view     DIR [--out FILE] [--max-numbers N]
 //! bucklebot stability --force F --lambda L [--mode K] [--force-ratio R]
 //!                    [--beam quasi-static|drag] [--json]

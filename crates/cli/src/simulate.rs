@@ -51,7 +51,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<String, Error> {
             args.progress_interval
         )));
     }
-    let overrides = Overrides { duration: args.duration, seed: args.seed };
+    let overrides = Overrides { duration: args.duration, seed: args.seed, vtk: args.vtk };
     let scenario = Scenario::from_path_with(&args.file, overrides).map_err(|e| scenario_error(&e))?;
     let plan = scenario.plan();
     let out_dir = match (&args.out, &args.resume) {

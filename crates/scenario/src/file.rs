@@ -284,6 +284,8 @@ pub struct OutputSection {
     /// Time between two checkpoints of a run (run's unit), at least `dt`; default a tenth of the
     /// duration (or `dt` if longer).
     pub checkpoint_interval: Option<f64>,
+    /// Also write each frame as a VTK PolyData file (`vtk/`, for ParaView); default false.
+    pub vtk: Option<bool>,
 }
 
 /// `[stepper]`: the knobs of `bucklebot_sim::StepperConfig` (defaults there).
@@ -327,6 +329,16 @@ impl Units {
         match self {
             Units::Dimensionless => 1.0,
             Units::Physical { groups, .. } => groups.t_overdamped_s,
+        }
+    }
+
+    /// Newtons per B/ℓ² (1 when dimensionless: forces in B/ℓ²).
+    pub fn force_scale(&self) -> f64 {
+        match self {
+            Units::Dimensionless => 1.0,
+            Units::Physical { beam, bending_stiffness_nm2, .. } => {
+                bending_stiffness_nm2 / (beam.length_m * beam.length_m)
+            }
         }
     }
 
@@ -449,6 +461,9 @@ pub struct Plan {
     pub checkpoint_file: String,
     /// Time between two checkpoints of a run (T_o).
     pub checkpoint_interval: f64,
+    /// Write each frame as VTK PolyData into the folder `vtk/` with a `.pvd` time series per run.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub vtk: bool,
 }
 
 impl Plan {
@@ -498,6 +513,8 @@ pub struct Overrides {
     pub duration: Option<f64>,
     /// `--seed`.
     pub seed: Option<u64>,
+    /// `--vtk`: write VTK frames whatever `[output] vtk` says.
+    pub vtk: bool,
 }
 
 /// Parses and validates `text` (the contents of `name`). Every error is one line naming the
@@ -684,8 +701,12 @@ fn resolve(file: ScenarioFile, overrides: Overrides) -> Result<Plan, String> {
                 ))
             }
         },
+        vtk: overrides.vtk || out.vtk.unwrap_or(false),
     };
     check_output_names(&plan)?;
+    if plan.vtk && plan.frame_times.is_empty() {
+        return Err("[output] vtk writes the frames as VTK files, but there are no frames: give frame_interval or frame_times".into());
+    }
     plan.system().validate().map_err(|e| e.to_string())?;
     Ok(plan)
 }
@@ -819,6 +840,9 @@ pub fn output_files(plan: &Plan) -> Vec<(String, &'static str)> {
         let checkpoint = run_file_name(&plan.checkpoint_file, run, plan.runs);
         names.push((crate::output::temporary(&checkpoint), "checkpoint's temporary file"));
         names.push((checkpoint, "checkpoint"));
+    }
+    if plan.vtk {
+        names.push((crate::vtk::FOLDER.to_string(), "VTK folder"));
     }
     names.push((plan.summary_file.clone(), "summary"));
     names.push((crate::output::temporary(&plan.summary_file), "summary's temporary file"));

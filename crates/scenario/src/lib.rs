@@ -40,6 +40,7 @@ pub mod file;
 pub mod output;
 mod run;
 pub mod view;
+pub mod vtk;
 
 pub use error::ScenarioError;
 pub use file::{Initial, Kind, Overrides, Plan, Units};

@@ -17,6 +17,7 @@
 use crate::error::{Result, ScenarioError};
 use crate::file::{output_files, run_file_name, Initial, Kind, Plan, Units};
 use crate::output::{number, write_atomic, RowWriter};
+use crate::vtk::{self, VtkWriter};
 use crate::{Placed, Scenario};
 use bucklebot_elastica::BeamSpec;
 use bucklebot_microbot::{Groups, MicrobotSpec, Pose};
@@ -298,7 +299,9 @@ fn prepare_folder(plan: &Plan, dir: &Path, existing: Existing) -> Result<()> {
         Existing::Overwrite => {
             for name in entries.iter().filter(|name| owned(plan, name)) {
                 let path = dir.join(name);
-                std::fs::remove_file(&path).map_err(|e| ScenarioError::Output {
+                let removed =
+                    if path.is_dir() { std::fs::remove_dir_all(&path) } else { std::fs::remove_file(&path) };
+                removed.map_err(|e| ScenarioError::Output {
                     path: path.clone(),
                     reason: format!("cannot remove the old output file: {e}"),
                 })?;
@@ -310,8 +313,11 @@ fn prepare_folder(plan: &Plan, dir: &Path, existing: Existing) -> Result<()> {
 
 /// Whether `name` is one of the files a job with `plan`'s output names writes, with any number
 /// of runs: `trajectory.csv` or `trajectory_run<k>.csv`, likewise frames and discs, the summary
-/// and its temporary file.
+/// and its temporary file, and the `vtk` folder.
 fn owned(plan: &Plan, name: &str) -> bool {
+    if name == vtk::FOLDER {
+        return true;
+    }
     let single = Plan { runs: 1, ..plan.clone() };
     if output_files(&single).iter().any(|(n, _)| n == name) {
         return true;
@@ -822,7 +828,7 @@ fn execute(
                 path: job.checkpoint_path(run),
                 reason: "holds no state to go on from".into(),
             })?;
-            (state, Writers::reopen(job.dir, report, checkpoint.bytes)?)
+            (state, Writers::reopen(plan, job.dir, report, checkpoint.bytes)?)
         }
         None => {
             (initial_state(plan, stepper, world).map_err(setup)?, Writers::create(plan, job.dir, report)?)
@@ -969,6 +975,7 @@ struct Writers {
     trajectory: RowWriter,
     frames: Option<RowWriter>,
     discs: Option<RowWriter>,
+    vtk: Option<VtkWriter>,
 }
 
 fn write_error(path: &Path) -> impl FnOnce(std::io::Error) -> ScenarioError + '_ {
@@ -992,11 +999,12 @@ impl Writers {
                 Some(name) => Some(open(name, &frames_header(plan))?),
                 None => None,
             },
+            vtk: vtk_writer(plan, dir, report)?,
         })
     }
 
     /// Opens the files again where a checkpoint left them (`bytes`: trajectory, frames, discs).
-    fn reopen(dir: &Path, report: &RunReport, bytes: [Option<u64>; 3]) -> Result<Self> {
+    fn reopen(plan: &Plan, dir: &Path, report: &RunReport, bytes: [Option<u64>; 3]) -> Result<Self> {
         let open = |name: &Option<String>, bytes: Option<u64>, rows: usize| -> Result<Option<RowWriter>> {
             match (name, bytes) {
                 (Some(name), Some(bytes)) => {
@@ -1021,6 +1029,7 @@ impl Writers {
             })?,
             frames: open(&report.frames_file, bytes[1], 0)?,
             discs: open(&report.discs_file, bytes[2], 0)?,
+            vtk: vtk_writer(plan, dir, report)?,
         })
     }
 
@@ -1064,11 +1073,17 @@ impl Writers {
                 row(w, &format!("{f},{t},{k},{},{}", number(p.x * ls), number(p.y * ls)))?;
             }
         }
+        if let Some(v) = self.vtk.as_mut() {
+            v.write(f, &vtk_frame(plan, stepper, state, event.time_user))?;
+        }
         Ok(())
     }
 
     /// Writes what is pending and closes the files; returns the trajectory's rows.
     fn finish(self) -> Result<usize> {
+        if let Some(v) = &self.vtk {
+            v.finish()?;
+        }
         let path = self.trajectory.path().to_path_buf();
         let rows = self.trajectory.finish().map_err(write_error(&path))?;
         for writer in [self.frames, self.discs].into_iter().flatten() {
@@ -1077,6 +1092,50 @@ impl Writers {
         }
         Ok(rows)
     }
+}
+
+/// The VTK writer of a run with `[output] vtk`, knowing the frames it already wrote (on resume).
+fn vtk_writer(plan: &Plan, dir: &Path, report: &RunReport) -> Result<Option<VtkWriter>> {
+    if !plan.vtk {
+        return Ok(None);
+    }
+    let written: Vec<(usize, f64)> =
+        plan.frame_times_user.iter().copied().enumerate().take(report.frames).collect();
+    VtkWriter::new(dir, report.run, &format!("bucklebot run {}", report.run), &written).map(Some)
+}
+
+/// One frame for the VTK files, in the output's units.
+fn vtk_frame(plan: &Plan, stepper: &Stepper, state: &State, time: f64) -> vtk::Frame {
+    let (ls, fs) = (plan.units.length_scale(), plan.units.force_scale());
+    let beams = (0..plan.beams())
+        .map(|b| {
+            let shape = beam_shape(stepper, state, b, plan.frame_points);
+            let n = state.beams[b].n * fs;
+            vtk::BeamFrame {
+                points: shape.iter().map(|p| [p.x * ls, p.y * ls]).collect(),
+                theta: shape.iter().map(|p| p.theta).collect(),
+                s: shape.iter().map(|p| p.s * ls).collect(),
+                n: [n.x, n.y],
+            }
+        })
+        .collect();
+    let microbots = state
+        .poses
+        .iter()
+        .zip(&plan.body_params)
+        .map(|(p, body)| [p.position.x * ls, p.position.y * ls, p.angle, body.lambda / 6.0 * ls])
+        .collect();
+    let radii: Vec<f64> = stepper
+        .environment()
+        .map(|e| e.world().discs.iter().map(|d| d.disc.radius).collect())
+        .unwrap_or_default();
+    let discs = state
+        .discs
+        .iter()
+        .zip(radii.iter().chain(std::iter::repeat(&0.0)))
+        .map(|(p, r)| [p.x * ls, p.y * ls, r * ls])
+        .collect();
+    vtk::Frame { time, beams, microbots, discs }
 }
 
 /// Refuses a noisy run in free space whose fixed step damps the fastest growing mode of the

@@ -117,7 +117,7 @@ proptest! {
 #[test]
 fn a_job_in_a_world_with_discs_resumes_exactly() {
     let worlds = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
-    let overrides = Overrides { duration: Some(0.6), seed: None };
+    let overrides = Overrides { duration: Some(0.6), seed: None, vtk: false };
     let scenario = Scenario::from_path_with(worlds.join("bucklebot-discs.toml"), overrides)
         .unwrap_or_else(|e| panic!("{e}"));
     let expected = reference(&scenario, "discs-ref");
