@@ -55,6 +55,11 @@ impl FigureDir {
         Ok(Self { path, files: Mutex::new(Vec::new()) })
     }
 
+    /// The folder (for data written by other code, e.g. a scenario's run folder inside it).
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
     /// The file names written so far, in order.
     pub fn files(&self) -> Vec<String> {
         match self.files.lock() {

@@ -562,3 +562,24 @@ fn fig3d_cells_count_their_launches_and_the_curves_are_ordered() {
     }
     assert!(w[0] > w[rows.len() - 1] && d[0] > d[rows.len() - 1]);
 }
+
+#[test]
+fn the_default_run_makes_the_four_movies_as_self_contained_pages() {
+    let (out, output) = quick_run();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    for (id, cases) in [("movie-s1", 3), ("movie-s2", 2), ("movie-s3", 2), ("movie-s4", 2)] {
+        assert!(stderr.contains(&format!("[{id}] done")), "{stderr}");
+        let dir = out.join(id);
+        let html = std::fs::read_to_string(dir.join("movie.html")).unwrap();
+        assert!(!html.contains("src=\"http") && !html.contains("href=\"http"), "{id} loads from the network");
+        let (header, rows) = read_csv(&dir.join("cases.csv"));
+        assert_eq!(header[..3], ["case", "status", "time_reached"]);
+        assert_eq!(rows.len(), cases, "{id}");
+        assert!(rows.iter().all(|r| &r[1] == "finished"), "{id}: {rows:?}");
+        // Every case's run folder is there with its summary, and the page names every case.
+        for row in &rows {
+            assert!(dir.join("runs").join(&row[0]).join("summary.json").is_file(), "{id}/{}", &row[0]);
+            assert!(html.contains(&format!("\"name\":\"{}\"", &row[0])), "{id}: {} not in the page", &row[0]);
+        }
+    }
+}

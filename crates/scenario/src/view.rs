@@ -44,6 +44,10 @@ impl Default for ViewOptions {
 struct RunView {
     name: String,
     status: String,
+    /// The run's own scene (its folder's `scene`) and units.
+    scene: Value,
+    length_unit: String,
+    time_unit: String,
     /// Sample times.
     t: Vec<f64>,
     /// Per sample: x, y, angle of each microbot, then the centre x, y.
@@ -112,22 +116,47 @@ impl Table {
 
 /// Reads `dir` and returns the viewer page (see the module).
 pub fn view_html(dir: &Path, options: &ViewOptions) -> Result<String> {
-    let summary_path = dir.join("summary.json");
-    let text = std::fs::read_to_string(&summary_path).map_err(|e| {
-        input(&summary_path, format!("not an output folder of bucklebot simulate (no summary.json: {e})"))
-    })?;
-    let summary: Value =
-        serde_json::from_str(&text).map_err(|e| input(&summary_path, format!("not a summary: {e}")))?;
+    view_cases(&[(dir, "")], None, options)
+}
+
+/// The page of several output folders at once, one entry of its run menu per run of each, named
+/// `label` (and the run number if the folder has several); `title` heads the page (default: the
+/// first folder's scenario and path). Each run keeps its folder's scene and units.
+pub fn view_cases(cases: &[(&Path, &str)], title: Option<&str>, options: &ViewOptions) -> Result<String> {
+    let mut runs = Vec::new();
+    let mut first: Option<Value> = None;
+    for &(dir, label) in cases {
+        let summary_path = dir.join("summary.json");
+        let text = std::fs::read_to_string(&summary_path).map_err(|e| {
+            input(&summary_path, format!("not an output folder of bucklebot simulate (no summary.json: {e})"))
+        })?;
+        let summary: Value =
+            serde_json::from_str(&text).map_err(|e| input(&summary_path, format!("not a summary: {e}")))?;
+        let reports = summary["run_reports"].as_array().cloned().unwrap_or_default();
+        if reports.is_empty() {
+            return Err(input(
+                &summary_path,
+                "lists no runs (was the job interrupted before any run started?)",
+            ));
+        }
+        let bodies = summary["bodies"].as_u64().unwrap_or(0) as usize;
+        for report in &reports {
+            let mut run = read_run(dir, report, bodies)?;
+            run.scene = summary.get("scene").cloned().unwrap_or(Value::Null);
+            run.length_unit = summary["length_unit"].as_str().unwrap_or("").to_string();
+            run.time_unit = summary["time_unit"].as_str().unwrap_or("").to_string();
+            if !label.is_empty() {
+                run.name =
+                    if reports.len() > 1 { format!("{label}, {}", run.name) } else { label.to_string() };
+            }
+            runs.push(run);
+        }
+        first.get_or_insert(summary);
+    }
+    let Some(summary) = first else {
+        return Err(ScenarioError::Invalid("no output folder to view".into()));
+    };
     let text_of = |key: &str| summary[key].as_str().unwrap_or("").to_string();
-    let reports = summary["run_reports"].as_array().cloned().unwrap_or_default();
-    if reports.is_empty() {
-        return Err(input(&summary_path, "lists no runs (was the job interrupted before any run started?)"));
-    }
-    let bodies = summary["bodies"].as_u64().unwrap_or(0) as usize;
-    let mut runs = Vec::with_capacity(reports.len());
-    for report in &reports {
-        runs.push(read_run(dir, report, bodies)?);
-    }
     let total: usize = runs.iter().map(numbers).sum();
     let stride = total.div_ceil(options.max_numbers.max(1)).max(1);
     if stride > 1 {
@@ -136,7 +165,8 @@ pub fn view_html(dir: &Path, options: &ViewOptions) -> Result<String> {
         }
     }
     let data = ViewData {
-        title: format!("{} — {}", text_of("scenario"), dir.display()),
+        title: title
+            .map_or_else(|| format!("{} — {}", text_of("scenario"), cases[0].0.display()), str::to_string),
         kind: text_of("kind"),
         length_unit: text_of("length_unit"),
         time_unit: text_of("time_unit"),

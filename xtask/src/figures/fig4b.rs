@@ -40,7 +40,7 @@ pub const FIGURE: Figure = Figure {
 /// Seed of the noise streams (path p uses SEED + p).
 const SEED: u64 = 0x4b00;
 /// Target 𝓕 of the paper's probing experiment.
-const FORCE: f64 = 560.0;
+pub const FORCE: f64 = 560.0;
 /// Gap between the bucklebot's front and the entrance at the start (outside, on the axis), mm.
 pub const START_GAP_MM: f64 = 10.0;
 /// "Reached the end": the centre within this distance of the closed end, mm.

@@ -86,12 +86,13 @@ pub struct FigureReport {
 macro_rules! registry {
     ($($module:ident),* $(,)?) => {
         $(pub mod $module;)*
-        /// Every figure, in the order of the default run.
-        pub const FIGURES: &[Figure] = &[$($module::FIGURE),*];
+        /// Every figure, in the order of the default run, then the movies.
+        pub const FIGURES: &[Figure] = &[$($module::FIGURE,)* movies::S1, movies::S2, movies::S3, movies::S4];
     };
 }
 
 pub mod arena;
+pub mod movies;
 
 registry![fig2a, fig2bc, fig2d, fig3b_model, fig_s, fig_stability, fig3ab, fig3d, fig1, fig4a, fig4b, fig4cd];
 
