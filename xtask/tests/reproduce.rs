@@ -572,6 +572,8 @@ fn the_default_run_makes_the_four_movies_as_self_contained_pages() {
         let dir = out.join(id);
         let html = std::fs::read_to_string(dir.join("movie.html")).unwrap();
         assert!(!html.contains("src=\"http") && !html.contains("href=\"http"), "{id} loads from the network");
+        let gif = std::fs::read(dir.join("movie.gif")).unwrap();
+        assert!(gif.starts_with(b"GIF89a"), "{id}: movie.gif is not a GIF");
         let (header, rows) = read_csv(&dir.join("cases.csv"));
         assert_eq!(header[..3], ["case", "status", "time_reached"]);
         assert_eq!(rows.len(), cases, "{id}");

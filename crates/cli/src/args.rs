@@ -194,8 +194,8 @@ pub struct SimulateArgs {
     /// No progress lines on stderr.
     #[arg(long)]
     pub quiet: bool,
-    /// Also write every frame as VTK PolyData for ParaView (DIR/vtk/run<k>_<frame>.vtp and a
-    /// run<k>.pvd time series), as `[output] vtk = true` does.
+    /// Also write every frame as VTK PolyData for ParaView (`DIR/vtk/run<k>_<frame>.vtp` and a
+    /// `run<k>.pvd` time series), as `[output] vtk = true` does.
     #[arg(long)]
     pub vtk: bool,
     /// Override `[run] duration` (same unit as the file: s when physical, T_o when dimensionless).

@@ -37,6 +37,7 @@
 
 pub mod error;
 pub mod file;
+pub mod movie;
 pub mod output;
 mod run;
 pub mod view;

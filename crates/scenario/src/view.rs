@@ -41,41 +41,41 @@ impl Default for ViewOptions {
 
 /// One run as the page sees it.
 #[derive(Debug, Default, Serialize)]
-struct RunView {
-    name: String,
-    status: String,
+pub(crate) struct RunView {
+    pub(crate) name: String,
+    pub(crate) status: String,
     /// The run's own scene (its folder's `scene`) and units.
-    scene: Value,
-    length_unit: String,
-    time_unit: String,
+    pub(crate) scene: Value,
+    pub(crate) length_unit: String,
+    pub(crate) time_unit: String,
     /// Sample times.
-    t: Vec<f64>,
+    pub(crate) t: Vec<f64>,
     /// Per sample: x, y, angle of each microbot, then the centre x, y.
-    poses: Vec<Vec<f64>>,
+    pub(crate) poses: Vec<Vec<f64>>,
     /// Per sample: the bending angle ψ (of the first beam; NaN → null).
-    psi: Vec<Option<f64>>,
+    pub(crate) psi: Vec<Option<f64>>,
     /// Per sample: V/V_f.
-    v: Vec<Option<f64>>,
+    pub(crate) v: Vec<Option<f64>>,
     /// Frame times and, per frame, each beam as x, y, x, y, …
-    frame_t: Vec<f64>,
-    beams: Vec<Vec<Vec<f64>>>,
+    pub(crate) frame_t: Vec<f64>,
+    pub(crate) beams: Vec<Vec<Vec<f64>>>,
     /// Disc frame times and, per frame, x, y of each disc.
-    disc_t: Vec<f64>,
-    discs: Vec<Vec<f64>>,
+    pub(crate) disc_t: Vec<f64>,
+    pub(crate) discs: Vec<Vec<f64>>,
 }
 
 /// All the page's data.
 #[derive(Debug, Serialize)]
-struct ViewData {
-    title: String,
-    kind: String,
-    length_unit: String,
-    time_unit: String,
-    status: String,
-    scene: Value,
-    runs: Vec<RunView>,
+pub(crate) struct ViewData {
+    pub(crate) title: String,
+    pub(crate) kind: String,
+    pub(crate) length_unit: String,
+    pub(crate) time_unit: String,
+    pub(crate) status: String,
+    pub(crate) scene: Value,
+    pub(crate) runs: Vec<RunView>,
     /// Steps between kept samples / frames when the data was thinned (1: all kept).
-    stride: usize,
+    pub(crate) stride: usize,
 }
 
 fn input(path: &Path, reason: impl Into<String>) -> ScenarioError {
@@ -123,6 +123,21 @@ pub fn view_html(dir: &Path, options: &ViewOptions) -> Result<String> {
 /// `label` (and the run number if the folder has several); `title` heads the page (default: the
 /// first folder's scenario and path). Each run keeps its folder's scene and units.
 pub fn view_cases(cases: &[(&Path, &str)], title: Option<&str>, options: &ViewOptions) -> Result<String> {
+    let data = load(cases, title, options)?;
+    let json = serde_json::to_string(&data)?;
+    // Inside a <script> element nothing may close it.
+    let json = json.replace("</", "<\\/");
+    Ok(TEMPLATE.replacen(PLACEHOLDER, &json, 1))
+}
+
+/// An animated GIF of the cases (see [`crate::movie`]): one panel per run, side by side.
+pub fn gif_of_cases(cases: &[(&Path, &str)], options: &crate::movie::GifOptions) -> Result<Vec<u8>> {
+    let data = load(cases, None, &ViewOptions { max_numbers: usize::MAX })?;
+    crate::movie::gif(&data, options)
+}
+
+/// Reads the cases into the page's data.
+fn load(cases: &[(&Path, &str)], title: Option<&str>, options: &ViewOptions) -> Result<ViewData> {
     let mut runs = Vec::new();
     let mut first: Option<Value> = None;
     for &(dir, label) in cases {
@@ -175,10 +190,7 @@ pub fn view_cases(cases: &[(&Path, &str)], title: Option<&str>, options: &ViewOp
         runs,
         stride,
     };
-    let json = serde_json::to_string(&data)?;
-    // Inside a <script> element nothing may close it.
-    let json = json.replace("</", "<\\/");
-    Ok(TEMPLATE.replacen(PLACEHOLDER, &json, 1))
+    Ok(data)
 }
 
 /// Writes the viewer of `dir` to `out` (default `DIR/view.html`) and returns its path.
@@ -371,6 +383,27 @@ frame_interval = 0.05
         let t = data["runs"][0]["t"].as_array().unwrap();
         assert_eq!(t.len(), 20 / stride + 1 + usize::from(20 % stride != 0));
         assert!((t.last().unwrap().as_f64().unwrap() - 0.2).abs() < 1e-12);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn the_gif_has_one_panel_per_run_and_its_frames_are_drawn() {
+        let dir = folder("gif", CHAIN);
+        let options = crate::movie::GifOptions { panel: 64, frames: 5, delay_cs: 10 };
+        let bytes = gif_of_cases(&[(&dir, "chain")], &options).unwrap();
+        let mut decoder = gif::DecodeOptions::new();
+        decoder.set_color_output(gif::ColorOutput::Indexed);
+        let mut decoder = decoder.read_info(bytes.as_slice()).unwrap();
+        // Two runs side by side.
+        assert_eq!((decoder.width(), decoder.height()), (128, 64));
+        let mut frames = 0;
+        while let Some(frame) = decoder.read_next_frame().unwrap() {
+            frames += 1;
+            assert_eq!(frame.delay, 10);
+            // Not blank: beam (palette 3) and microbots (4) are drawn in every frame.
+            assert!(frame.buffer.contains(&3) && frame.buffer.contains(&4), "frame {frames}");
+        }
+        assert_eq!(frames, 5);
         std::fs::remove_dir_all(&dir).ok();
     }
 

@@ -77,54 +77,79 @@ fn scalars(name: &str, data: Vec<f64>) -> Attribute {
     })
 }
 
+/// The data of one point of a frame.
+struct Point {
+    xy: [f64; 2],
+    kind: f64,
+    index: usize,
+    curvature: f64,
+    tension: f64,
+    radius: f64,
+    /// A unit vector (the tangent, the heading) or zero.
+    direction: [f64; 2],
+}
+
+/// The point arrays of a frame, filled point by point.
+#[derive(Default)]
+struct Columns {
+    points: Vec<f64>,
+    kind: Vec<f64>,
+    index: Vec<f64>,
+    curvature: Vec<f64>,
+    tension: Vec<f64>,
+    radius: Vec<f64>,
+    orientation: Vec<f64>,
+}
+
+impl Columns {
+    /// Adds `p` and returns its number.
+    fn push(&mut self, p: Point) -> u64 {
+        let number = self.kind.len() as u64;
+        self.points.extend_from_slice(&[p.xy[0], p.xy[1], 0.0]);
+        self.kind.push(p.kind);
+        self.index.push(p.index as f64);
+        self.curvature.push(p.curvature);
+        self.tension.push(p.tension);
+        self.radius.push(p.radius);
+        self.orientation.extend_from_slice(&[p.direction[0], p.direction[1], 0.0]);
+        number
+    }
+}
+
 impl Frame {
     /// The frame as a VTK data set.
     pub fn to_vtk(&self, title: &str) -> Vtk {
-        let mut points = Vec::new();
-        let (mut kind, mut index, mut curv, mut tension, mut radius, mut orientation) =
-            (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
-        let mut connectivity = Vec::new();
-        let mut offsets = Vec::new();
+        let mut columns = Columns::default();
+        let (mut connectivity, mut offsets) = (Vec::new(), Vec::new());
         for (b, beam) in self.beams.iter().enumerate() {
             let k = curvature(beam);
             for (j, p) in beam.points.iter().enumerate() {
-                connectivity.push((points.len() / 3) as u64);
-                points.extend_from_slice(&[p[0], p[1], 0.0]);
-                kind.push(0.0);
-                index.push(b as f64);
-                curv.push(k[j]);
                 let (c, s) = (beam.theta[j].cos(), beam.theta[j].sin());
-                tension.push(beam.n[0] * c + beam.n[1] * s);
-                radius.push(0.0);
-                orientation.extend_from_slice(&[c, s, 0.0]);
+                let tension = beam.n[0] * c + beam.n[1] * s;
+                let point = Point {
+                    xy: *p,
+                    kind: 0.0,
+                    index: b,
+                    curvature: k[j],
+                    tension,
+                    radius: 0.0,
+                    direction: [c, s],
+                };
+                connectivity.push(columns.push(point));
             }
             offsets.push(connectivity.len() as u64);
         }
-        let mut verts = Vec::new();
-        let mut vert_offsets = Vec::new();
-        let mut vertex = |points: &mut Vec<f64>, x: f64, y: f64| {
-            verts.push((points.len() / 3) as u64);
-            vert_offsets.push(verts.len() as u64);
-            points.extend_from_slice(&[x, y, 0.0]);
-        };
-        for (i, m) in self.microbots.iter().enumerate() {
-            vertex(&mut points, m[0], m[1]);
-            kind.push(1.0);
-            index.push(i as f64);
-            curv.push(0.0);
-            tension.push(0.0);
-            radius.push(m[3]);
-            orientation.extend_from_slice(&[m[2].cos(), m[2].sin(), 0.0]);
+        let (mut verts, mut vert_offsets) = (Vec::new(), Vec::new());
+        let microbots = self.microbots.iter().map(|m| ([m[0], m[1]], m[3], [m[2].cos(), m[2].sin()]));
+        let discs = self.discs.iter().map(|d| ([d[0], d[1]], d[2], [0.0, 0.0]));
+        for (kind, items) in [(1.0, microbots.collect::<Vec<_>>()), (2.0, discs.collect())] {
+            for (i, (xy, radius, direction)) in items.into_iter().enumerate() {
+                let point = Point { xy, kind, index: i, curvature: 0.0, tension: 0.0, radius, direction };
+                verts.push(columns.push(point));
+                vert_offsets.push(verts.len() as u64);
+            }
         }
-        for (i, d) in self.discs.iter().enumerate() {
-            vertex(&mut points, d[0], d[1]);
-            kind.push(2.0);
-            index.push(i as f64);
-            curv.push(0.0);
-            tension.push(0.0);
-            radius.push(d[2]);
-            orientation.extend_from_slice(&[0.0, 0.0, 0.0]);
-        }
+        let Columns { points, kind, index, curvature: curv, tension, radius, orientation } = columns;
         let piece = PolyDataPiece {
             points: IOBuffer::F64(points),
             verts: (!verts.is_empty())

@@ -3,8 +3,10 @@
 //! Each movie runs one or more scenarios through the scenario library (`bucklebot_scenario`,
 //! the runner behind `bucklebot simulate`) into `OUT/<movie>/runs/<case>/` (trajectory, frames,
 //! discs, summary.json: the movie's data) and writes `movie.html`, one self-contained page that
-//! plays every case (`bucklebot_scenario::view::view_cases`; pick the case in its run menu), and
-//! `cases.csv`, one row per case (how far it got, its steps and splits).
+//! plays every case (`bucklebot_scenario::view::view_cases`; pick the case in its run menu),
+//! `movie.gif`, every case side by side, each playing its whole run over the GIF's 120 frames
+//! (`bucklebot_scenario::view::gif_of_cases`), and `cases.csv`, one row per case (how far it
+//! got, its steps and splits).
 //!
 //! | movie | paper (Movies S1–S4) | cases |
 //! |---|---|---|
@@ -20,7 +22,8 @@
 use super::arena::{self, Kind, Robot};
 use super::{Ctx, Figure, FigureReport};
 use crate::output::{workspace_root, Result};
-use bucklebot_scenario::view::{view_cases, ViewOptions};
+use bucklebot_scenario::movie::GifOptions;
+use bucklebot_scenario::view::{gif_of_cases, view_cases, ViewOptions};
 use bucklebot_scenario::{Existing, Overrides, RunControl, Scenario};
 use serde::Serialize;
 use serde_json::json;
@@ -130,6 +133,13 @@ fn run_movie(ctx: &Ctx, movie: &str, cases: &[Case]) -> Result<FigureReport> {
     )
     .map_err(|e| format!("{movie}: the viewer: {e}"))?;
     ctx.out.write("movie.html", html.as_bytes())?;
+    let gif_options = if ctx.quick {
+        GifOptions { panel: 96, frames: 6, ..GifOptions::default() }
+    } else {
+        GifOptions::default()
+    };
+    let gif = gif_of_cases(&refs, &gif_options).map_err(|e| format!("{movie}: the GIF: {e}"))?;
+    ctx.out.write("movie.gif", &gif)?;
     ctx.out.write_csv("cases.csv", &rows)?;
     Ok(FigureReport {
         parameters: json!({

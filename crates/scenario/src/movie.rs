@@ -1,0 +1,286 @@
+//! Animated GIFs of runs ([`crate::view::gif_of_cases`]): one panel per run, side by side,
+//! drawn with tiny-skia and encoded with the gif crate.
+//!
+//! Each panel plays its whole run over the GIF's frames (runs of different lengths, or in T_o
+//! at different 𝓕, all start and end together), fitted to its own scene: walls (black), discs
+//! (yellow, at their last disc frame), the centre's trace (grey), the beam at its last frame
+//! (orange) and each microbot's capsule (blue) with a tick along its heading. Drawn without
+//! anti-aliasing in a fixed palette of eight colours, so that every frame is exact in GIF's 256
+//! colours and compresses well. No text: the page (`movie.html`) and the docs name the panels.
+
+use crate::error::{Result, ScenarioError};
+use crate::view::{RunView, ViewData};
+use serde_json::Value;
+use tiny_skia::{Color, FillRule, LineCap, Paint, PathBuilder, Pixmap, PixmapPaint, Stroke, Transform};
+
+/// How [`crate::view::gif_of_cases`] draws.
+#[derive(Debug, Clone, Copy)]
+pub struct GifOptions {
+    /// Side of one run's square panel, pixels.
+    pub panel: u32,
+    /// Frames of the animation.
+    pub frames: usize,
+    /// Time each frame is shown, in hundredths of a second.
+    pub delay_cs: u16,
+}
+
+impl Default for GifOptions {
+    fn default() -> Self {
+        Self { panel: 320, frames: 120, delay_cs: 8 }
+    }
+}
+
+/// The palette: white, black, grey, orange, blue, yellow, dark yellow, light grey.
+const PALETTE: [[u8; 3]; 8] = [
+    [255, 255, 255],
+    [17, 24, 39],
+    [152, 162, 179],
+    [194, 65, 12],
+    [37, 99, 235],
+    [234, 179, 8],
+    [161, 98, 7],
+    [208, 213, 221],
+];
+
+fn paint(colour: usize) -> Paint<'static> {
+    let [r, g, b] = PALETTE[colour];
+    let mut paint = Paint::default();
+    paint.set_color_rgba8(r, g, b, 255);
+    paint.anti_alias = false;
+    paint
+}
+
+fn stroke(width: f32) -> Stroke {
+    Stroke { width: width.max(1.0), line_cap: LineCap::Round, ..Stroke::default() }
+}
+
+/// World (y up) to one panel's pixels.
+#[derive(Debug, Clone, Copy)]
+struct View {
+    cx: f64,
+    cy: f64,
+    scale: f64,
+    x0: f64,
+    side: f64,
+    /// Free space (no walls, no discs): the view follows the centre.
+    follow: bool,
+}
+
+impl View {
+    fn px(&self, x: f64, y: f64) -> (f32, f32) {
+        (
+            (self.x0 + 0.5 * self.side + (x - self.cx) * self.scale) as f32,
+            (0.5 * self.side - (y - self.cy) * self.scale) as f32,
+        )
+    }
+}
+
+fn list(scene: &Value, key: &str) -> Vec<Vec<f64>> {
+    scene[key]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .map(|v| {
+                    v.as_array().map(|x| x.iter().filter_map(Value::as_f64).collect()).unwrap_or_default()
+                })
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// The fit of `run`'s scene and motion into a panel of `side` pixels at `x0`.
+fn fit(run: &RunView, side: f64, x0: f64) -> View {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    let mut add = |x: f64, y: f64, pad: f64| {
+        if x.is_finite() && y.is_finite() {
+            lo = [lo[0].min(x - pad), lo[1].min(y - pad)];
+            hi = [hi[0].max(x + pad), hi[1].max(y + pad)];
+        }
+    };
+    for w in list(&run.scene, "walls").iter().filter(|w| w.len() == 4) {
+        add(w[0], w[1], 0.0);
+        add(w[2], w[3], 0.0);
+    }
+    for d in list(&run.scene, "discs").iter().filter(|d| d.len() == 3) {
+        add(d[0], d[1], d[2]);
+    }
+    let reach = list(&run.scene, "microbots").iter().filter_map(|m| m.first().copied()).fold(0.0, f64::max);
+    let bodies = list(&run.scene, "microbots").len();
+    for p in &run.poses {
+        for i in 0..bodies.min(p.len() / 3) {
+            add(p[3 * i], p[3 * i + 1], reach);
+        }
+    }
+    for frame in &run.beams {
+        for beam in frame {
+            for xy in beam.chunks(2).filter(|c| c.len() == 2) {
+                add(xy[0], xy[1], 0.0);
+            }
+        }
+    }
+    if !lo[0].is_finite() {
+        (lo, hi) = ([-1.0; 2], [1.0; 2]);
+    }
+    let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-9);
+    let follow = list(&run.scene, "walls").is_empty() && list(&run.scene, "discs").is_empty();
+    if follow {
+        // A window of three times the structure's size at the start (beam and capsules),
+        // moved with the centre.
+        let mut size = reach;
+        if let (Some(p), Some(frame)) = (run.poses.first(), run.beams.first()) {
+            let c = [p[3 * bodies], p[3 * bodies + 1]];
+            for xy in frame.iter().flat_map(|b| b.chunks(2)).filter(|c| c.len() == 2) {
+                size = size.max(2.0 * (xy[0] - c[0]).hypot(xy[1] - c[1]));
+            }
+        }
+        let span = 3.0 * size.max(1e-9);
+        return View { cx: 0.0, cy: 0.0, scale: side / span, x0, side, follow };
+    }
+    View { cx: 0.5 * (lo[0] + hi[0]), cy: 0.5 * (lo[1] + hi[1]), scale: 0.92 * side / span, x0, side, follow }
+}
+
+/// The last index with `times[i] <= t` (0 if none).
+fn at_or_before(times: &[f64], t: f64) -> Option<usize> {
+    match times.partition_point(|&x| x <= t * (1.0 + 1e-12) + 1e-15) {
+        0 => None,
+        n => Some(n - 1),
+    }
+}
+
+fn polyline(points: impl IntoIterator<Item = (f32, f32)>) -> Option<tiny_skia::Path> {
+    let mut path = PathBuilder::new();
+    for (k, (x, y)) in points.into_iter().enumerate() {
+        if k == 0 {
+            path.move_to(x, y);
+        } else {
+            path.line_to(x, y);
+        }
+    }
+    path.finish()
+}
+
+/// Draws `run` at sample `index` into its panel.
+fn draw(pixmap: &mut Pixmap, run: &RunView, view: &View, index: usize) {
+    let id = Transform::identity();
+    for w in list(&run.scene, "walls").iter().filter(|w| w.len() == 4) {
+        if let Some(path) = polyline([view.px(w[0], w[1]), view.px(w[2], w[3])]) {
+            pixmap.stroke_path(&path, &paint(1), &stroke(2.0), id, None);
+        }
+    }
+    let t = run.t.get(index).copied().unwrap_or(0.0);
+    let discs = list(&run.scene, "discs");
+    let moved = at_or_before(&run.disc_t, t).and_then(|k| run.discs.get(k));
+    for (i, d) in discs.iter().enumerate().filter(|(_, d)| d.len() == 3) {
+        let (x, y) = match moved {
+            Some(xy) if xy.len() >= 2 * i + 2 => (xy[2 * i], xy[2 * i + 1]),
+            _ => (d[0], d[1]),
+        };
+        let (px, py) = view.px(x, y);
+        if let Some(circle) = PathBuilder::from_circle(px, py, ((d[2] * view.scale) as f32).max(1.0)) {
+            pixmap.fill_path(&circle, &paint(5), FillRule::Winding, id, None);
+            pixmap.stroke_path(&circle, &paint(6), &stroke(1.0), id, None);
+        }
+    }
+    let microbots = list(&run.scene, "microbots");
+    let bodies = microbots.len();
+    let trace = run.poses.iter().take(index + 1).filter(|p| p.len() >= 3 * bodies + 2);
+    if let Some(path) = polyline(trace.map(|p| view.px(p[3 * bodies], p[3 * bodies + 1]))) {
+        pixmap.stroke_path(&path, &paint(2), &stroke(1.5), id, None);
+    }
+    if let Some(frame) = at_or_before(&run.frame_t, t).and_then(|f| run.beams.get(f)) {
+        for beam in frame {
+            if let Some(path) = polyline(beam.chunks(2).filter(|c| c.len() == 2).map(|c| view.px(c[0], c[1])))
+            {
+                pixmap.stroke_path(&path, &paint(3), &stroke(2.5), id, None);
+            }
+        }
+    }
+    let Some(pose) = run.poses.get(index) else { return };
+    for (i, size) in microbots.iter().enumerate().filter(|(_, s)| s.len() == 2) {
+        if pose.len() < 3 * i + 3 {
+            continue;
+        }
+        let (x, y, a) = (pose[3 * i], pose[3 * i + 1], pose[3 * i + 2]);
+        let (length, width) = (size[0], size[1]);
+        let half = 0.5 * (length - width).max(0.0);
+        let (ex, ey) = (a.cos(), a.sin());
+        if let Some(axis) =
+            polyline([view.px(x - half * ex, y - half * ey), view.px(x + half * ex, y + half * ey)])
+        {
+            pixmap.stroke_path(&axis, &paint(4), &stroke((width * view.scale) as f32), id, None);
+        }
+        let tip = 0.5 * length + 0.35 * length;
+        if let Some(tick) = polyline([view.px(x, y), view.px(x + tip * ex, y + tip * ey)]) {
+            pixmap.stroke_path(&tick, &paint(1), &stroke(1.5), id, None);
+        }
+    }
+}
+
+/// Each pixel's palette index (the nearest colour; drawing uses only palette colours).
+fn indexed(pixmap: &Pixmap) -> Vec<u8> {
+    pixmap
+        .data()
+        .chunks(4)
+        .map(|p| {
+            let d = |c: &[u8; 3]| (0..3).map(|k| (i32::from(p[k]) - i32::from(c[k])).pow(2)).sum::<i32>();
+            (0..PALETTE.len()).min_by_key(|&k| d(&PALETTE[k])).unwrap_or(0) as u8
+        })
+        .collect()
+}
+
+/// The GIF of `data` (see the module).
+pub(crate) fn gif(data: &ViewData, options: &GifOptions) -> Result<Vec<u8>> {
+    let bad = |reason: String| ScenarioError::Invalid(format!("GIF: {reason}"));
+    let runs = data.runs.len().max(1) as u32;
+    let side = options.panel.max(16);
+    let (width, height) = (side * runs, side);
+    let (w16, h16) = (u16::try_from(width).map_err(|_| bad(format!("{width} px is too wide")))?, side as u16);
+    let views: Vec<View> = data.runs.iter().map(|run| fit(run, f64::from(side), 0.0)).collect();
+    let mut panel = Pixmap::new(side, side).ok_or_else(|| bad("empty panel".into()))?;
+    let palette: Vec<u8> = PALETTE.iter().flatten().copied().collect();
+    let mut bytes = Vec::new();
+    {
+        let mut encoder =
+            gif::Encoder::new(&mut bytes, w16, h16, &palette).map_err(|e| bad(e.to_string()))?;
+        encoder.set_repeat(gif::Repeat::Infinite).map_err(|e| bad(e.to_string()))?;
+        let frames = options.frames.max(2);
+        let mut pixmap = Pixmap::new(width, height).ok_or_else(|| bad("empty picture".into()))?;
+        for k in 0..frames {
+            pixmap.fill(Color::WHITE);
+            for (r, (run, view)) in data.runs.iter().zip(&views).enumerate() {
+                let (Some(&t0), Some(&t1)) = (run.t.first(), run.t.last()) else { continue };
+                let t = t0 + (t1 - t0) * k as f64 / (frames - 1) as f64;
+                let index = at_or_before(&run.t, t).unwrap_or(0);
+                let mut view = *view;
+                if view.follow {
+                    let bodies = list(&run.scene, "microbots").len();
+                    if let Some(p) = run.poses.get(index).filter(|p| p.len() >= 3 * bodies + 2) {
+                        (view.cx, view.cy) = (p[3 * bodies], p[3 * bodies + 1]);
+                    }
+                }
+                // Each run is drawn in a panel of its own (nothing spills into its neighbours).
+                panel.fill(Color::WHITE);
+                draw(&mut panel, run, &view, index);
+                let x = i32::try_from(side as usize * r).map_err(|_| bad("too wide".into()))?;
+                pixmap.draw_pixmap(
+                    x,
+                    0,
+                    panel.as_ref(),
+                    &PixmapPaint::default(),
+                    Transform::identity(),
+                    None,
+                );
+                if r > 0 {
+                    let x = (side * r as u32) as f32;
+                    if let Some(line) = polyline([(x, 0.0), (x, height as f32)]) {
+                        pixmap.stroke_path(&line, &paint(7), &stroke(1.0), Transform::identity(), None);
+                    }
+                }
+            }
+            let mut frame = gif::Frame::from_indexed_pixels(w16, h16, indexed(&pixmap), None);
+            frame.delay = options.delay_cs;
+            encoder.write_frame(&frame).map_err(|e| bad(e.to_string()))?;
+        }
+    }
+    Ok(bytes)
+}
