@@ -919,17 +919,18 @@ impl EventWriter<'_> {
         }
         self.job.control.report(self.run, (state.time / plan.duration).clamp(0.0, 1.0));
         self.writers.maybe_flush()?;
-        if state.time >= self.cursor.next_checkpoint {
+        let periodic = state.time >= self.cursor.next_checkpoint;
+        if periodic {
             // The first multiple of the interval after now (no loop: any interval ≥ dt).
             self.cursor.next_checkpoint =
                 ((state.time / plan.checkpoint_interval).floor() + 1.0) * plan.checkpoint_interval;
+        }
+        let stopped = self.job.control.stopped();
+        // One checkpoint of this state, whether it is due, asked for by a stop, or both.
+        if periodic || stopped {
             self.job.save_running(self.report, stepper, state, self.cursor, self.writers)?;
         }
-        if self.job.control.stopped() {
-            self.job.save_running(self.report, stepper, state, self.cursor, self.writers)?;
-            return Ok(true);
-        }
-        Ok(false)
+        Ok(stopped)
     }
 
     /// At event `i` of [`EventWriter::events`]; `Ok(true)` stops the run (it left `stop_outside`).

@@ -362,7 +362,7 @@ fn simulate(setup: &Setup, kind: Kind, run: usize, plan: &Plan) -> Result<Record
         rejections: stepper.contact_rejections(),
         wall_s,
         simulated_s,
-        tally: StepTally { failed_runs: usize::from(failure.is_some()), ..StepTally::of(&stepper) },
+        tally: driven.tally,
         failure,
         final_state: state,
     })
