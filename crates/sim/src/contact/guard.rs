@@ -282,8 +282,8 @@ pub(crate) fn check_crossings(scene: &Scene, from: &Snapshot, to: &Snapshot) -> 
 /// design force, or twice its depth, and no more than half way to the law's barrier
 /// ([`filter_limit`] aims at 90 % of it); and the depth past which [`check_filters`] refuses the
 /// update (1.5 times that, and at most 90 % of the way to the barrier).
-fn allowed_depth(law: &NormalLaw, design_force: f64, depth_from: f64) -> (f64, f64) {
-    let grow = law.penetration(design_force).max(2.0 * depth_from);
+fn allowed_depth(law: &NormalLaw, design_depth: f64, depth_from: f64) -> (f64, f64) {
+    let grow = design_depth.max(2.0 * depth_from);
     match law.limit {
         Some(limit) => {
             let from = depth_from.clamp(0.0, limit);
@@ -309,7 +309,7 @@ pub(crate) fn filter_limit(scene: &Scene, from: &Snapshot, to: &Snapshot, prims:
             continue;
         }
         let (law, friction) = scene.law(prim);
-        let (allowed, _) = allowed_depth(&law, scene.design_force(prim), depth_from);
+        let (allowed, _) = allowed_depth(&law, scene.design_depth(prim), depth_from);
         let target = 0.9 * allowed;
         if depth_to > target && depth_from < target {
             let a = (target - depth_from) / (depth_to - depth_from);
@@ -367,7 +367,7 @@ pub(crate) fn check_filters(
             continue;
         }
         let (law, friction) = scene.law(prim);
-        let (allowed, refused) = allowed_depth(&law, scene.design_force(prim), depth_from);
+        let (allowed, refused) = allowed_depth(&law, scene.design_depth(prim), depth_from);
         if depth_to > refused {
             return Err(format!("{prim:?} would open {depth_to:.2e} deep (allowed {allowed:.2e})"));
         }
@@ -427,8 +427,7 @@ pub(crate) fn check_start(
 ) -> Result<(), (String, String, f64)> {
     for prim in prims {
         let (depth, _, _) = scene.kinematics(prim, snap);
-        let (law, _) = scene.law(prim);
-        if depth > law.penetration(scene.design_force(prim)) {
+        if depth > scene.design_depth(prim) {
             let (a, b) = describe(scene, prim);
             return Err((a, b, depth));
         }

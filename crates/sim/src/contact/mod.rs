@@ -115,6 +115,11 @@ impl ContactLaws {
         let beam = quadratic_law(force, BEAM_PENETRATION * beam_radius, BEAM_LIMIT * beam_radius)?;
         Ok(Self { rigid, beam, rigid_force: force, beam_force: force })
     }
+
+    /// The depths (rigid, beam) at which the laws carry their design forces.
+    fn design_depths(&self) -> (f64, f64) {
+        (self.rigid.penetration(self.rigid_force), self.beam.penetration(self.beam_force))
+    }
 }
 
 /// The law that carries `force` at `depth`, quadratic up to it (f = force (δ/depth)²), then
@@ -136,6 +141,9 @@ pub struct Environment {
     wall_vertices: Vec<[u32; 2]>,
     laws: ContactLaws,
     laws_set: bool,
+    /// The depths the laws reach at their design forces, (rigid, beam): constants of the laws,
+    /// read for every primitive in every Newton update (computed once: the law's inverse).
+    design_depths: (f64, f64),
     /// Microbot width W/ℓ (the capsule's diameter).
     pub microbot_width: f64,
     /// Beam contact radius (ℓ).
@@ -211,7 +219,17 @@ impl Environment {
             rigid_force: law.force(law.smoothing),
             beam_force: law.force(law.smoothing),
         };
-        Ok(Self { world, grid, vertices, wall_vertices, laws, laws_set: false, microbot_width, beam_radius })
+        Ok(Self {
+            world,
+            grid,
+            vertices,
+            wall_vertices,
+            laws,
+            laws_set: false,
+            design_depths: laws.design_depths(),
+            microbot_width,
+            beam_radius,
+        })
     }
 
     /// The world (beam lengths).
@@ -232,8 +250,18 @@ impl Environment {
     /// Sets the contact laws (the stepper then keeps them).
     pub fn set_laws(&mut self, laws: ContactLaws) {
         self.laws = laws;
+        self.design_depths = laws.design_depths();
         self.world.params.normal = laws.rigid;
         self.laws_set = true;
+    }
+
+    /// The depth at which the law of a beam (`beam`) or rigid contact carries its design force.
+    pub(crate) fn design_depth(&self, beam: bool) -> f64 {
+        if beam {
+            self.design_depths.1
+        } else {
+            self.design_depths.0
+        }
     }
 
     /// Whether [`Environment::set_laws`] was called.

@@ -340,13 +340,10 @@ impl Scene<'_> {
         (law, self.env.world.params.friction(prim.kind()))
     }
 
-    /// The design force of `prim`'s law.
-    pub fn design_force(&self, prim: &Prim) -> f64 {
-        if prim.is_beam() {
-            self.laws.beam_force
-        } else {
-            self.laws.rigid_force
-        }
+    /// The depth at which `prim`'s law carries its design force (the scene's laws are its
+    /// environment's).
+    pub fn design_depth(&self, prim: &Prim) -> f64 {
+        self.env.design_depth(prim.is_beam())
     }
 
     /// The primitive's load at `snap`, or `None` if its shapes do not overlap.
