@@ -710,12 +710,15 @@ impl Launcher {
             }
         };
         // Noisy launches take fixed steps (their kicks are drawn per step); noise-free ones
-        // halve a step that fails.
-        let schedule = Schedule::Steps { dt, mode: StepMode::Auto, max_steps: None, until: None };
+        // halve a step that fails. Every launch is decided by t = max_approach + max_contact
+        // (first contact by max_approach, stuck max_contact after it): the schedule ends two
+        // steps past that, and a launch that got there undecided counts as stuck.
+        let last = ((c.max_approach + c.max_contact) / c.dt).ceil() as usize + 2;
+        let schedule = Schedule::Steps { dt, mode: StepMode::Auto, max_steps: Some(last), until: None };
         let driven = drive(&mut stepper, &mut state, &schedule, &mut [&mut decide])?;
         match driven.outcome {
             Outcome::Stopped(decided) => rec.decided = decided,
-            Outcome::Finished => unreachable!("a schedule without an end runs until it is decided"),
+            Outcome::Finished => rec.decided = Decision::Stuck,
             Outcome::Failed(e) => {
                 rec.duration = (driven.steps + 1) as f64 * c.dt;
                 rec.failure = Some(e.to_string());
