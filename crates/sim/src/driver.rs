@@ -370,6 +370,24 @@ mod tests {
         assert_eq!((run.steps, run.tally.failed_runs, seen), (0, 1, vec![0]));
     }
 
+    /// A step whose Newton solve cannot converge (one iteration allowed, a bucklebot released
+    /// from a tilted straight beam with a long step): the stepper's retries fail too, the run
+    /// ends as `Failed` with a Newton error, and the state is the last accepted one (here the
+    /// start, untouched).
+    #[test]
+    fn a_step_newton_cannot_solve_ends_the_run_as_failed_at_the_last_accepted_state() {
+        let config = StepperConfig { max_iter: 1, ..StepperConfig::default() };
+        let mut stepper = Stepper::new(System::bucklebot(BodyParams::new(40.0, 0.3)), config, None).unwrap();
+        let mut state = crate::release::release_state(&mut stepper, 0.3).unwrap();
+        let start = state.clone();
+        let schedule = Schedule::Steps { dt: 0.05, mode: StepMode::Fixed, max_steps: Some(10), until: None };
+        let run = drive::<()>(&mut stepper, &mut state, &schedule, &mut []).unwrap();
+        let Outcome::Failed(error) = &run.outcome else { panic!("{:?}", run.outcome) };
+        assert!(!matches!(error, SimError::InvalidParameter { .. }), "{error}");
+        assert_eq!((run.steps, run.tally.failed_runs), (0, 1));
+        assert_eq!(state, start);
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(24))]
 
