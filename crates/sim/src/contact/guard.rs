@@ -15,7 +15,7 @@
 //! friction into sliding the other way.
 
 use super::chain::Chain;
-use super::prims::{Prim, Scene, Snapshot};
+use super::prims::{discs_near, union_of, Prim, Scene, Snapshot};
 use bucklebot_contact::geometry::{segment_segment, Aabb, Capsule, Segment, Vec2};
 use bucklebot_contact::law::NormalLaw;
 
@@ -109,6 +109,13 @@ pub(crate) fn check_crossings(scene: &Scene, from: &Snapshot, to: &Snapshot) -> 
     // Microbots with each other and with discs.
     let boxes: Vec<Aabb> = to.caps.iter().map(Capsule::aabb).collect();
     let swept: Vec<Aabb> = boxes.iter().zip(&from.caps).map(|(b, a)| b.union(&a.aabb())).collect();
+    let block_box = |bi: usize, k: usize| from.blocks[bi][k].union(&to.blocks[bi][k]).inflate(r);
+    let near_discs = if scene.discs.is_empty() {
+        Vec::new()
+    } else {
+        let blocks = (0..to.blocks.len()).flat_map(|bi| (0..to.blocks[bi].len()).map(move |k| (bi, k)));
+        discs_near(scene.discs, union_of(swept.iter().copied().chain(blocks.map(|(bi, k)| block_box(bi, k)))))
+    };
     for (i, b) in to.caps.iter().enumerate() {
         let a = &from.caps[i];
         for (k, b2) in to.caps.iter().enumerate().skip(i + 1) {
@@ -127,8 +134,9 @@ pub(crate) fn check_crossings(scene: &Scene, from: &Snapshot, to: &Snapshot) -> 
                 }
             }
         }
-        for (d, disc) in scene.discs.iter().enumerate() {
-            if swept[i].overlaps(&disc.aabb()) {
+        for &(d, db) in &near_discs {
+            let disc = &scene.discs[d];
+            if swept[i].overlaps(&db) {
                 let moved =
                     (b.center - a.center).norm() + (b.angle - a.angle).abs() * (b.half_length + b.radius);
                 if moved > b.radius.min(disc.radius) {
@@ -143,9 +151,9 @@ pub(crate) fn check_crossings(scene: &Scene, from: &Snapshot, to: &Snapshot) -> 
     // The beams.
     for (bi, (pf, pt)) in from.chains.iter().zip(&to.chains).enumerate() {
         let m_len = pt.len();
-        for (k, (bf, bt)) in from.blocks[bi].iter().zip(&to.blocks[bi]).enumerate() {
+        for (k, bt) in to.blocks[bi].iter().enumerate() {
             let (first, last) = Chain::block_range(k, m_len);
-            let q = bf.union(bt).inflate(r);
+            let q = block_box(bi, k);
             for w in env.walls_near(&q) {
                 let wall = env.wall(w);
                 for m in first..=last {
@@ -193,8 +201,9 @@ pub(crate) fn check_crossings(scene: &Scene, from: &Snapshot, to: &Snapshot) -> 
                     }
                 }
             }
-            for (d, disc) in scene.discs.iter().enumerate() {
-                if !q.overlaps(&disc.aabb()) {
+            for &(d, db) in &near_discs {
+                let disc = &scene.discs[d];
+                if !q.overlaps(&db) {
                     continue;
                 }
                 for m in first..=last {

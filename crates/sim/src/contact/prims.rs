@@ -180,6 +180,19 @@ pub(crate) struct Scene<'a> {
     pub dt: f64,
 }
 
+/// The discs whose boxes overlap `region` (none without a region), in index order, with their
+/// boxes: a box inside `region` can only overlap these, so the per-box loops over discs run over
+/// this short list and find the same discs in the same order.
+pub(crate) fn discs_near(discs: &[Disc], region: Option<Aabb>) -> Vec<(usize, Aabb)> {
+    let Some(region) = region else { return Vec::new() };
+    discs.iter().map(Disc::aabb).enumerate().filter(|(_, b)| b.overlaps(&region)).collect()
+}
+
+/// The smallest box holding every box of `boxes` (`None` if there is none).
+pub(crate) fn union_of(boxes: impl IntoIterator<Item = Aabb>) -> Option<Aabb> {
+    boxes.into_iter().reduce(|a, b| a.union(&b))
+}
+
 /// Geometry and motion of one primitive at one configuration, as the kernel takes it.
 pub(crate) struct Sides {
     pub p: Vec2,
@@ -437,6 +450,15 @@ impl Scene<'_> {
             let (pa, pb) = (end(&a.caps[i]), end(&b.caps[i]));
             Aabb::from_points(pa, pa).union(&Aabb::from_points(pb, pb)).inflate(b.caps[i].radius)
         };
+        let block_box = |bi: usize, k: usize| a.blocks[bi][k].union(&b.blocks[bi][k]).inflate(r);
+        let near_discs = if self.discs.is_empty() {
+            Vec::new()
+        } else {
+            let blocks = (0..b.blocks.len()).flat_map(|bi| (0..b.blocks[bi].len()).map(move |k| (bi, k)));
+            let region =
+                union_of((0..b.caps.len()).map(cap_box).chain(blocks.map(|(bi, k)| block_box(bi, k))));
+            discs_near(self.discs, region)
+        };
         // Microbots.
         for i in 0..b.caps.len() {
             let bx = cap_box(i);
@@ -467,8 +489,8 @@ impl Scene<'_> {
                     }
                 }
             }
-            for (d, disc) in self.discs.iter().enumerate() {
-                if bx.overlaps(&disc.aabb()) {
+            for &(d, db) in &near_discs {
+                if bx.overlaps(&db) {
                     out.push(Prim::DiscBody { disc: u(d), body: u(i) });
                 }
             }
@@ -483,7 +505,6 @@ impl Scene<'_> {
             })
             .collect();
         let point_box = |bi: usize, m: usize| pboxes[bi][m];
-        let block_box = |bi: usize, k: usize| a.blocks[bi][k].union(&b.blocks[bi][k]).inflate(r);
         for bi in 0..b.blocks.len() {
             let m_len = b.chains[bi].len();
             for k in 0..b.blocks[bi].len() {
@@ -515,8 +536,7 @@ impl Scene<'_> {
                         }
                     }
                 }
-                for (d, disc) in self.discs.iter().enumerate() {
-                    let db = disc.aabb();
+                for &(d, db) in &near_discs {
                     if !db.overlaps(&bb) {
                         continue;
                     }
