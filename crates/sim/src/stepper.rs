@@ -761,7 +761,12 @@ impl Stepper {
         // response to this step's drive and kicks, contacts included (a far better predictor
         // than moving the bodies along their drift with the beam's shape shifted along).
         let warm = self.env.is_some() && self.lu_dt.is_some_and(|h| h.to_bits() == dt.to_bits());
-        self.guard_scratch.borrow_mut().refused = None;
+        {
+            // A new attempt: new disc positions and Δt, so no move of the last one holds.
+            let mut guard = self.guard_scratch.borrow_mut();
+            guard.refused = None;
+            guard.moved = false;
+        }
         self.lu_dt = None;
         let options = NewtonOptions {
             tol: self.config.tol,
@@ -1462,6 +1467,11 @@ struct GuardScratch {
     from_x: Vec<f64>,
     to: Snapshot,
     prims: Vec<Prim>,
+    /// The unknowns `to` was filled from.
+    to_x: Vec<f64>,
+    /// Whether `to` and `prims` hold the move from `from_x` to `to_x` in this step attempt (a
+    /// full Newton update is first limited, then checked: the same move twice).
+    moved: bool,
 }
 
 impl GuardScratch {
@@ -1472,6 +1482,21 @@ impl GuardScratch {
             self.from.fill(system, scene.env, scene.chain, &frame.layout, x);
             self.from_x.clear();
             self.from_x.extend_from_slice(x);
+            self.moved = false;
+        }
+    }
+
+    /// Fills `from`, `to` and the move's primitives for the move from `from` to `to`, unless
+    /// they already hold it.
+    fn fill_move(&mut self, system: &System, frame: &ContactFrame, from: &[f64], to: &[f64]) {
+        self.fill_from(system, frame, from);
+        if !(self.moved && self.to_x.as_slice() == to) {
+            let scene = &frame.scene;
+            self.to.fill(system, scene.env, scene.chain, &frame.layout, to);
+            collect_both(scene, &self.from, &self.to, &mut self.prims);
+            self.to_x.clear();
+            self.to_x.extend_from_slice(to);
+            self.moved = true;
         }
     }
 }
@@ -1521,10 +1546,8 @@ impl<'a> StepContext<'a> {
         let Some(frame) = &self.contact else { return 1.0 };
         let scene = &frame.scene;
         let mut guard_buffers = scratch.borrow_mut();
-        guard_buffers.fill_from(self.system, frame, from);
-        let GuardScratch { from: a, to: b, prims, .. } = &mut *guard_buffers;
-        b.fill(self.system, scene.env, scene.chain, &frame.layout, to);
-        collect_both(scene, a, b, prims);
+        guard_buffers.fill_move(self.system, frame, from, to);
+        let GuardScratch { from: a, to: b, prims, .. } = &*guard_buffers;
         guard::filter_limit(scene, a, b, prims).min(guard::trust_limit(scene, a, b))
     }
 
@@ -1534,13 +1557,10 @@ impl<'a> StepContext<'a> {
         let Some(frame) = &self.contact else { return true };
         let scene = &frame.scene;
         let mut guard_buffers = scratch.borrow_mut();
-        guard_buffers.fill_from(self.system, frame, from);
-        let GuardScratch { from: a, to: b, prims, .. } = &mut *guard_buffers;
-        b.fill(self.system, scene.env, scene.chain, &frame.layout, to);
-        let verdict = guard::check_crossings(scene, a, b).and_then(|()| {
-            collect_both(scene, a, b, prims);
-            guard::check_filters(scene, a, b, prims)
-        });
+        guard_buffers.fill_move(self.system, frame, from, to);
+        let GuardScratch { from: a, to: b, prims, .. } = &*guard_buffers;
+        let verdict =
+            guard::check_crossings(scene, a, b).and_then(|()| guard::check_filters(scene, a, b, prims));
         match verdict {
             Ok(()) => true,
             Err(reason) => {
