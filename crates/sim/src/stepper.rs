@@ -384,8 +384,8 @@ impl Stepper {
         let mut prims = Vec::new();
         scene.collect(&snap, &mut prims);
         // Discs against walls and each other (not primitives of the bots' solve).
+        let allowed = env.design_depth(false);
         for (d, disc) in discs.iter().enumerate() {
-            let allowed = laws.rigid.penetration(laws.rigid_force);
             for (w, wall) in env.world().walls.iter().enumerate() {
                 let depth = bucklebot_contact::geometry::disc_segment(disc, wall).depth;
                 if depth > allowed {

@@ -119,3 +119,30 @@ fn a_bucklebot_gathers_discs_without_penetrating_them_or_losing_them() {
     assert!(moved >= 2, "only {moved} discs were pushed");
     assert!(n < n0, "no cluster formed: N = {n}");
 }
+
+/// A disc pressed into a wall deeper than the rigid law's design depth is refused before the
+/// first step, named with its wall; the same disc clear of the wall is accepted.
+#[test]
+fn a_disc_deep_in_a_wall_is_refused_before_the_first_step() {
+    use bucklebot_contact::geometry::{Segment, Vec2};
+    let lambda = 0.3;
+    for (x, deep) in [(0.98, true), (0.9, false)] {
+        let wall = Segment::new(Vec2::new(1.0, -1.0), Vec2::new(1.0, 1.0));
+        let mut world = World::new(LengthUnit::BeamLength).with_walls(vec![wall]);
+        world.discs.push(DiscBody { disc: Disc::new(Vector2::new(x, 0.0), 0.07), drag: 0.5, mass: 0.0 });
+        let env = Environment::for_lambda(world, lambda).unwrap();
+        let mut st =
+            Stepper::new(System::single(BodyParams::new(60.0, lambda)), StepperConfig::default(), None)
+                .unwrap()
+                .with_environment(env);
+        let s = st.initial_state(vec![Pose { position: Vector2::zeros(), angle: 0.0 }]).unwrap();
+        match st.check_overlaps(&s) {
+            Err(bucklebot_sim::SimError::Overlap { what, with, depth }) if deep => {
+                assert_eq!((what.as_str(), with.as_str()), ("disc 0", "wall 0"));
+                assert!((depth - 0.05).abs() < 1e-9, "depth {depth}");
+            }
+            Ok(()) if !deep => {}
+            other => panic!("disc at x = {x}: {other:?}"),
+        }
+    }
+}
