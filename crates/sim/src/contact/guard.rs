@@ -15,7 +15,7 @@
 //! friction into sliding the other way.
 
 use super::chain::Chain;
-use super::prims::{discs_near, union_of, Prim, Scene, Snapshot};
+use super::prims::{discs_near_move, Prim, Scene, Snapshot};
 use bucklebot_contact::geometry::{segment_segment, Aabb, Capsule, Segment, Vec2};
 use bucklebot_contact::law::NormalLaw;
 
@@ -110,12 +110,7 @@ pub(crate) fn check_crossings(scene: &Scene, from: &Snapshot, to: &Snapshot) -> 
     let boxes: Vec<Aabb> = to.caps.iter().map(Capsule::aabb).collect();
     let swept: Vec<Aabb> = boxes.iter().zip(&from.caps).map(|(b, a)| b.union(&a.aabb())).collect();
     let block_box = |bi: usize, k: usize| from.blocks[bi][k].union(&to.blocks[bi][k]).inflate(r);
-    let near_discs = if scene.discs.is_empty() {
-        Vec::new()
-    } else {
-        let blocks = (0..to.blocks.len()).flat_map(|bi| (0..to.blocks[bi].len()).map(move |k| (bi, k)));
-        discs_near(scene.discs, union_of(swept.iter().copied().chain(blocks.map(|(bi, k)| block_box(bi, k)))))
-    };
+    let near_discs = discs_near_move(scene.discs, from, to, r);
     for (i, b) in to.caps.iter().enumerate() {
         let a = &from.caps[i];
         for (k, b2) in to.caps.iter().enumerate().skip(i + 1) {

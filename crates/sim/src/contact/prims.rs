@@ -180,17 +180,21 @@ pub(crate) struct Scene<'a> {
     pub dt: f64,
 }
 
-/// The discs whose boxes overlap `region` (none without a region), in index order, with their
-/// boxes: a box inside `region` can only overlap these, so the per-box loops over discs run over
-/// this short list and find the same discs in the same order.
-pub(crate) fn discs_near(discs: &[Disc], region: Option<Aabb>) -> Vec<(usize, Aabb)> {
-    let Some(region) = region else { return Vec::new() };
-    discs.iter().map(Disc::aabb).enumerate().filter(|(_, b)| b.overlaps(&region)).collect()
-}
-
-/// The smallest box holding every box of `boxes` (`None` if there is none).
-pub(crate) fn union_of(boxes: impl IntoIterator<Item = Aabb>) -> Option<Aabb> {
-    boxes.into_iter().reduce(|a, b| a.union(&b))
+/// The discs whose boxes overlap the box swept by the move from `a` to `b` (every microbot's
+/// box at both ends, every beam block's grown by `r`), in index order, with their boxes: a part's
+/// swept box lies inside it, so the per-part loops over discs run over this short list and find
+/// the same discs in the same order.
+pub(crate) fn discs_near_move(discs: &[Disc], a: &Snapshot, b: &Snapshot, r: f64) -> Vec<(usize, Aabb)> {
+    if discs.is_empty() {
+        return Vec::new();
+    }
+    let caps = a.caps.iter().zip(&b.caps).map(|(p, q)| p.aabb().union(&q.aabb()));
+    let blocks =
+        a.blocks.iter().zip(&b.blocks).flat_map(|(pa, pb)| pa.iter().zip(pb).map(|(p, q)| p.union(q)));
+    let Some(region) = caps.chain(blocks.map(|q| q.inflate(r))).reduce(|p, q| p.union(&q)) else {
+        return Vec::new();
+    };
+    discs.iter().map(Disc::aabb).enumerate().filter(|(_, d)| d.overlaps(&region)).collect()
 }
 
 /// Geometry and motion of one primitive at one configuration, as the kernel takes it.
@@ -451,14 +455,7 @@ impl Scene<'_> {
             Aabb::from_points(pa, pa).union(&Aabb::from_points(pb, pb)).inflate(b.caps[i].radius)
         };
         let block_box = |bi: usize, k: usize| a.blocks[bi][k].union(&b.blocks[bi][k]).inflate(r);
-        let near_discs = if self.discs.is_empty() {
-            Vec::new()
-        } else {
-            let blocks = (0..b.blocks.len()).flat_map(|bi| (0..b.blocks[bi].len()).map(move |k| (bi, k)));
-            let region =
-                union_of((0..b.caps.len()).map(cap_box).chain(blocks.map(|(bi, k)| block_box(bi, k))));
-            discs_near(self.discs, region)
-        };
+        let near_discs = discs_near_move(self.discs, a, b, r);
         // Microbots.
         for i in 0..b.caps.len() {
             let bx = cap_box(i);
