@@ -53,10 +53,10 @@ fn the_page_is_self_contained_and_holds_the_scene() {
     let start = html.find("const DATA = ").unwrap() + "const DATA = ".len();
     let end = start + html[start..].find(";\n").unwrap();
     let data: serde_json::Value = serde_json::from_str(&html[start..end].replace("<\\/", "</")).unwrap();
-    assert_eq!(data["scene"]["discs"].as_array().unwrap().len(), 50);
-    assert!(data["scene"]["walls"].as_array().unwrap().len() >= 4);
-    assert_eq!(data["scene"]["microbots"].as_array().unwrap().len(), 2);
     let run = &data["runs"][0];
+    assert_eq!(run["scene"]["discs"].as_array().unwrap().len(), 50);
+    assert!(run["scene"]["walls"].as_array().unwrap().len() >= 4);
+    assert_eq!(run["scene"]["microbots"].as_array().unwrap().len(), 2);
     assert_eq!(run["t"].as_array().unwrap().len(), 51, "0, 0.02, …, 1 s");
     assert_eq!(run["discs"][0].as_array().unwrap().len(), 100);
     std::fs::remove_dir_all(&dir).ok();

@@ -75,21 +75,37 @@ impl View {
     }
 }
 
-fn list(scene: &Value, key: &str) -> Vec<Vec<f64>> {
-    scene[key]
-        .as_array()
-        .map(|a| {
-            a.iter()
-                .map(|v| {
-                    v.as_array().map(|x| x.iter().filter_map(Value::as_f64).collect()).unwrap_or_default()
+/// A run's scene as numbers, read once per run from its `scene` JSON: walls `[x1, y1, x2, y2]`,
+/// discs at the start `[x, y, r]`, microbots `[L, W]` (entries of another length are kept, in
+/// their places, and skipped where they are drawn).
+struct Shapes {
+    walls: Vec<Vec<f64>>,
+    discs: Vec<Vec<f64>>,
+    microbots: Vec<Vec<f64>>,
+}
+
+impl Shapes {
+    fn of(scene: &Value) -> Self {
+        let list = |key: &str| -> Vec<Vec<f64>> {
+            scene[key]
+                .as_array()
+                .map(|a| {
+                    a.iter()
+                        .map(|v| {
+                            v.as_array()
+                                .map(|x| x.iter().filter_map(Value::as_f64).collect())
+                                .unwrap_or_default()
+                        })
+                        .collect()
                 })
-                .collect()
-        })
-        .unwrap_or_default()
+                .unwrap_or_default()
+        };
+        Self { walls: list("walls"), discs: list("discs"), microbots: list("microbots") }
+    }
 }
 
 /// The fit of `run`'s scene and motion into a panel of `side` pixels at `x0`.
-fn fit(run: &RunView, side: f64, x0: f64) -> View {
+fn fit(run: &RunView, shapes: &Shapes, side: f64, x0: f64) -> View {
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     let mut add = |x: f64, y: f64, pad: f64| {
         if x.is_finite() && y.is_finite() {
@@ -97,15 +113,15 @@ fn fit(run: &RunView, side: f64, x0: f64) -> View {
             hi = [hi[0].max(x + pad), hi[1].max(y + pad)];
         }
     };
-    for w in list(&run.scene, "walls").iter().filter(|w| w.len() == 4) {
+    for w in shapes.walls.iter().filter(|w| w.len() == 4) {
         add(w[0], w[1], 0.0);
         add(w[2], w[3], 0.0);
     }
-    for d in list(&run.scene, "discs").iter().filter(|d| d.len() == 3) {
+    for d in shapes.discs.iter().filter(|d| d.len() == 3) {
         add(d[0], d[1], d[2]);
     }
-    let reach = list(&run.scene, "microbots").iter().filter_map(|m| m.first().copied()).fold(0.0, f64::max);
-    let bodies = list(&run.scene, "microbots").len();
+    let reach = shapes.microbots.iter().filter_map(|m| m.first().copied()).fold(0.0, f64::max);
+    let bodies = shapes.microbots.len();
     for p in &run.poses {
         for i in 0..bodies.min(p.len() / 3) {
             add(p[3 * i], p[3 * i + 1], reach);
@@ -122,7 +138,7 @@ fn fit(run: &RunView, side: f64, x0: f64) -> View {
         (lo, hi) = ([-1.0; 2], [1.0; 2]);
     }
     let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-9);
-    let follow = list(&run.scene, "walls").is_empty() && list(&run.scene, "discs").is_empty();
+    let follow = shapes.walls.is_empty() && shapes.discs.is_empty();
     if follow {
         // A window of three times the structure's size at the start (beam and capsules),
         // moved with the centre.
@@ -160,15 +176,15 @@ fn polyline(points: impl IntoIterator<Item = (f32, f32)>) -> Option<tiny_skia::P
 }
 
 /// Draws `run` at sample `index` into its panel.
-fn draw(pixmap: &mut Pixmap, run: &RunView, view: &View, index: usize) {
+fn draw(pixmap: &mut Pixmap, run: &RunView, shapes: &Shapes, view: &View, index: usize) {
     let id = Transform::identity();
-    for w in list(&run.scene, "walls").iter().filter(|w| w.len() == 4) {
+    for w in shapes.walls.iter().filter(|w| w.len() == 4) {
         if let Some(path) = polyline([view.px(w[0], w[1]), view.px(w[2], w[3])]) {
             pixmap.stroke_path(&path, &paint(1), &stroke(2.0), id, None);
         }
     }
     let t = run.t.get(index).copied().unwrap_or(0.0);
-    let discs = list(&run.scene, "discs");
+    let discs = &shapes.discs;
     let moved = at_or_before(&run.disc_t, t).and_then(|k| run.discs.get(k));
     for (i, d) in discs.iter().enumerate().filter(|(_, d)| d.len() == 3) {
         let (x, y) = match moved {
@@ -181,7 +197,7 @@ fn draw(pixmap: &mut Pixmap, run: &RunView, view: &View, index: usize) {
             pixmap.stroke_path(&circle, &paint(6), &stroke(1.0), id, None);
         }
     }
-    let microbots = list(&run.scene, "microbots");
+    let microbots = &shapes.microbots;
     let bodies = microbots.len();
     let trace = run.poses.iter().take(index + 1).filter(|p| p.len() >= 3 * bodies + 2);
     if let Some(path) = polyline(trace.map(|p| view.px(p[3 * bodies], p[3 * bodies + 1]))) {
@@ -235,7 +251,9 @@ pub(crate) fn gif(data: &ViewData, options: &GifOptions) -> Result<Vec<u8>> {
     let side = options.panel.max(16);
     let (width, height) = (side * runs, side);
     let (w16, h16) = (u16::try_from(width).map_err(|_| bad(format!("{width} px is too wide")))?, side as u16);
-    let views: Vec<View> = data.runs.iter().map(|run| fit(run, f64::from(side), 0.0)).collect();
+    let shapes: Vec<Shapes> = data.runs.iter().map(|run| Shapes::of(&run.scene)).collect();
+    let views: Vec<View> =
+        data.runs.iter().zip(&shapes).map(|(run, shapes)| fit(run, shapes, f64::from(side), 0.0)).collect();
     let mut panel = Pixmap::new(side, side).ok_or_else(|| bad("empty panel".into()))?;
     let palette: Vec<u8> = PALETTE.iter().flatten().copied().collect();
     let mut bytes = Vec::new();
@@ -247,20 +265,20 @@ pub(crate) fn gif(data: &ViewData, options: &GifOptions) -> Result<Vec<u8>> {
         let mut pixmap = Pixmap::new(width, height).ok_or_else(|| bad("empty picture".into()))?;
         for k in 0..frames {
             pixmap.fill(Color::WHITE);
-            for (r, (run, view)) in data.runs.iter().zip(&views).enumerate() {
+            for (r, ((run, view), shapes)) in data.runs.iter().zip(&views).zip(&shapes).enumerate() {
                 let (Some(&t0), Some(&t1)) = (run.t.first(), run.t.last()) else { continue };
                 let t = t0 + (t1 - t0) * k as f64 / (frames - 1) as f64;
                 let index = at_or_before(&run.t, t).unwrap_or(0);
                 let mut view = *view;
                 if view.follow {
-                    let bodies = list(&run.scene, "microbots").len();
+                    let bodies = shapes.microbots.len();
                     if let Some(p) = run.poses.get(index).filter(|p| p.len() >= 3 * bodies + 2) {
                         (view.cx, view.cy) = (p[3 * bodies], p[3 * bodies + 1]);
                     }
                 }
                 // Each run is drawn in a panel of its own (nothing spills into its neighbours).
                 panel.fill(Color::WHITE);
-                draw(&mut panel, run, &view, index);
+                draw(&mut panel, run, shapes, &view, index);
                 let x = i32::try_from(side as usize * r).map_err(|_| bad("too wide".into()))?;
                 pixmap.draw_pixmap(
                     x,

@@ -69,10 +69,8 @@ pub(crate) struct RunView {
 pub(crate) struct ViewData {
     pub(crate) title: String,
     pub(crate) kind: String,
-    pub(crate) length_unit: String,
-    pub(crate) time_unit: String,
+    /// The job's status (each run's scene, units and status are its own: [`RunView`]).
     pub(crate) status: String,
-    pub(crate) scene: Value,
     pub(crate) runs: Vec<RunView>,
     /// Steps between kept samples / frames when the data was thinned (1: all kept).
     pub(crate) stride: usize,
@@ -183,10 +181,7 @@ fn load(cases: &[(&Path, &str)], title: Option<&str>, options: &ViewOptions) -> 
         title: title
             .map_or_else(|| format!("{} — {}", text_of("scenario"), cases[0].0.display()), str::to_string),
         kind: text_of("kind"),
-        length_unit: text_of("length_unit"),
-        time_unit: text_of("time_unit"),
         status: text_of("status"),
-        scene: summary.get("scene").cloned().unwrap_or(Value::Null),
         runs,
         stride,
     };
@@ -368,7 +363,7 @@ frame_interval = 0.05
             assert_eq!(run["frame_t"].as_array().unwrap().len(), 5);
             assert_eq!(run["beams"][0].as_array().unwrap().len(), 2);
         }
-        assert_eq!(data["scene"]["microbots"].as_array().unwrap().len(), 3);
+        assert_eq!(runs[0]["scene"]["microbots"].as_array().unwrap().len(), 3);
         assert_eq!(data["stride"], 1);
         std::fs::remove_dir_all(&dir).ok();
     }
