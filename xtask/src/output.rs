@@ -186,6 +186,22 @@ pub fn replace_dir(new: &Path, target: &Path) -> Result<()> {
     Ok(())
 }
 
+/// Copies the folder `from` (files and sub-folders) to a new folder `to`.
+pub fn copy_dir(from: &Path, to: &Path) -> Result<()> {
+    fs::create_dir_all(to).map_err(|e| format!("cannot create {}: {e}", to.display()))?;
+    for entry in fs::read_dir(from).map_err(|e| format!("cannot read {}: {e}", from.display()))? {
+        let entry = entry.map_err(|e| format!("cannot read {}: {e}", from.display()))?;
+        let (source, target) = (entry.path(), to.join(entry.file_name()));
+        if source.is_dir() {
+            copy_dir(&source, &target)?;
+        } else {
+            fs::copy(&source, &target)
+                .map_err(|e| format!("cannot copy {} to {}: {e}", source.display(), target.display()))?;
+        }
+    }
+    Ok(())
+}
+
 /// `n` values log-spaced from `lo` to `hi` (both included; `n = 1` gives `[lo]`).
 pub use bucklebot_elastica::continuation::log_space as logspace;
 

@@ -585,3 +585,136 @@ fn the_default_run_makes_the_four_movies_as_self_contained_pages() {
         }
     }
 }
+
+/// Every file under `dir`, relative to it, sorted.
+fn tree(dir: &Path) -> Vec<PathBuf> {
+    fn walk(root: &Path, dir: &Path, out: &mut Vec<PathBuf>) {
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                walk(root, &path, out);
+            } else {
+                out.push(path.strip_prefix(root).unwrap().to_path_buf());
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(dir, dir, &mut out);
+    out.sort();
+    out
+}
+
+/// Three shards of the quick run, made in the order 2, 0, 1 (a shard does not depend on the
+/// others), merged: every file is byte for byte the whole run's, apart from run times (meta.json's
+/// times, a scenario summary's `wall_time_s`); meta.json's parameters, solver statistics and
+/// comparison with the paper are the same.
+#[test]
+fn sharded_and_merged_equals_the_whole_run() {
+    let whole = &quick_run().0;
+    let root = Path::new(env!("CARGO_TARGET_TMPDIR")).join("xtask-shards");
+    let _ = std::fs::remove_dir_all(&root);
+    let shards: Vec<PathBuf> = (0..3).map(|i| root.join(format!("shard{i}"))).collect();
+    for i in [2, 0, 1] {
+        let output = xtask(&[
+            "reproduce",
+            "--quick",
+            "--shard",
+            &format!("{i}/3"),
+            "--out",
+            shards[i].to_str().unwrap(),
+        ]);
+        assert!(output.status.success(), "shard {i}: {}", String::from_utf8_lossy(&output.stderr));
+    }
+    // A sharded figure's runs are split, each run in exactly one shard.
+    for id in ["fig1", "fig2d", "fig3ab", "fig3d", "fig4a", "fig4b", "fig4cd"] {
+        let metas: Vec<Value> = shards
+            .iter()
+            .map(|s| {
+                serde_json::from_str(&std::fs::read_to_string(s.join(id).join("shard.json")).unwrap())
+                    .unwrap()
+            })
+            .collect();
+        let tasks = metas[0]["tasks"].as_u64().unwrap();
+        let records: u64 = metas.iter().map(|m| m["records"].as_u64().unwrap()).sum();
+        assert_eq!(records, tasks, "{id}");
+        assert!(!shards[1].join(id).join("meta.json").exists(), "{id}: a shard wrote the figure");
+    }
+    // A figure without runs is made by shard 0 alone.
+    assert!(shards[0].join("fig2bc/meta.json").is_file() && !shards[1].join("fig2bc").exists());
+    // Merged, in any order of the folders.
+    let merged = root.join("merged");
+    let dirs: Vec<&str> = [&shards[1], &shards[2], &shards[0]].iter().map(|p| p.to_str().unwrap()).collect();
+    let output = xtask(&[&["merge"][..], &dirs, &["--out", merged.to_str().unwrap()]].concat());
+    assert!(output.status.success(), "merge: {}", String::from_utf8_lossy(&output.stderr));
+    let files = tree(whole);
+    assert_eq!(tree(&merged), files);
+    let mut compared = 0;
+    for file in &files {
+        let (a, b) = (std::fs::read(whole.join(file)).unwrap(), std::fs::read(merged.join(file)).unwrap());
+        let name = file.file_name().unwrap();
+        if name == "meta.json" {
+            let (a, b): (Value, Value) =
+                (serde_json::from_slice(&a).unwrap(), serde_json::from_slice(&b).unwrap());
+            for key in ["figure", "quick", "parameters", "solver", "comparison", "files", "inputs"] {
+                assert_eq!(a[key], b[key], "{}: {key}", file.display());
+            }
+        } else if name == "summary.json" {
+            let drop_time = |v: &[u8]| {
+                String::from_utf8_lossy(v)
+                    .lines()
+                    .filter(|l| !l.contains("\"wall_time_s\""))
+                    .collect::<Vec<_>>()
+                    .join("\n")
+            };
+            assert_eq!(drop_time(&a), drop_time(&b), "{}", file.display());
+        } else {
+            assert!(a == b, "{} differs", file.display());
+            compared += 1;
+        }
+    }
+    assert!(compared > 50, "only {compared} files compared");
+}
+
+#[test]
+fn a_merge_refuses_an_incomplete_or_mixed_set_of_shards() {
+    let root = Path::new(env!("CARGO_TARGET_TMPDIR")).join("xtask-shards-bad");
+    let _ = std::fs::remove_dir_all(&root);
+    let dir = |name: &str| root.join(name).to_str().unwrap().to_string();
+    for (shard, name) in [("0/2", "a0"), ("1/2", "a1"), ("0/3", "b0")] {
+        let output = xtask(&["reproduce", "fig1", "figS", "--quick", "--shard", shard, "--out", &dir(name)]);
+        assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    }
+    // Made again unchanged: skipped (an interrupted array job resumes where it stopped).
+    let again = xtask(&["reproduce", "fig1", "figS", "--quick", "--shard", "1/2", "--out", &dir("a1")]);
+    assert!(String::from_utf8_lossy(&again.stderr).contains("[fig1] shard 1/2 unchanged"));
+    let merge = |dirs: &[String]| {
+        let out = dir("m");
+        let args: Vec<&str> =
+            ["merge"].into_iter().chain(dirs.iter().map(String::as_str)).chain(["--out", &out]).collect();
+        let output = xtask(&args);
+        (output.status.code(), String::from_utf8_lossy(&output.stderr).into_owned())
+    };
+    let (code, stderr) = merge(&[dir("a0")]);
+    assert_eq!(code, Some(1));
+    assert!(stderr.contains("exactly once"), "{stderr}");
+    let (code, stderr) = merge(&[dir("a0"), dir("b0")]);
+    assert_eq!(code, Some(1));
+    assert!(stderr.contains("not one sharded run"), "{stderr}");
+    let (code, stderr) = merge(&[dir("a0"), dir("a0")]);
+    assert_eq!(code, Some(1));
+    assert!(stderr.contains("exactly once"), "{stderr}");
+    // A shard folder that lost its records.
+    std::fs::remove_file(root.join("a1/fig1/runs.postcard")).unwrap();
+    let (code, stderr) = merge(&[dir("a0"), dir("a1")]);
+    assert_eq!(code, Some(1));
+    assert!(stderr.contains("[fig1] merge FAILED") && stderr.contains("not shard 1/2"), "{stderr}");
+    let (code, stderr) = merge(&[dir("nowhere")]);
+    assert_eq!(code, Some(1));
+    assert!(stderr.contains("reproduce --shard"), "{stderr}");
+    for bad in ["3/3", "1/0", "x", "-1/2"] {
+        let output = xtask(&["reproduce", "--quick", "--shard", bad]);
+        assert_eq!(output.status.code(), Some(2), "{bad}");
+        assert!(String::from_utf8_lossy(&output.stderr).contains("--shard"), "{bad}");
+    }
+    assert_eq!(xtask(&["merge"]).status.code(), Some(2));
+}

@@ -22,7 +22,7 @@ use crate::stepper::Stepper;
 use crate::system::State;
 use bucklebot_contact::broadphase::UniformGrid;
 use bucklebot_contact::geometry::{capsule_disc, disc_disc, disc_segment, point_segment, Disc, Segment};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Disjoint sets over `0..n` with union by size and path halving.
 #[derive(Debug, Clone)]
@@ -62,7 +62,7 @@ impl UnionFind {
 }
 
 /// The clusters of a set of discs.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Clusters {
     /// Cluster of each disc, `0..count()`, numbered in the order of their first disc.
     pub labels: Vec<usize>,

@@ -29,7 +29,7 @@ use bucklebot_sim::driver::{drive, Outcome as DriveOutcome, Sample, Schedule, St
 use bucklebot_sim::launch::settled_bucklebot;
 use bucklebot_sim::observables::{beam_shape, center_of_mass};
 use bucklebot_sim::{BodyParams, Environment, State, StepTally, Stepper, StepperConfig, System};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::ops::ControlFlow;
 
 /// Points on the beam's centreline for the frames.
@@ -76,7 +76,7 @@ impl Robot {
 }
 
 /// How a run ended.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Outcome {
     /// The figure's goal was reached (exited the maze, back at the entrance).
     Done,
@@ -120,7 +120,7 @@ pub struct Probe {
 }
 
 /// One recorded frame (mm).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Frame {
     /// Time, s.
     pub time_s: f64,
@@ -155,8 +155,8 @@ pub struct RunSpec<'a> {
     pub frame_every_s: Option<f64>,
 }
 
-/// A finished run.
-#[derive(Debug, Clone)]
+/// A finished run (serde: a record of a sharded stage, see `Ctx::runs`).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RunResult {
     /// How it ended.
     pub outcome: Outcome,
@@ -390,7 +390,7 @@ pub fn steady_size_mm(robot: &Robot) -> Result<(f64, f64)> {
 /// robot started outside enters (its centre crosses x = 0), comes within `reach` of the closed
 /// end, and is back when its centre is at x ≤ 0 again. A robot that never enters and has moved
 /// [`Trip::AWAY_MM`] farther out than its start gives up.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Trip {
     /// The closed end's centre point, mm.
     pub end: Vec2,

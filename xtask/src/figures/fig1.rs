@@ -25,11 +25,9 @@ use super::arena::{self, Kind, Outcome, Robot, RunSpec};
 use super::{Comparison, Ctx, Figure, FigureReport};
 use crate::output::Result;
 use crate::plot::{self, Axis, LegendPosition, Panel, Scene, Series, Shape, Style, PALETTE, REFERENCE};
-use crate::progress::Progress;
 use bucklebot_contact::file::WorldFile;
 use bucklebot_contact::geometry::Vec2;
 use bucklebot_contact::maze::Maze;
-use rayon::prelude::*;
 use serde::Serialize;
 use serde_json::json;
 use std::collections::BTreeSet;
@@ -40,6 +38,7 @@ pub const FIGURE: Figure = Figure {
     id: "fig1",
     description: "time to exit a maze of 120 mm corridors: noisy single microbots versus a bucklebot (𝓕 ≈ 160)",
     run,
+    sharded: true,
 };
 
 /// Seed of the noise streams (robot k uses SEED + k).
@@ -89,7 +88,7 @@ fn maze_of(name: &str) -> Result<(Maze, f64, Vec2)> {
 }
 
 /// One maze run: (robot, run), the result, the exit label, the cells the centre visited.
-type MazeRun = ((usize, usize), arena::RunResult, &'static str, BTreeSet<(i64, i64)>);
+type MazeRun = ((usize, usize), arena::RunResult, String, BTreeSet<(i64, i64)>);
 
 /// Summary of one robot's runs.
 #[derive(Debug, Clone, Serialize)]
@@ -150,12 +149,9 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         ("single microbot", single, plan.single_runs, plan.single_cap_s),
     ];
     let tasks: Vec<(usize, usize)> = (0..2).flat_map(|k| (0..robots[k].2).map(move |r| (k, r))).collect();
-    let progress = Progress::new("fig1 runs", tasks.len());
     let sim = Instant::now();
     let start = origin + Vec2::new(0.5 * cell, 0.5 * cell); // centre of the start cell
-    let results = tasks
-        .par_iter()
-        .map(|&(k, r)| -> Result<MazeRun> {
+    let results = ctx.runs("fig1 runs", &tasks, |&(k, r), progress| -> Result<MazeRun> {
             let (_, robot, _, cap_s) = robots[k];
             let spec = RunSpec {
                 world_mm: &world,
@@ -184,13 +180,12 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             })
             .map_err(|e| format!("{} run {r}: {e}", robots[k].0))?;
             progress.done(arena::progress_label(&result, label));
-            Ok(((k, r), result, label, cells))
-        })
-        .collect::<Result<Vec<_>>>()?;
-    progress.finish();
+            Ok(((k, r), result, label.to_string(), cells))
+        })?;
     let simulation_s = sim.elapsed().as_secs_f64();
     let mut by_robot: Vec<Vec<(usize, arena::RunResult, &'static str, usize)>> = vec![Vec::new(), Vec::new()];
     for ((k, r), res, label, cells) in results {
+        let label = ["exited", "escaped_elsewhere"].into_iter().find(|l| *l == label).unwrap_or("");
         by_robot[k].push((r, res, label, cells.len()));
     }
     let tally = super::step_report(by_robot.iter().flatten().map(|r| r.1.tally.clone()));

@@ -38,6 +38,7 @@ pub const FIGURE: Figure = Figure {
     id: "fig2a",
     description: "Time-lapse of the noise-free release to the steady arch at 𝓕 ≈ 60 (paper's microbots, 0.191 mm × 187 mm beam), time to steady state",
     run,
+    sharded: false,
 };
 
 /// The elasto-active number aimed at (the beam is then cut to a whole millimetre).

@@ -31,6 +31,7 @@ pub const FIGURE: Figure = Figure {
     id: "fig2bc",
     description: "V/V_f and ψ versus 𝓕 (λ = 0 with the exact elliptic solution, λ = 0.3) and versus ℓ for three thicknesses",
     run,
+    sharded: false,
 };
 
 /// Range of 𝓕 in the main panels.

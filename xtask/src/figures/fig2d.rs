@@ -33,7 +33,6 @@ use super::{Comparison, Ctx, Figure, FigureReport};
 use crate::output::{logspace, Result};
 use crate::paper::{self, PhysicalBeam};
 use crate::plot::{self, Axis, LegendPosition, Panel, Series, Style, PALETTE, REFERENCE};
-use crate::progress::Progress;
 use bucklebot_analytic::fit::power_law;
 use bucklebot_elastica::{solve_steady, SteadyConfig, SteadyProblem};
 use bucklebot_microbot::abp::{msd_closed_form, simulate_free};
@@ -46,7 +45,7 @@ use bucklebot_sim::release::release_state;
 use bucklebot_sim::{BodyParams, State, Stepper, StepperConfig, System};
 use nalgebra::Vector2;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use serde_json::json;
 use std::ops::ControlFlow;
 use std::time::Instant;
@@ -56,6 +55,7 @@ pub const FIGURE: Figure = Figure {
     id: "fig2d",
     description: "MSD versus time of a single noisy microbot and of bucklebots at 𝓕 ≈ 40 and 1000; inset: long-time MSD exponent versus 𝓕",
     run,
+    sharded: true,
 };
 
 /// Seed of the figure's noise streams (ensemble k uses `SEED + k`, run r its stream `(.., r, body)`).
@@ -168,7 +168,7 @@ impl Ensemble {
 }
 
 /// One recorded run.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 struct Trajectory {
     /// Centre of mass, mm.
     positions_mm: Vec<Vector2<f64>>,
@@ -530,19 +530,14 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         Kind::Bucklebot { .. } => ensembles[k].duration_s,
     };
     tasks.sort_by(|a, b| cost(b.0).total_cmp(&cost(a.0)));
-    let progress = Progress::new("fig2d runs", tasks.len());
     let sim_start = Instant::now();
-    let results: Vec<((usize, usize), Trajectory)> = tasks
-        .par_iter()
-        .map(|&(k, r)| {
-            let traj = simulate(&ensembles[k], r, &plan, &bot)
-                .map_err(|e| format!("{} run {r}: {e}", ensembles[k].label))?;
-            progress.inc(1);
-            Ok(((k, r), traj))
-        })
-        .collect::<Result<Vec<_>>>()?;
+    let results: Vec<((usize, usize), Trajectory)> = ctx.runs("fig2d runs", &tasks, |&(k, r), progress| {
+        let traj =
+            simulate(&ensembles[k], r, &plan, &bot).map_err(|e| format!("{} run {r}: {e}", ensembles[k].label))?;
+        progress.inc(1);
+        Ok(((k, r), traj))
+    })?;
     let simulation_s = sim_start.elapsed().as_secs_f64();
-    progress.finish();
     let mut by_ensemble: Vec<Vec<(usize, Trajectory)>> = vec![Vec::new(); ensembles.len()];
     for ((k, r), traj) in results {
         by_ensemble[k].push((r, traj));

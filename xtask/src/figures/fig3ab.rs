@@ -32,7 +32,6 @@ use super::{fig3b_model, Comparison, Ctx, Figure, FigureReport};
 use crate::output::{logspace, Result};
 use crate::paper::{self, PhysicalBeam};
 use crate::plot::{self, Axis, LegendPosition, Panel, Series, Style, PALETTE, REFERENCE};
-use crate::progress::Progress;
 use bucklebot_analytic::fit::power_law;
 use bucklebot_sim::encounter::{
     EncounterConfig, Launcher, Structure, WallEncounter, WallOutcome, DEFAULT_MICROBOT_WALL,
@@ -50,6 +49,7 @@ pub const FIGURE: Figure = Figure {
     id: "fig3ab",
     description: "Bucklebot at a flat wall (full noisy simulations): residence time τ_r versus 𝓕 for α = π/6, π/3, 4π/9 beside the tail model, reflection angle β versus α",
     run,
+    sharded: true,
 };
 
 /// Seed of the noise streams (launch k draws from `(SEED, k)`).
@@ -325,19 +325,14 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     for (k, t) in tasks.iter_mut().enumerate() {
         t.run = k as u64;
     }
-    let progress = Progress::new("fig3ab launches", tasks.len());
     let sim_start = Instant::now();
-    let results: Vec<WallEncounter> = tasks
-        .par_iter()
-        .map(|t| {
-            let e = launchers[t.launcher]
-                .wall(t.alpha, Some((SEED, t.run)))
-                .map_err(|e| format!("launch {} (α = {}): {e}", t.run, t.alpha_label))?;
-            progress.done(&format!("{:?}", e.outcome).to_lowercase());
-            Ok(e)
-        })
-        .collect::<Result<Vec<_>>>()?;
-    progress.finish();
+    let results: Vec<WallEncounter> = ctx.runs("fig3ab launches", &tasks, |t, progress| {
+        let e = launchers[t.launcher]
+            .wall(t.alpha, Some((SEED, t.run)))
+            .map_err(|e| format!("launch {} (α = {}): {e}", t.run, t.alpha_label))?;
+        progress.done(&format!("{:?}", e.outcome).to_lowercase());
+        Ok(e)
+    })?;
     let simulation_s = sim_start.elapsed().as_secs_f64();
 
     let rows: Vec<LaunchRow> = tasks

@@ -56,6 +56,7 @@ pub const FIGURE: Figure = Figure {
     id: "fig3b-model",
     description: "Single-tail model: time for ψ to go from α to π versus 𝓕 (α = π/6, π/3, 4π/9), τ_r ∝ 𝓕^b fits in T_o, ℓ/V_f and seconds, onset and period of self-oscillation",
     run,
+    sharded: false,
 };
 
 /// The approach angles α and their labels.

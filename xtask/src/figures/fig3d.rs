@@ -27,7 +27,6 @@ use super::{Comparison, Ctx, Figure, FigureReport};
 use crate::output::{linspace, logspace, Result};
 use crate::paper::{self, PhysicalBeam};
 use crate::plot::{self, Axis, HeatMap, LegendPosition, Series, Style, PALETTE, REFERENCE};
-use crate::progress::Progress;
 use bucklebot_analytic::slit::min_slit_width;
 use bucklebot_elastica::{solve_steady, SteadyConfig, SteadyProblem};
 use bucklebot_sim::encounter::{EncounterConfig, Launcher, SlitEncounter, SlitOutcome, Structure};
@@ -42,6 +41,7 @@ pub const FIGURE: Figure = Figure {
     id: "fig3d",
     description: "Bucklebot through a slit (full noisy simulations): passage success over 10 launches per cell of (δ/ℓ, 𝓕), with the equilibrium width w/ℓ and δ_min/ℓ = π/√𝓕",
     run,
+    sharded: true,
 };
 
 /// Seed of the noise streams (launch k draws from `(SEED, k)`).
@@ -185,19 +185,14 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             }
         }
     }
-    let progress = Progress::new("fig3d launches", tasks.len());
     let sim_start = Instant::now();
-    let results: Vec<SlitEncounter> = tasks
-        .par_iter()
-        .map(|&(k, g, run)| {
-            let e = launchers[k]
-                .slit(plan.gaps[g], 0.0, Some((SEED, run)))
-                .map_err(|e| format!("launch {run} (δ = {}): {e}", plan.gaps[g]))?;
-            progress.done(&format!("{:?}", e.outcome).to_lowercase());
-            Ok(e)
-        })
-        .collect::<Result<Vec<_>>>()?;
-    progress.finish();
+    let results: Vec<SlitEncounter> = ctx.runs("fig3d launches", &tasks, |&(k, g, run), progress| {
+        let e = launchers[k]
+            .slit(plan.gaps[g], 0.0, Some((SEED, run)))
+            .map_err(|e| format!("launch {run} (δ = {}): {e}", plan.gaps[g]))?;
+        progress.done(&format!("{:?}", e.outcome).to_lowercase());
+        Ok(e)
+    })?;
     let simulation_s = sim_start.elapsed().as_secs_f64();
 
     let rows: Vec<LaunchRow> = tasks

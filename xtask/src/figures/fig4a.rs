@@ -36,7 +36,6 @@ use super::{Comparison, Ctx, Figure, FigureReport};
 use crate::output::{logspace, Result};
 use crate::paper::PhysicalBeam;
 use crate::plot::{self, Axis, LegendPosition, Panel, Scene, Series, Shape, Style, PALETTE, REFERENCE};
-use crate::progress::Progress;
 use bucklebot_contact::geometry::Vec2;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -48,6 +47,7 @@ pub const FIGURE: Figure = Figure {
     id: "fig4a",
     description: "travelled length over path length in a closed dead-end path (120 × 800 mm) versus 𝓕 for noisy bucklebots, and the single-microbot benchmark",
     run,
+    sharded: true,
 };
 
 /// Seed of the noise streams (robot k uses SEED + k, run r its streams (.., r, body)).
@@ -188,11 +188,8 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     }
     // Bucklebots first (the long jobs), highest 𝓕 first.
     tasks.sort_by_key(|t| std::cmp::Reverse(t.0));
-    let progress = Progress::new("fig4a runs", tasks.len());
     let sim = Instant::now();
-    let results = tasks
-        .par_iter()
-        .map(|&(k, i)| -> Result<((usize, usize), arena::RunResult, Trip)> {
+    let results = ctx.runs("fig4a runs", &tasks, |&(k, i), progress| -> Result<((usize, usize), arena::RunResult, Trip)> {
             let robot = robots[k].1;
             let cap_s = if robot.kind == Kind::Single { plan.single_cap_s } else { plan.bucklebot_cap_s };
             let start_x = -(0.5 * sizes[k].1 + START_GAP_MM);
@@ -212,9 +209,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             let result = arena::run(&spec, &mut |p| trip.update(p)).map_err(|e| format!("{} run {i}: {e}", robots[k].0))?;
             progress.done(arena::progress_label(&result, trip.label()));
             Ok(((k, i), result, trip))
-        })
-        .collect::<Result<Vec<_>>>()?;
-    progress.finish();
+        })?;
     let simulation_s = sim.elapsed().as_secs_f64();
 
     let mut by_robot: Vec<Vec<(usize, arena::RunResult, Trip)>> = vec![Vec::new(); robots.len()];

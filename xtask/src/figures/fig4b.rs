@@ -23,9 +23,7 @@ use super::{Comparison, Ctx, Figure, FigureReport};
 use crate::output::Result;
 use crate::paper;
 use crate::plot::{self, Axis, LegendPosition, Panel, Scene, Series, Style, PALETTE, REFERENCE};
-use crate::progress::Progress;
 use bucklebot_contact::geometry::Vec2;
-use rayon::prelude::*;
 use serde::Serialize;
 use serde_json::json;
 use std::time::Instant;
@@ -35,6 +33,7 @@ pub const FIGURE: Figure = Figure {
     id: "fig4b",
     description: "return time of a noisy bucklebot (𝓕 ≈ 560) probing a short (1 m) and a long (1.8 m, L-shaped) closed path",
     run,
+    sharded: true,
 };
 
 /// Seed of the noise streams (path p uses SEED + p).
@@ -148,11 +147,8 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     let speed_mm_s = paper::microbot().free_speed_m_s * 1e3 * steady.v_over_vf;
 
     let tasks: Vec<(usize, usize)> = (0..2).flat_map(|p| (0..plan.runs).map(move |r| (p, r))).rev().collect();
-    let progress = Progress::new("fig4b runs", tasks.len());
     let sim = Instant::now();
-    let results = tasks
-        .par_iter()
-        .map(|&(p, r)| -> Result<((usize, usize), arena::RunResult, Trip)> {
+    let results = ctx.runs("fig4b runs", &tasks, |&(p, r), progress| -> Result<((usize, usize), arena::RunResult, Trip)> {
             let path = &paths[p];
             let start_x = -(0.5 * depth_mm + START_GAP_MM);
             let spec = RunSpec {
@@ -172,9 +168,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
                 .map_err(|e| format!("{} path run {r}: {e}", path.name))?;
             progress.done(arena::progress_label(&result, trip.label()));
             Ok(((p, r), result, trip))
-        })
-        .collect::<Result<Vec<_>>>()?;
-    progress.finish();
+        })?;
     let simulation_s = sim.elapsed().as_secs_f64();
     let mut by_path: Vec<Vec<(usize, arena::RunResult, Trip)>> = vec![Vec::new(), Vec::new()];
     for ((p, r), res, trip) in results {

@@ -57,8 +57,7 @@ use bucklebot_sim::launch::settled_bucklebot;
 use bucklebot_sim::observables::{beam_shape, center_of_mass};
 use bucklebot_sim::{BodyParams, Environment, State, StepTally, Stepper, StepperConfig, System};
 use nalgebra::Vector2;
-use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use serde_json::json;
 use std::f64::consts::PI;
 use std::ops::ControlFlow;
@@ -69,6 +68,7 @@ pub const FIGURE: Figure = Figure {
     id: "fig4cd",
     description: "storing a room: clusters N(t) of 50 movable discs pushed by a bucklebot (𝓕 ≈ 380) and by two microbots, coagulation fit and stored fraction",
     run,
+    sharded: true,
 };
 
 /// Seed of the figure (noise streams and initial conditions).
@@ -156,9 +156,9 @@ struct Setup {
 }
 
 /// One sample of a run.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 struct Sample {
-    curve: &'static str,
+    curve: String,
     run: usize,
     t_s: f64,
     n: usize,
@@ -174,7 +174,8 @@ struct Sample {
     y_mm: f64,
 }
 
-/// One run.
+/// One run (serde: the record of the sharded stage, `Ctx::runs`).
+#[derive(Serialize, Deserialize)]
 struct Record {
     samples: Vec<Sample>,
     final_state: State,
@@ -320,7 +321,7 @@ fn simulate(setup: &Setup, kind: Kind, run: usize, plan: &Plan) -> Result<Record
         let at_wall = system.bodies.iter().zip(&state.poses).any(|(b, p)| setup.env.touches_wall(b, p));
         let com = center_of_mass(state) * setup.l_mm;
         samples.push(Sample {
-            curve: kind.label(),
+            curve: kind.label().to_string(),
             run,
             t_s: k as f64 * plan.sample_s(),
             n: c.count(),
@@ -560,12 +561,13 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     let kinds = [Kind::Bucklebot, Kind::TwoMicrobots];
     let tasks: Vec<(Kind, usize)> = kinds.iter().flat_map(|&k| (0..plan.runs).map(move |r| (k, r))).collect();
     let start = Instant::now();
-    let results: Vec<Result<Record>> = tasks.par_iter().map(|&(k, r)| simulate(&setup, k, r, &plan)).collect();
+    let results: Vec<Record> = ctx.runs("fig4cd runs", &tasks, |&(k, r), progress| {
+        let record = simulate(&setup, k, r, &plan)?;
+        progress.done(if record.failure.is_some() { "failed" } else { "done" });
+        Ok(record)
+    })?;
     let simulation_s = start.elapsed().as_secs_f64();
-    let mut records: Vec<(Kind, Record)> = Vec::with_capacity(tasks.len());
-    for (&(k, _), res) in tasks.iter().zip(results) {
-        records.push((k, res?));
-    }
+    let records: Vec<(Kind, Record)> = tasks.iter().map(|&(k, _)| k).zip(results).collect();
     let of = |kind: Kind| -> Vec<&Record> { records.iter().filter(|(k, _)| *k == kind).map(|(_, r)| r).collect() };
     let mut curves = Vec::new();
     for kind in kinds {

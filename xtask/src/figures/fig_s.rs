@@ -27,6 +27,7 @@ pub const FIGURE: Figure = Figure {
     id: "figS",
     description: "State diagram: ψ and V/V_f over (𝓕, λ) with the onset curve f_c(λ) (SI Section E)",
     run,
+    sharded: false,
 };
 
 /// Range of 𝓕 (log-spaced).

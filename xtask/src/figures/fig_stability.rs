@@ -31,6 +31,7 @@ pub const FIGURE: Figure = Figure {
     id: "figS-stability",
     description: "Stability diagram: leading eigenvalue of mode 1 and mode 2 over (𝓕, λ), the onset curves, the tail's Hopf line, unequal microbots' rotation along 𝓕",
     run,
+    sharded: false,
 };
 
 /// Range of 𝓕 (log-spaced).

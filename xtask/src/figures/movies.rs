@@ -236,12 +236,14 @@ pub const S1: Figure = Figure {
     id: "movie-s1",
     description: "Movie S1 as the model sees it: noise-free releases of bucklebots at 𝓕 = 20, 60, 200 to their steady motion (movie.html)",
     run: s1,
+    sharded: false,
 };
 /// Movie S2.
 pub const S2: Figure = Figure {
     id: "movie-s2",
     description: "Movie S2 as the model sees it: a noisy bucklebot launched at a wall (α = π/3, 300 mm from its gap) and straight at a 60 mm slit (movie.html)",
     run: s2,
+    sharded: false,
 };
 /// Movie S3.
 pub const S3: Figure = Figure {
@@ -249,10 +251,12 @@ pub const S3: Figure = Figure {
     description:
         "Movie S3 as the model sees it: a bucklebot and a single microbot in the maze of Fig. 1 (movie.html)",
     run: s3,
+    sharded: false,
 };
 /// Movie S4.
 pub const S4: Figure = Figure {
     id: "movie-s4",
     description: "Movie S4 as the model sees it: a bucklebot probing a closed path, and gathering discs in the room of Fig. 4c (movie.html)",
     run: s4,
+    sharded: false,
 };
