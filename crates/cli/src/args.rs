@@ -31,6 +31,9 @@ pub enum Command {
     /// Runs a scenario file (TOML; see docs/SCENARIOS.md) and writes a trajectory CSV, beam
     /// shapes at frame times and summary.json.
     Simulate(SimulateArgs),
+    /// Assembles the shards of one job (`simulate FILE --shard I/N` into each folder) into one
+    /// output folder, as the whole job would have written it (docs/CLUSTER.md).
+    Merge(MergeArgs),
     /// Linear stability of a steady state of the dynamic model (docs/STABILITY.md): whether it
     /// is stable, its eigenvalues (largest real part first) and its leading mode.
     Stability(StabilityArgs),
@@ -207,6 +210,37 @@ pub struct SimulateArgs {
     /// Seconds of wall time between progress lines.
     #[arg(long, value_name = "SECONDS", default_value_t = 2.0, allow_negative_numbers = true)]
     pub progress_interval: f64,
+    /// Only the I-th of N disjoint parts of the runs (runs k with k % N == I; 0 <= I < N), for a
+    /// job array; `bucklebot merge` assembles the N folders. Seeds follow the run number, so the
+    /// merge equals the whole job. A resumed shard keeps its shard.
+    #[arg(long, value_name = "I/N", value_parser = bucklebot_scenario::Shard::parse, conflicts_with = "resume")]
+    pub shard: Option<bucklebot_scenario::Shard>,
+}
+
+/// Arguments of `bucklebot merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The scenario file the shards ran (TOML), with the same --duration and --seed.
+    #[arg(value_name = "FILE.toml")]
+    pub file: std::path::PathBuf,
+    /// The shards' output folders, any order, each shard exactly once.
+    #[arg(value_name = "SHARD_DIR", required = true)]
+    pub shards: Vec<std::path::PathBuf>,
+    /// Output directory (created if missing; refused if it holds files, unless --overwrite).
+    #[arg(long, value_name = "DIR")]
+    pub out: std::path::PathBuf,
+    /// Use a non-empty output directory (this scenario's old output files are deleted first).
+    #[arg(long)]
+    pub overwrite: bool,
+    /// Override `[run] duration`, as given to the shards.
+    #[arg(long, value_name = "D", allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+    /// Override `[run] seed`, as given to the shards.
+    #[arg(long, value_name = "SEED")]
+    pub seed: Option<u64>,
+    /// The shards were run with --vtk.
+    #[arg(long)]
+    pub vtk: bool,
 }
 
 /// Arguments of `bucklebot view`.

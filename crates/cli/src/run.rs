@@ -47,6 +47,7 @@ pub fn run(command: &Command) -> Result<String, Error> {
         Command::Sweep(args) => sweep_csv(args),
         Command::Release(args) => crate::release::release(args),
         Command::Simulate(args) => crate::simulate::simulate(args),
+        Command::Merge(args) => crate::simulate::merge(args),
         Command::View(args) => view(args),
         Command::Stability(args) => crate::stability::stability(args),
         Command::TailOnset(args) => crate::stability::tail_onset(args),

@@ -7,7 +7,7 @@
 //! `"interrupted"` with each run's time reached, and the exit status is 130. `--resume DIR`
 //! goes on from the checkpoints.
 
-use crate::args::SimulateArgs;
+use crate::args::{MergeArgs, SimulateArgs};
 use crate::run::{usage, Error, Failure};
 use bucklebot_scenario::output::number;
 use bucklebot_scenario::{Existing, Overrides, RunControl, Scenario, ScenarioError, Status, Summary};
@@ -62,19 +62,25 @@ pub fn simulate(args: &SimulateArgs) -> Result<String, Error> {
         }
     };
     install_interrupt_handler();
+    // Progress of the runs of this job (of its shard: the others stay at 0 and are not counted).
     let progress: Vec<AtomicU64> = (0..plan.runs).map(|_| AtomicU64::new(0)).collect();
+    let mine = match args.shard {
+        Some(s) => (0..plan.runs).filter(|&k| s.has(k)).count(),
+        None => plan.runs,
+    };
     let report = |run: usize, fraction: f64| progress[run].store(fraction.to_bits(), Ordering::Relaxed);
     let control = RunControl {
         stop: Some(&INTERRUPTED),
         progress: Some(&report),
         existing: if args.overwrite { Existing::Overwrite } else { Existing::Refuse },
+        shard: args.shard,
     };
     let done = AtomicBool::new(false);
     let summary = std::thread::scope(|scope| {
         if !args.quiet {
             let every = Duration::from_secs_f64(args.progress_interval);
             let (progress, done, scenario) = (&progress, &done, &scenario);
-            scope.spawn(move || report_progress(scenario, progress, done, started, every));
+            scope.spawn(move || report_progress(scenario, progress, mine, done, started, every));
         }
         let summary = match args.resume {
             Some(_) => scenario.resume(&out_dir, &control),
@@ -131,6 +137,7 @@ fn interrupted_text(scenario: &Scenario, summary: &Summary, dir: &Path, args: &S
 fn report_progress(
     scenario: &Scenario,
     progress: &[AtomicU64],
+    runs: usize,
     done: &AtomicBool,
     started: Instant,
     every: Duration,
@@ -144,10 +151,10 @@ fn report_progress(
         }
         next += every;
         let total: f64 = progress.iter().map(|p| f64::from_bits(p.load(Ordering::Relaxed))).sum::<f64>()
-            / progress.len().max(1) as f64;
+            / runs.max(1) as f64;
         let elapsed = started.elapsed().as_secs_f64();
         let eta = if total > 0.0 { format!("{:.1} s", elapsed * (1.0 - total) / total) } else { "?".into() };
-        let at = if plan.runs == 1 {
+        let at = if runs == 1 {
             let short = |x: f64| format!("{:.4}", x).trim_end_matches('0').trim_end_matches('.').to_string();
             format!(
                 " (t = {} of {} {})",
@@ -156,7 +163,7 @@ fn report_progress(
                 plan.units.time_label()
             )
         } else {
-            format!(" ({} runs)", plan.runs)
+            format!(" ({runs} runs)")
         };
         eprintln!("bucklebot: simulate: {:.1} % done{at}, elapsed {elapsed:.1} s, ETA {eta}", 100.0 * total);
     }
@@ -210,4 +217,21 @@ fn stdout_text(scenario: &Scenario, summary: &Summary, dir: &Path) -> String {
         summary.wall_time_s
     );
     text
+}
+
+/// Runs `bucklebot merge`: the shards of one job into one folder.
+pub fn merge(args: &MergeArgs) -> Result<String, Error> {
+    let overrides = Overrides { duration: args.duration, seed: args.seed, vtk: args.vtk };
+    let scenario = Scenario::from_path_with(&args.file, overrides).map_err(|e| scenario_error(&e))?;
+    let existing = if args.overwrite { Existing::Overwrite } else { Existing::Refuse };
+    let summary = scenario.merge(&args.shards, &args.out, existing).map_err(|e| scenario_error(&e))?;
+    let text = stdout_text(&scenario, &summary, &args.out);
+    if summary.status == Status::Failed {
+        let message = summary.error.clone().unwrap_or_default();
+        return Err((
+            format!("merged; a run had failed: {message} (files in {})", args.out.display()),
+            Failure::Solver,
+        ));
+    }
+    Ok(format!("merged {} shards\n{text}", args.shards.len()))
 }

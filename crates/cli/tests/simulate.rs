@@ -767,3 +767,72 @@ fn a_run_ends_when_its_centre_leaves_the_stop_box() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `simulate --shard I/N` then `bucklebot merge`: scenarios/bucklebot-noisy.toml (4 runs) in 3
+/// shards merges into the files of the whole job, byte for byte (summary.json's wall time
+/// aside); bad shards and bad merges are one-line errors with status 2.
+#[test]
+fn shards_merge_into_the_whole_job() {
+    let file = scenario("bucklebot-noisy.toml");
+    let root = scratch("shards");
+    let whole = root.join("whole");
+    simulate(&file, &whole, &["--duration", "0.3"]);
+    let shards: Vec<PathBuf> = (0..3).map(|i| root.join(format!("shard{i}"))).collect();
+    for i in [1, 2, 0] {
+        let summary = simulate(&file, &shards[i], &["--duration", "0.3", "--shard", &format!("{i}/3")]);
+        let runs: Vec<u64> =
+            summary["run_reports"].as_array().unwrap().iter().map(|r| r["run"].as_u64().unwrap()).collect();
+        assert_eq!(runs, (0..4u64).filter(|k| k % 3 == i as u64).collect::<Vec<_>>());
+        assert_eq!(summary["shard"], serde_json::json!([i, 3]));
+    }
+    let merged = root.join("merged");
+    let args: Vec<String> = ["merge", &file]
+        .into_iter()
+        .map(String::from)
+        .chain(shards.iter().map(|s| s.display().to_string()))
+        .chain(["--out".into(), merged.display().to_string(), "--duration".into(), "0.3".into()])
+        .collect();
+    let output = bucklebot(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    assert!(String::from_utf8_lossy(&output.stdout).starts_with("merged 3 shards"));
+    let mut names: Vec<String> =
+        std::fs::read_dir(&whole).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    names.sort();
+    let mut merged_names: Vec<String> =
+        std::fs::read_dir(&merged).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    merged_names.sort();
+    assert_eq!(names, merged_names);
+    for name in &names {
+        let (a, b) = (read(&whole.join(name)), read(&merged.join(name)));
+        if name == "summary.json" {
+            let drop =
+                |t: &str| t.lines().filter(|l| !l.contains("wall_time_s")).collect::<Vec<_>>().join("\n");
+            assert_eq!(drop(&a), drop(&b));
+        } else {
+            assert!(a == b, "{name} differs");
+        }
+    }
+    // A merge without the scenario's --duration is of another job; one shard missing; a bad shard.
+    let output = bucklebot(&[
+        "merge",
+        &file,
+        &shards[0].display().to_string(),
+        "--out",
+        &root.join("m2").display().to_string(),
+    ]);
+    assert_usage_error(&output, "merge of another job", "another scenario");
+    let output = bucklebot(&[
+        "merge",
+        &file,
+        &shards[0].display().to_string(),
+        "--duration",
+        "0.3",
+        "--out",
+        &root.join("m3").display().to_string(),
+    ]);
+    assert_usage_error(&output, "merge of one shard of three", "exactly once");
+    let output =
+        bucklebot(&["simulate", &file, "--shard", "3/3", "--out", &root.join("s").display().to_string()]);
+    assert_usage_error(&output, "--shard 3/3", "0 <= I < N");
+    let _ = std::fs::remove_dir_all(&root);
+}

@@ -45,7 +45,7 @@ pub mod vtk;
 
 pub use error::ScenarioError;
 pub use file::{Initial, Kind, Overrides, Plan, Units};
-pub use run::{chain_poses, Existing, RunControl, RunReport, Scene, Status, Summary, CHUNK_STEPS};
+pub use run::{chain_poses, Existing, RunControl, RunReport, Scene, Shard, Status, Summary, CHUNK_STEPS};
 
 use bucklebot_contact::world::LengthUnit;
 use bucklebot_contact::World;

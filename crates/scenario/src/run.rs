@@ -49,6 +49,42 @@ pub enum Existing {
     Overwrite,
 }
 
+/// One of N disjoint parts of a job's runs: the runs k with `k % count == index` (`simulate
+/// --shard I/N`). A run's seed, files and results depend on its number only, so the shards of a
+/// job, merged by [`Scenario::merge`], are the job.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// This part, `0..count`.
+    pub index: usize,
+    /// The number of parts (≥ 1).
+    pub count: usize,
+}
+
+impl Shard {
+    /// Shard `index` of `count`; `None` unless `index < count`.
+    pub fn new(index: usize, count: usize) -> Option<Self> {
+        (index < count).then_some(Self { index, count })
+    }
+
+    /// Parses `I/N` (0 ≤ I < N).
+    pub fn parse(text: &str) -> std::result::Result<Self, String> {
+        let bad = || format!("a shard is I/N with 0 <= I < N (e.g. 0/4), not {text:?}");
+        let (i, n) = text.split_once('/').ok_or_else(bad)?;
+        let (i, n) = (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+        Self::new(i, n).ok_or_else(bad)
+    }
+
+    /// Whether run `run` is in this shard.
+    pub fn has(&self, run: usize) -> bool {
+        run % self.count == self.index
+    }
+
+    /// The runs of a job of `runs` runs in `shard` (all of them without one).
+    fn runs(shard: Option<Self>, runs: usize) -> Vec<usize> {
+        (0..runs).filter(|&k| shard.is_none_or(|s| s.has(k))).collect()
+    }
+}
+
 /// How a job is watched and stopped.
 #[derive(Default)]
 pub struct RunControl<'a> {
@@ -60,6 +96,9 @@ pub struct RunControl<'a> {
     pub progress: Option<&'a (dyn Fn(usize, f64) + Sync)>,
     /// A non-empty output folder.
     pub existing: Existing,
+    /// Only this part of the job's runs ([`Shard`]); a resumed job keeps the shard it was
+    /// started with.
+    pub shard: Option<Shard>,
 }
 
 impl std::fmt::Debug for RunControl<'_> {
@@ -68,6 +107,7 @@ impl std::fmt::Debug for RunControl<'_> {
             .field("stop", &self.stop)
             .field("progress", &self.progress.map(|_| "Fn(usize, f64)"))
             .field("existing", &self.existing)
+            .field("shard", &self.shard)
             .finish()
     }
 }
@@ -115,7 +155,8 @@ impl Scenario {
     pub fn run(&self, dir: &Path, control: &RunControl) -> Result<Summary> {
         self.check_start()?;
         prepare_folder(&self.plan, dir, control.existing)?;
-        self.run_job(dir, control, (0..self.plan.runs).map(|_| None).collect())
+        let runs = Shard::runs(control.shard, self.plan.runs);
+        self.run_job(dir, control, control.shard, runs.into_iter().map(|k| (k, None)).collect())
     }
 
     /// Goes on with a job that [`Scenario::run`] started in `dir` and that was interrupted (or
@@ -140,8 +181,25 @@ impl Scenario {
         if old["fingerprint"].as_str().is_some_and(|f| f != fingerprint) {
             return Err(output(&summary_path, another.into()));
         }
+        let shard = match &old["shard"] {
+            serde_json::Value::Null => None,
+            value => {
+                let pair: Option<(usize, usize)> = serde_json::from_value(value.clone()).ok();
+                let shard = pair.and_then(|(i, n)| Shard::new(i, n));
+                Some(shard.ok_or_else(|| output(&summary_path, format!("its shard {value} is not I/N")))?)
+            }
+        };
+        if control.shard.is_some() && control.shard != shard {
+            return Err(output(
+                &summary_path,
+                format!(
+                    "is {}, not the shard asked for: resume without --shard (the job keeps its own)",
+                    shard.map_or("a whole job".to_string(), |s| format!("shard {}/{}", s.index, s.count))
+                ),
+            ));
+        }
         let mut resume = Vec::with_capacity(plan.runs);
-        for run in 0..plan.runs {
+        for run in Shard::runs(shard, plan.runs) {
             let path = dir.join(run_file_name(&plan.checkpoint_file, run, plan.runs));
             let checkpoint = match std::fs::read_to_string(&path) {
                 Ok(text) => {
@@ -166,10 +224,10 @@ impl Scenario {
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
                 Err(e) => return Err(output(&path, format!("cannot read the checkpoint: {e}"))),
             };
-            resume.push(checkpoint);
+            resume.push((run, checkpoint));
         }
         self.check_start()?;
-        self.run_job(dir, control, resume)
+        self.run_job(dir, control, shard, resume)
     }
 
     /// Whether a run's checkpoint can be gone on from, before anything is written: its state fits
@@ -222,7 +280,8 @@ impl Scenario {
         &self,
         dir: &Path,
         control: &RunControl,
-        resume: Vec<Option<RunCheckpoint>>,
+        shard: Option<Shard>,
+        resume: Vec<(usize, Option<RunCheckpoint>)>,
     ) -> Result<Summary> {
         let started = Instant::now();
         let plan = &self.plan;
@@ -230,36 +289,160 @@ impl Scenario {
         let summary_path = dir.join(&plan.summary_file);
         let mut summary = Summary::new(plan, &self.name);
         summary.scene = Scene::of(plan, self.world.as_ref());
+        summary.shard = shard.map(|s| [s.index, s.count]);
         write_summary(&summary_path, &summary)?;
-        let reports: Vec<RunReport> = if plan.runs == 1 {
-            resume.into_iter().map(|r| run_one(&job, 0, r)).collect()
+        let runs: Vec<usize> = resume.iter().map(|(k, _)| *k).collect();
+        let reports: Vec<RunReport> = if resume.len() == 1 {
+            resume.into_iter().map(|(k, r)| run_one(&job, k, r)).collect()
         } else {
-            resume.into_par_iter().enumerate().map(|(k, r)| run_one(&job, k, r)).collect()
+            resume.into_par_iter().map(|(k, r)| run_one(&job, k, r)).collect()
         };
+        summary.conclude(reports);
+        summary.wall_time_s = started.elapsed().as_secs_f64();
+        write_summary(&summary_path, &summary)?;
+        if summary.status == Status::Finished {
+            // Once the summary says so: a kill in between leaves checkpoints of ended runs, which
+            // a resume would refuse as finished anyway. Best effort: a checkpoint that cannot be
+            // removed is harmless.
+            for run in runs {
+                let _ = std::fs::remove_file(job.checkpoint_path(run));
+            }
+        }
+        Ok(summary)
+    }
+
+    /// Assembles the shards of one job (`simulate --shard I/N` into each of `shards`, any
+    /// order) into `dir`, as the whole job would have written it: every run's files copied, and
+    /// one summary.json whose runs are those of the shards in run order. The files are byte for
+    /// byte those of the whole job; in summary.json only `wall_time_s` (here the shards' wall
+    /// times summed) and `threads` may differ. Refused unless the folders are the N shards of a
+    /// job of this scenario (same fingerprint), each exactly once, each ended (finished or
+    /// failed: an interrupted shard is resumed first); `dir` as in [`Scenario::run`].
+    pub fn merge(&self, shards: &[std::path::PathBuf], dir: &Path, existing: Existing) -> Result<Summary> {
+        let plan = &self.plan;
+        let output = |path: &Path, reason: String| ScenarioError::Output { path: path.to_path_buf(), reason };
+        let mut parts = Vec::with_capacity(shards.len());
+        for folder in shards {
+            let path = folder.join(&plan.summary_file);
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| output(&path, format!("not a shard of a job: {e}")))?;
+            let value: serde_json::Value =
+                serde_json::from_str(&text).map_err(|e| output(&path, format!("not a summary: {e}")))?;
+            if value["fingerprint"].as_str() != Some(plan.fingerprint().as_str()) {
+                return Err(output(&path, "is of another scenario (or of another duration or seed)".into()));
+            }
+            let shard: Option<(usize, usize)> = serde_json::from_value(value["shard"].clone()).ok();
+            let Some(shard) = shard.and_then(|(i, n)| Shard::new(i, n)) else {
+                return Err(output(&path, "is not a shard (made without simulate --shard I/N)".into()));
+            };
+            match value["status"].as_str() {
+                Some("finished" | "failed") => {}
+                other => {
+                    return Err(output(
+                        &path,
+                        format!(
+                            "shard {}/{} is {}: resume it first",
+                            shard.index,
+                            shard.count,
+                            other.unwrap_or("?")
+                        ),
+                    ))
+                }
+            }
+            let reports: Vec<RunReport> = serde_json::from_value(value["run_reports"].clone())
+                .map_err(|e| output(&path, format!("its run reports cannot be read: {e}")))?;
+            let wall = value["wall_time_s"].as_f64().unwrap_or(0.0);
+            parts.push((shard, folder, reports, wall));
+        }
+        parts.sort_by_key(|(s, ..)| s.index);
+        let count = parts.first().map_or(0, |(s, ..)| s.count);
+        let indices: Vec<(usize, usize)> = parts.iter().map(|(s, ..)| (s.index, s.count)).collect();
+        if indices != (0..count).map(|i| (i, count)).collect::<Vec<_>>() {
+            return Err(output(
+                dir,
+                format!("shards {indices:?} (index, count) given: a merge needs each of 0..{count} of one job exactly once"),
+            ));
+        }
+        let mut reports: Vec<RunReport> = Vec::with_capacity(plan.runs);
+        for (shard, folder, shard_reports, _) in &parts {
+            let runs: Vec<usize> = shard_reports.iter().map(|r| r.run).collect();
+            if runs != Shard::runs(Some(*shard), plan.runs) {
+                return Err(output(
+                    folder,
+                    format!(
+                        "shard {}/{} holds runs {runs:?}, not its share of {} runs",
+                        shard.index, shard.count, plan.runs
+                    ),
+                ));
+            }
+            reports.extend(shard_reports.iter().map(RunReport::clone_without_failure));
+        }
+        reports.sort_by_key(|r| r.run);
+        prepare_folder(plan, dir, existing)?;
+        for (_, folder, shard_reports, _) in &parts {
+            for r in shard_reports {
+                for name in
+                    [Some(&r.trajectory), r.frames_file.as_ref(), r.discs_file.as_ref()].into_iter().flatten()
+                {
+                    copy_file(&folder.join(name), &dir.join(name))?;
+                }
+                // A job that did not finish keeps its runs' checkpoints (those of ended runs).
+                let checkpoint = run_file_name(&plan.checkpoint_file, r.run, plan.runs);
+                if folder.join(&checkpoint).is_file() {
+                    copy_file(&folder.join(&checkpoint), &dir.join(&checkpoint))?;
+                }
+            }
+            let vtk_dir = folder.join(vtk::FOLDER);
+            if vtk_dir.is_dir() {
+                let target = dir.join(vtk::FOLDER);
+                std::fs::create_dir_all(&target)
+                    .map_err(|e| output(&target, format!("cannot create: {e}")))?;
+                for entry in
+                    std::fs::read_dir(&vtk_dir).map_err(|e| output(&vtk_dir, format!("cannot list: {e}")))?
+                {
+                    let entry = entry.map_err(|e| output(&vtk_dir, format!("cannot list: {e}")))?;
+                    let to = target.join(entry.file_name());
+                    if to.exists() {
+                        return Err(output(&to, "is in two shards".into()));
+                    }
+                    copy_file(&entry.path(), &to)?;
+                }
+            }
+        }
+        let mut summary = Summary::new(plan, &self.name);
+        summary.scene = Scene::of(plan, self.world.as_ref());
+        summary.conclude(reports);
+        summary.wall_time_s = parts.iter().map(|(.., wall)| wall).sum();
+        write_summary(&dir.join(&plan.summary_file), &summary)?;
+        Ok(summary)
+    }
+}
+
+/// Copies one output file of a shard.
+fn copy_file(from: &Path, to: &Path) -> Result<()> {
+    std::fs::copy(from, to).map(|_| ()).map_err(|e| ScenarioError::Output {
+        path: from.to_path_buf(),
+        reason: format!("cannot copy it to {}: {e}", to.display()),
+    })
+}
+
+impl Summary {
+    /// Takes the runs' reports (in run order): the job's status (failed if a run failed, else
+    /// interrupted if one was, else finished), its first error and its steps.
+    fn conclude(&mut self, reports: Vec<RunReport>) {
         let failed = reports.iter().any(|r| r.status == Status::Failed);
         let was_interrupted = reports.iter().any(|r| r.status == Status::Interrupted);
-        summary.status = if failed {
+        self.status = if failed {
             Status::Failed
         } else if was_interrupted {
             Status::Interrupted
         } else {
             Status::Finished
         };
-        summary.interrupted = was_interrupted;
-        summary.error = reports.iter().find_map(|r| r.error.clone());
-        summary.wall_time_s = started.elapsed().as_secs_f64();
-        summary.steps = reports.iter().map(|r| r.steps).sum();
-        summary.run_reports = reports;
-        write_summary(&summary_path, &summary)?;
-        if summary.status == Status::Finished {
-            // Once the summary says so: a kill in between leaves checkpoints of ended runs, which
-            // a resume would refuse as finished anyway. Best effort: a checkpoint that cannot be
-            // removed is harmless.
-            for run in 0..plan.runs {
-                let _ = std::fs::remove_file(job.checkpoint_path(run));
-            }
-        }
-        Ok(summary)
+        self.interrupted = was_interrupted;
+        self.error = reports.iter().find_map(|r| r.error.clone());
+        self.steps = reports.iter().map(|r| r.steps).sum();
+        self.run_reports = reports;
     }
 }
 
@@ -1235,6 +1418,10 @@ pub struct Summary {
     pub run_reports: Vec<RunReport>,
     /// What a viewer draws besides the runs' files (`bucklebot view`).
     pub scene: Scene,
+    /// `[index, count]` of a shard's summary (`simulate --shard`): its `run_reports` are its
+    /// runs only. Absent for a whole job (or a merged one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shard: Option<[usize; 2]>,
 }
 
 /// The fixed parts of a job's picture, in the output's length unit (summary.json's `scene`):
@@ -1338,6 +1525,7 @@ impl Summary {
             fingerprint: plan.fingerprint(),
             run_reports: Vec::new(),
             scene: Scene::default(),
+            shard: None,
         }
     }
 }
