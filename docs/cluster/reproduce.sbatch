@@ -8,11 +8,13 @@
 # `target/release/xtask merge shards/* --out out`) assembles them. Submit from the checkout,
 # with the binary built first (`cargo build --release -p xtask`: the tasks must not all compile
 # at once), or point BUCKLEBOT_XTASK at the binary.
+# The log goes to the submission directory itself: Slurm opens it before the script runs, so
+# it cannot be in a folder the script creates.
 #SBATCH --job-name=bucklebot-shard
 #SBATCH --cpus-per-task=2
 #SBATCH --mem=4G
 #SBATCH --time=01:00:00
-#SBATCH --output=shards/slurm-%A_%a.log
+#SBATCH --output=slurm-shard-%A_%a.log
 set -euo pipefail
 : "${SLURM_ARRAY_TASK_ID:?submit with sbatch --array=0-(N-1)}"
 count=${SLURM_ARRAY_TASK_COUNT:?submit with sbatch --array=0-(N-1)}

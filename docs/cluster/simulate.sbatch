@@ -11,11 +11,13 @@
 # Build first (`cargo build --release -p bucklebot-cli`) or point BUCKLEBOT at the binary. A task
 # run again (requeued after a time limit or preemption, or the array resubmitted) goes on from
 # its checkpoints if its folder holds an unfinished summary, and does nothing if it finished.
+# The log goes to the submission directory itself: Slurm opens it before the script runs, so
+# it cannot be in a folder the script creates.
 #SBATCH --job-name=bucklebot-simulate
 #SBATCH --cpus-per-task=2
 #SBATCH --mem=4G
 #SBATCH --time=04:00:00
-#SBATCH --output=runs/slurm-%A_%a.log
+#SBATCH --output=slurm-simulate-%A_%a.log
 set -euo pipefail
 : "${SLURM_ARRAY_TASK_ID:?submit with sbatch --array=0-(N-1)}"
 count=${SLURM_ARRAY_TASK_COUNT:?submit with sbatch --array=0-(N-1)}

@@ -66,15 +66,9 @@ struct Reproduce {
     shard: Option<(usize, usize)>,
 }
 
-/// Parses `I/N` with `0 <= I < N`.
+/// Parses `--shard`'s `I/N` (`bucklebot_scenario::Shard`, as `bucklebot simulate --shard`).
 fn parse_shard(text: &str) -> std::result::Result<(usize, usize), String> {
-    let bad = || format!("--shard needs I/N with 0 <= I < N (e.g. 0/4), not {text:?}");
-    let (i, n) = text.split_once('/').ok_or_else(bad)?;
-    let (i, n): (usize, usize) = (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
-    if n == 0 || i >= n {
-        return Err(bad());
-    }
-    Ok((i, n))
+    bucklebot_scenario::Shard::parse(text).map(|s| (s.index, s.count)).map_err(|e| format!("--shard: {e}"))
 }
 
 /// Parses the arguments after `reproduce`; `Err` carries the one-line message for stderr.
