@@ -10,6 +10,7 @@ use crate::output::Result;
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// Okabe–Ito colours (distinguishable with colour-blindness), in the order curves get them.
 pub const PALETTE: [RGBColor; 6] = [
@@ -36,11 +37,105 @@ fn px<T: From<u8> + std::ops::Mul<Output = T>>(v: T) -> T {
     v * T::from(SCALE as u8)
 }
 
-/// Sets the displayed `width` and `height` of an SVG document drawn at `SCALE` × `size`.
+/// Sets the displayed `width` and `height` of an SVG document drawn at `SCALE` × `size`, and
+/// typesets the sub- and superscripts of its text ([`typeset`]).
 fn display_size(svg: String, size: (u32, u32)) -> String {
     let drawn = format!("<svg width=\"{}\" height=\"{}\"", size.0 * SCALE, size.1 * SCALE);
     let shown = format!("<svg width=\"{}\" height=\"{}\"", size.0, size.1);
-    svg.replacen(&drawn, &shown, 1)
+    typeset(&svg.replacen(&drawn, &shown, 1))
+}
+
+/// Typesets the labels' ASCII sub- and superscripts in every `<text>` element of `svg`: `X_abc`
+/// becomes X with `abc` lowered and smaller (`τ_r`, `V_f`, `𝓕_c`, `δ_min`), `X^(abc)` and `X^abc`
+/// X with `abc` raised (`e^(−t/τ)`). A script is the run of letters and digits after `_` or `^`
+/// (the parenthesised group after `^(`); the shift is a quarter of the element's font size, as
+/// `dy` on `<tspan>`s (which every SVG renderer honours; `baseline-shift` is not universal), and
+/// the text after a script is shifted back. Labels with a literal `_` must not pass through here.
+fn typeset(svg: &str) -> String {
+    let mut out = String::with_capacity(svg.len() + svg.len() / 8);
+    let mut rest = svg;
+    while let Some(start) = rest.find("<text") {
+        let Some(open_end) = rest[start..].find('>').map(|i| start + i + 1) else { break };
+        let Some(close) = rest[open_end..].find("</text>").map(|i| open_end + i) else { break };
+        out.push_str(&rest[..open_end]);
+        let tag = &rest[start..open_end];
+        let size: f64 = tag
+            .split("font-size=\"")
+            .nth(1)
+            .and_then(|t| t.split('"').next())
+            .and_then(|t| t.parse().ok())
+            .unwrap_or(16.0);
+        out.push_str(&scripts(&rest[open_end..close], size));
+        rest = &rest[close..];
+    }
+    out.push_str(rest);
+    out
+}
+
+/// The text `content` of one element with its scripts as `<tspan>`s (see [`typeset`]).
+fn scripts(content: &str, font_size: f64) -> String {
+    if !content.contains(['_', '^']) {
+        return content.to_string();
+    }
+    let shift = 0.25 * font_size;
+    let mut out = String::new();
+    let mut chars = content.chars().peekable();
+    // The baseline offset of the text written so far (+ lowered, − raised).
+    let mut offset = 0.0;
+    let mut pending = String::new();
+    let flush = |out: &mut String, pending: &mut String, offset: &mut f64| {
+        if pending.is_empty() {
+            return;
+        }
+        if *offset != 0.0 {
+            out.push_str(&format!("<tspan dy=\"{:.2}\">{pending}</tspan>", -*offset));
+            *offset = 0.0;
+        } else {
+            out.push_str(pending);
+        }
+        pending.clear();
+    };
+    while let Some(c) = chars.next() {
+        let sub = c == '_';
+        if !(sub || c == '^') {
+            pending.push(c);
+            continue;
+        }
+        let mut script = String::new();
+        if !sub && chars.peek() == Some(&'(') {
+            chars.next();
+            let mut depth = 1;
+            for d in chars.by_ref() {
+                match d {
+                    '(' => depth += 1,
+                    ')' => depth -= 1,
+                    _ => {}
+                }
+                if depth == 0 {
+                    break;
+                }
+                script.push(d);
+            }
+        } else {
+            while let Some(&d) = chars.peek() {
+                if !d.is_alphanumeric() {
+                    break;
+                }
+                script.push(d);
+                chars.next();
+            }
+        }
+        if script.is_empty() {
+            pending.push(c);
+            continue;
+        }
+        flush(&mut out, &mut pending, &mut offset);
+        let dy = if sub { shift } else { -1.4 * shift } - offset;
+        out.push_str(&format!("<tspan dy=\"{dy:.2}\" font-size=\"{:.2}\">{script}</tspan>", 0.7 * font_size));
+        offset += dy;
+    }
+    flush(&mut out, &mut pending, &mut offset);
+    out
 }
 const GRID: RGBColor = RGBColor(225, 225, 225);
 
@@ -117,7 +212,11 @@ fn tick_label(axis: &Axis, v: f64) -> String {
         if (1e-3..1e5).contains(&value) {
             format!("{}", (value * 1e3).round() / 1e3)
         } else {
-            format!("1e{}", v.round())
+            const SUPERSCRIPT: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+            let k = v.round() as i64;
+            let digits: String =
+                k.unsigned_abs().to_string().bytes().map(|b| SUPERSCRIPT[usize::from(b - b'0')]).collect();
+            format!("10{}{digits}", if k < 0 { "⁻" } else { "" })
         }
     } else {
         let s = format!("{:.3}", v);
@@ -220,7 +319,55 @@ fn chart<'a, 'b>(
     for v in y.minor() {
         chart.draw_series(std::iter::once(PathElement::new(vec![(xr.start, v), (xr.end, v)], GRID)))?;
     }
+    minor_ticks(&mut chart, x, y)?;
     Ok(chart)
+}
+
+/// Tick marks at the minor positions of log axes (2…9 × 10ᵏ), inside the plot area on all four
+/// sides, and, on an axis that spans fewer than two labelled decades (which would carry one
+/// number only), the labels 2 and 5 × 10ᵏ beside the axis, in grey.
+fn minor_ticks(chart: &mut Chart<'_, '_>, x: &Axis, y: &Axis) -> Result<()> {
+    let (xr, yr) = (x.range(), y.range());
+    let (plot_w, plot_h) = chart.plotting_area().dim_in_pixel();
+    // Four display pixels, in plot coordinates.
+    let (tx, ty) = (
+        (xr.end - xr.start) * f64::from(px(4u32)) / f64::from(plot_w.max(1)),
+        (yr.end - yr.start) * f64::from(px(4u32)) / f64::from(plot_h.max(1)),
+    );
+    let mark = ShapeStyle::from(&BLACK).stroke_width(px(1));
+    for v in x.minor() {
+        for (a, b) in [(yr.start, yr.start + ty), (yr.end, yr.end - ty)] {
+            chart.draw_series(std::iter::once(PathElement::new(vec![(v, a), (v, b)], mark)))?;
+        }
+    }
+    for v in y.minor() {
+        for (a, b) in [(xr.start, xr.start + tx), (xr.end, xr.end - tx)] {
+            chart.draw_series(std::iter::once(PathElement::new(vec![(a, v), (b, v)], mark)))?;
+        }
+    }
+    let grey = BLACK.mix(0.75);
+    let style = TextStyle::from((FONT, px(13)).into_font()).color(&grey);
+    if x.log && x.labels() < 2 {
+        for v in x.minor().into_iter().filter(|v| is_two_or_five(*v)) {
+            let text = tick_label(x, v);
+            let style = style.pos(Pos::new(HPos::Center, VPos::Top));
+            chart.draw_series(std::iter::once(Text::new(text, (v, yr.start - ty * 1.5), style)))?;
+        }
+    }
+    if y.log && y.labels() < 2 {
+        for v in y.minor().into_iter().filter(|v| is_two_or_five(*v)) {
+            let text = tick_label(y, v);
+            let style = style.pos(Pos::new(HPos::Right, VPos::Center));
+            chart.draw_series(std::iter::once(Text::new(text, (xr.start - tx * 1.5, v), style)))?;
+        }
+    }
+    Ok(())
+}
+
+/// Whether the plot coordinate `v` of a log axis is 2 or 5 × 10ᵏ.
+fn is_two_or_five(v: f64) -> bool {
+    let m = 10f64.powf(v - v.floor());
+    (m - 2.0).abs() < 1e-6 || (m - 5.0).abs() < 1e-6
 }
 
 /// Splits mapped points into runs of finite points (a non-finite point breaks a line).
@@ -293,6 +440,15 @@ fn draw_series<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, series: &Series, x: &Axis,
                 + PathElement::new(vec![(px(14), 0), (px(22), 0)], second)
                 + Circle::new((px(11), 0), px(3), dot)
         });
+    }
+    if !labelled {
+        if let Some(label) = &series.label {
+            // Nothing to draw (no finite point in range): the entry stays in the legend, saying so.
+            chart
+                .draw_series(LineSeries::new(Vec::<(f64, f64)>::new(), line))?
+                .label(format!("{label} (no data)"))
+                .legend(move |(lx, ly)| PathElement::new(vec![(lx, ly), (lx + px(22), ly)], line));
+        }
     }
     Ok(())
 }
@@ -442,6 +598,7 @@ fn draw_heat_map(area: &DrawingArea<SVGBackend<'_>, Shift>, map: &HeatMap) -> Re
         }
     }
     chart.draw_series(cells)?;
+    minor_ticks(&mut chart, &map.x, &map.y)?;
     for series in &map.overlay {
         draw_series(&mut chart, series, &map.x, &map.y)?;
     }
@@ -636,6 +793,24 @@ pub fn scene(scene: &Scene, size: (u32, u32)) -> Result<String> {
 #[allow(clippy::unwrap_used)] // tests may panic on failure
 mod tests {
     use super::*;
+
+    #[test]
+    fn scripts_are_typeset_and_the_baseline_restored() {
+        let svg = r#"<svg><text font-size="20">τ_r (ℓ/V_f)</text><text font-size="10">e^(−t/τ), τ = 1.3 s</text><text>plain</text></svg>"#;
+        let out = typeset(svg);
+        assert!(out.contains(r#"τ<tspan dy="5.00" font-size="14.00">r</tspan><tspan dy="-5.00"> (ℓ/V</tspan><tspan dy="5.00" font-size="14.00">f</tspan><tspan dy="-5.00">)</tspan>"#), "{out}");
+        assert!(
+            out.contains(
+                r#"e<tspan dy="-3.50" font-size="7.00">−t/τ</tspan><tspan dy="3.50">, τ = 1.3 s</tspan>"#
+            ),
+            "{out}"
+        );
+        assert!(out.contains("<text>plain</text>"));
+        // A lone underscore or caret is text.
+        assert_eq!(scripts("a _ b ^", 10.0), "a _ b ^");
+        assert_eq!(tick_label(&Axis::log("", 1e-6, 1e6), 6.0), "10⁶");
+        assert_eq!(tick_label(&Axis::log("", 1e-6, 1e6), -5.0), "10⁻⁵");
+    }
 
     #[test]
     fn log_axis_labels_decades() {

@@ -280,6 +280,8 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         Series::new(format!("t_steady = {tts_s:.2} s (1 %)"), vec![(tts_s, 0.0), (tts_s, y_max)], Style::Dashed, PALETTE[1])
     };
     let steady = |label: &str, v: f64| Series::new(label, vec![(0.0, v), (span, v)], Style::Dashed, REFERENCE);
+    // The paper: "steady state reached after nearly a second".
+    let paper = |y_max: f64| Series::new("paper: steady after ≈ 1 s", vec![(1.0, 0.0), (1.0, y_max)], Style::Dashed, PALETTE[2]);
     let svg = plot::line_panels(
         &[
             Panel {
@@ -295,6 +297,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
                     ),
                     steady("steady ψ (elastica)", run.psi_steady),
                     marker(1.7),
+                    paper(1.7),
                 ],
                 legend: LegendPosition::LowerRight,
             },
@@ -311,6 +314,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
                     ),
                     steady("steady V/V_f = sin ψ", run.v_over_vf_steady),
                     marker(1.1),
+                    paper(1.1),
                 ],
                 legend: LegendPosition::LowerRight,
             },

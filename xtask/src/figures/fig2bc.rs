@@ -305,8 +305,15 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         .map(|(i, &l)| Series::new(lambda_label(l), by_lambda(i, |r| r.psi), Style::Line, PALETTE[i]))
         .collect();
     psi_series.push(Series::new("λ = 0, exact (elliptic)", exact_points(|r| r.psi_exact), Style::Points, REFERENCE));
+    // The paper: buckling from 𝓕_c ≈ π² (λ = 0), ψ → π/2 at high force.
+    let onset = |y_max: f64| {
+        let pi2 = std::f64::consts::PI * std::f64::consts::PI;
+        Series::new("paper: 𝓕_c ≈ π²", vec![(pi2, 0.0), (pi2, y_max)], Style::Dashed, PALETTE[5])
+    };
+    speed_series.push(onset(1.05));
+    psi_series.push(onset(1.7));
     psi_series.push(Series::new(
-        "ψ = π/2",
+        "paper: ψ → π/2",
         vec![(FORCE_RANGE.0, FRAC_PI_2), (FORCE_RANGE.1, FRAC_PI_2)],
         Style::Dashed,
         REFERENCE,

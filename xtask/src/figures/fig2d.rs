@@ -686,7 +686,8 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         }
     }
     let (f_lo, f_hi) = (5.0, 4000.0);
-    inset_series.push(Series::new("ballistic, 2", vec![(f_lo, 2.0), (f_hi, 2.0)], Style::Dashed, REFERENCE));
+    inset_series.push(Series::new("paper: ballistic, 2 (10 < 𝓕 < 600)", vec![(10.0, 2.0), (600.0, 2.0)], Style::Line, REFERENCE));
+    inset_series.push(Series::new("paper: single microbot, 1.4", vec![(f_lo, 1.4), (f_hi, 1.4)], Style::Line, PALETTE[5]));
     inset_series.push(Series::new(
         format!("single microbot, {:.2}", single.row.exponent),
         vec![(f_lo, single.row.exponent), (f_hi, single.row.exponent)],
@@ -702,7 +703,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         corr_series.push(Series::new(label, c.t.iter().copied().zip(c.correlation.iter().copied()).collect(), Style::Line, PALETTE[i]));
     }
     corr_series.push(Series::new(
-        "e^(−t/τ), τ = 1.3 s",
+        "e^(−t/τ), τ = 1.3 s (paper's τ)",
         logspace(t_lo, t_hi, 60).into_iter().map(|t| (t, (-t / tau).exp())).collect(),
         Style::Dashed,
         REFERENCE,

@@ -614,6 +614,17 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             .chain(model.iter().filter_map(munit))
             .collect();
         let (lo, hi) = range(values);
+        // The paper's law τ_r ∝ √𝓕, in seconds (its slope only), through the geometric mean of
+        // our means. In ℓ/V_f it has no simple form here: the beams change shim with 𝓕.
+        let ours: Vec<(f64, f64)> =
+            residence.iter().map(|s| (s.force, unit(s))).filter(|p| p.1.is_finite() && p.1 > 0.0).collect();
+        if !ours.is_empty() && y_label == "τ_r (s)" {
+            let n = ours.len() as f64;
+            let (lf, lt) = ours.iter().fold((0.0, 0.0), |(a, b), p| (a + p.0.ln() / n, b + p.1.ln() / n));
+            let guide = |f: f64| (lt + 0.5 * (f.ln() - lf)).exp();
+            let (f0, f1) = (FORCE_RANGE.0 * 0.7, FORCE_RANGE.1 * 1.4);
+            series.push(Series::new("paper: τ_r ∝ √𝓕", vec![(f0, guide(f0)), (f1, guide(f1))], Style::Line, REFERENCE));
+        }
         panels.push(Panel {
             title: title.into(),
             x: force_axis(),
@@ -635,7 +646,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         ));
     }
     scatter.push(Series::new(
-        "β = π/2",
+        "β = 90° (paper: π/2)",
         vec![(FORCE_RANGE.0 * 0.7, 90.0), (FORCE_RANGE.1 * 1.4, 90.0)],
         Style::Dashed,
         REFERENCE,
@@ -665,7 +676,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         }
     }
     beta_series.push(Series::new(
-        "β = π/2 (paper)",
+        "β = 90° (paper: π/2)",
         vec![(0.0, 90.0), (95.0, 90.0)],
         Style::Dashed,
         REFERENCE,

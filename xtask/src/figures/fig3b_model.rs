@@ -352,9 +352,13 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
                 PHYSICAL,
                 |r| r.time_s,
                 "τ (s)",
-                Some((0.5, "∝ √𝓕")),
+                Some((0.5, "paper: τ_r ∝ √𝓕")),
             ),
-            panel(format!("in T_o = γℓ³/B, λ = {lambda}"), GRID, |r| r.time_t_o, "τ (T_o)", Some((-1.0, "∝ 𝓕⁻¹"))),
+            // The curves fall from the upper left: the legend goes below them.
+            Panel {
+                legend: LegendPosition::LowerLeft,
+                ..panel(format!("in T_o = γℓ³/B, λ = {lambda}"), GRID, |r| r.time_t_o, "τ (T_o)", Some((-1.0, "∝ 𝓕⁻¹")))
+            },
         ],
         (1650, 520),
     )?;

@@ -333,7 +333,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
                 PALETTE[1],
             ),
             Series::new(
-                "δ_min/ℓ = π/√𝓕",
+                "paper: δ_min/ℓ = π/√𝓕",
                 curves.iter().map(|c| (c.delta_min, c.force)).collect(),
                 Style::Line,
                 REFERENCE,

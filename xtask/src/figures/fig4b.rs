@@ -299,7 +299,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         .iter()
         .zip(&paths)
         .map(|((r, res, trip), p)| {
-            let label = if res.outcome == Outcome::Done { trip.label() } else { res.outcome.label() };
+            let label = if res.outcome == Outcome::Done { trip.label() } else { res.outcome.label() }.replace('_', " ");
             format!("{} path run {r} ({label})", p.name)
         })
         .collect();

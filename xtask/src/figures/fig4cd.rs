@@ -602,10 +602,25 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             }
         }
         series.push(Series::new(
-            format!("N₀/(1 + t/τ_c): N₀ = {:.1}, τ_c = {:.1} s", f.n0_fit, f.tau_c_s),
+            format!(
+                "{}: N₀/(1 + t/τ_c), N₀ = {:.1}, {}",
+                c.kind.label(),
+                f.n0_fit,
+                if f.tau_c_s.is_finite() { format!("τ_c = {:.1} s", f.tau_c_s) } else { "τ_c = ∞ (no decay)".into() }
+            ),
             c.rows.iter().map(|r| (r.t_s, r.fit)).collect(),
             Style::Dashed,
-            REFERENCE,
+            color,
+        ));
+        // The paper's fit of the same form: N₀ = 50 discs, τ = 23.3 s (bucklebot), 49 s (two
+        // microbots).
+        let paper_tau = if c.kind == Kind::Bucklebot { 23.3 } else { 49.0 };
+        series.push(Series::new(
+            format!("paper, {}: 50/(1 + t/{paper_tau} s)", c.kind.label()),
+            c.rows.iter().map(|r| (r.t_s, 50.0 / (1.0 + r.t_s / paper_tau))).collect(),
+            Style::Line,
+            // The robot's colour, halfway to white.
+            plotters::style::RGBColor(color.0 / 2 + 128, color.1 / 2 + 128, color.2 / 2 + 128),
         ));
         series.push(Series::new(
             format!("{}: N∞ = {:.1} (last {:.0} %), stored {:.0} %", c.kind.label(), f.n_inf_late_mean, 100.0 * LATE_FRACTION, 100.0 * f.stored_fraction),
@@ -622,7 +637,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             x: Axis::linear("t (s)", 0.0, plan.duration_s),
             y: Axis::linear("N", 0.0, 52.0),
             series,
-            legend: LegendPosition::UpperRight,
+            legend: LegendPosition::LowerLeft,
         }],
         (1000, 600),
     )?;

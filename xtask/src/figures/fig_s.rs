@@ -176,7 +176,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     let discrete_points: Vec<(f64, f64)> =
         onset_rows.iter().step_by(stride).map(|r| (r.critical_force_discrete, r.lambda)).collect();
     let overlay = vec![
-        Series::new("onset 𝓕 = f_c(λ), analytic", onset_curve, Style::Line, RGBColor(240, 70, 40)),
+        Series::new("paper: onset 𝓕 = f_c(λ) (SI, corrected)", onset_curve, Style::Line, RGBColor(240, 70, 40)),
         Series::new("onset, discrete solver", discrete_points, Style::Points, RGBColor(0, 200, 255)),
     ];
     let map = |title: &str, label: &str, range: (f64, f64), value: fn(&GridRow) -> f64| HeatMap {
@@ -189,7 +189,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         value_label: label.to_string(),
         value_range: range,
         overlay: overlay.clone(),
-        legend: LegendPosition::UpperRight,
+        legend: LegendPosition::LowerRight,
     };
     let svg = plot::heat_maps(
         &[

@@ -279,7 +279,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         value_label: "Re σ₁ ℓ/V_f (growth per beam-travel time; < 0 stable)".to_string(),
         value_range: (-3.0, 3.0),
         overlay: overlay.clone(),
-        legend: LegendPosition::UpperRight,
+        legend: LegendPosition::LowerRight,
     };
     let svg = plot::heat_maps(
         &[
