@@ -11,9 +11,12 @@
 //!   square grid of pitch 0.5 ℓ, none within 1 ℓ of the bucklebot, in a room that grows with D).
 //!
 //! Each sample steps from the same settled state (a stepper checkpoint and the state, restored
-//! every 10 steps outside the timing), so every size is timed on the same motion. The printed
-//! line per group gives the median cost per step at each size and two fits: over all sizes, and
-//! over the largest half (the asymptotic exponent). The target is b ≤ 1.2 in each.
+//! every 10 steps outside the timing), so every size is timed on the same motion; every case has
+//! taken at least one step before, so the one-time overlap check of a stepper's first step is
+//! not timed. The printed line per group gives criterion's median cost per step at each size
+//! (its `estimates.json`; the medians of the timed calls where criterion's files are not found)
+//! and two fits: over all sizes, and over the largest half (the asymptotic exponent). The
+//! issue's target is b ≤ 1.2 in each.
 //! `BUCKLEBOT_SCALING_MAX` caps the sizes (e.g. 16 for a quick look).
 
 use bucklebot_analytic::fit::power_law;
@@ -113,7 +116,7 @@ fn bucklebots(k: usize) -> Case {
         .collect();
     let world = room(-2.0, (cols - 1) as f64 * pitch + 2.0);
     let env = Environment::for_lambda(world, LAMBDA).expect("environment");
-    Case::new(system, Some(env), poses, 0)
+    Case::new(system, Some(env), poses, 1)
 }
 
 fn discs(d: usize) -> Case {
@@ -138,7 +141,7 @@ fn discs(d: usize) -> Case {
         .map(|c| DiscBody { disc: Disc::new(c, radius), drag: 0.5, mass: 0.0 })
         .collect();
     let env = Environment::for_lambda(world, LAMBDA).expect("environment");
-    Case::new(System::bucklebot(body()), Some(env), bucklebot_poses(Vector2::zeros()), 0)
+    Case::new(System::bucklebot(body()), Some(env), bucklebot_poses(Vector2::zeros()), 1)
 }
 
 /// The sizes up to `BUCKLEBOT_SCALING_MAX`.
@@ -163,15 +166,24 @@ fn scaling(c: &mut Criterion, name: &str, unit: &str, all: &[usize], make: fn(us
         });
     }
     group.finish();
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../target"));
+    let criterion_median = |size: usize| -> Option<f64> {
+        let path = target.join(format!("criterion/scaling_{name}/{size}/new/estimates.json"));
+        let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()?;
+        v["median"]["point_estimate"].as_f64().map(|ns| ns * 1e-9)
+    };
     let medians: Vec<(f64, f64)> = per_step
         .into_inner()
         .expect("lock")
         .into_iter()
         .map(|(size, mut samples)| {
             samples.sort_by(f64::total_cmp);
-            (size as f64, samples[samples.len() / 2])
+            (size as f64, criterion_median(size).unwrap_or(samples[samples.len() / 2]))
         })
         .collect();
+    write_outputs(&target.join("criterion"), name, unit, &medians);
     let fit = |points: &[(f64, f64)]| -> String {
         let (x, y): (Vec<f64>, Vec<f64>) = points.iter().copied().unzip();
         power_law(&x, &y).map_or_else(|e| format!("({e})"), |(_, b)| format!("{b:.2}"))
@@ -184,6 +196,67 @@ fn scaling(c: &mut Criterion, name: &str, unit: &str, all: &[usize], make: fn(us
         fit(&medians),
         fit(&medians[(medians.len() / 2).min(medians.len().saturating_sub(2))..])
     );
+}
+
+/// Writes `DIR/scaling_<name>.csv` (size, median seconds per step) and `DIR/scaling_<name>.svg`
+/// (log–log, with the line of slope 1 through the smallest size for comparison).
+fn write_outputs(dir: &std::path::Path, name: &str, unit: &str, medians: &[(f64, f64)]) {
+    use plotters::prelude::*;
+    let _ = std::fs::create_dir_all(dir);
+    let csv: String = std::iter::once(format!("{unit},median_s_per_step\n"))
+        .chain(medians.iter().map(|(s, t)| format!("{s},{t:e}\n")))
+        .collect();
+    let _ = std::fs::write(dir.join(format!("scaling_{name}.csv")), csv);
+    let (Some(&(s0, t0)), Some(&(s1, _))) = (medians.first(), medians.last()) else { return };
+    let (t_min, t_max) = medians.iter().fold((f64::MAX, 0.0f64), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    let path = dir.join(format!("scaling_{name}.svg"));
+    let drawn = (|| -> Result<(), Box<dyn std::error::Error>> {
+        let root = SVGBackend::new(&path, (520, 400)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(format!("scaling/{name}: cost of one step"), ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(
+                (s0 * 0.8..s1 * 1.25).log_scale(),
+                (t_min * 1e6 * 0.5..t_max * 1e6 * 2.0).log_scale(),
+            )?;
+        chart
+            .configure_mesh()
+            .x_desc(unit)
+            .y_desc("µs per step (median)")
+            .x_labels(8)
+            .y_labels(8)
+            .x_label_formatter(&|v| format!("{v:.0}"))
+            .y_label_formatter(&|v| format!("{v:.0}"))
+            .draw()?;
+        chart
+            .draw_series(LineSeries::new(
+                medians.iter().map(|&(s, t)| (s, t * 1e6)),
+                RGBColor(0, 114, 178).stroke_width(2),
+            ))?
+            .label("measured")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RGBColor(0, 114, 178)));
+        chart.draw_series(
+            medians.iter().map(|&(s, t)| Circle::new((s, t * 1e6), 3, RGBColor(0, 114, 178).filled())),
+        )?;
+        chart
+            .draw_series(LineSeries::new([(s0, t0 * 1e6), (s1, t0 * 1e6 * s1 / s0)], BLACK))?
+            .label("linear (slope 1)")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .border_style(BLACK)
+            .background_style(WHITE)
+            .draw()?;
+        root.present()?;
+        Ok(())
+    })();
+    if let Err(e) = drawn {
+        eprintln!("scaling/{name}: no plot: {e}");
+    }
 }
 
 fn scaling_chain(c: &mut Criterion) {

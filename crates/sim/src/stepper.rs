@@ -383,8 +383,10 @@ impl Stepper {
         };
         let mut prims = Vec::new();
         scene.collect(&snap, &mut prims);
-        // Discs against walls and each other (not primitives of the bots' solve).
+        // Discs against walls and each other (not primitives of the bots' solve). The first
+        // overlap in the order (disc d, then its walls, then the discs e > d) is reported.
         let allowed = env.design_depth(false);
+        let pair = first_disc_overlap(&discs, allowed);
         for (d, disc) in discs.iter().enumerate() {
             for (w, wall) in env.world().walls.iter().enumerate() {
                 let depth = bucklebot_contact::geometry::disc_segment(disc, wall).depth;
@@ -396,15 +398,12 @@ impl Stepper {
                     });
                 }
             }
-            for (e, other) in discs.iter().enumerate().skip(d + 1) {
-                let depth = bucklebot_contact::geometry::disc_disc(disc, other).depth;
-                if depth > allowed {
-                    return Err(SimError::Overlap {
-                        what: format!("disc {d}"),
-                        with: format!("disc {e}"),
-                        depth,
-                    });
-                }
+            if let Some((_, e, depth)) = pair.filter(|p| p.0 == d) {
+                return Err(SimError::Overlap {
+                    what: format!("disc {d}"),
+                    with: format!("disc {e}"),
+                    depth,
+                });
             }
         }
         guard::check_start(&scene, &snap, &prims).map_err(|(what, with, depth)| SimError::Overlap {
@@ -1753,6 +1752,37 @@ mod tests {
     use super::*;
     use crate::system::{BeamLink, BodyParams};
 
+    /// The sweep finds the pair an all-pairs scan finds first, with its depth, on random fields
+    /// of discs (some overlapping), for allowed depths of both signs.
+    #[test]
+    fn the_disc_sweep_finds_the_first_overlap_of_the_all_pairs_scan() {
+        use bucklebot_contact::geometry::{disc_disc, Disc};
+        let mut rng = bucklebot_contact::rng::SplitMix64::new(7);
+        for case in 0..300 {
+            let n = 1 + case % 40;
+            let discs: Vec<Disc> = (0..n)
+                .map(|_| {
+                    Disc::new(
+                        Vector2::new(rng.uniform(0.0, 4.0), rng.uniform(0.0, 4.0)),
+                        rng.uniform(0.05, 0.4),
+                    )
+                })
+                .collect();
+            let allowed = [0.0, 0.01, -0.05, 0.3][case % 4];
+            let mut brute = None;
+            'scan: for d in 0..n {
+                for e in d + 1..n {
+                    let depth = disc_disc(&discs[d], &discs[e]).depth;
+                    if depth > allowed {
+                        brute = Some((d, e, depth));
+                        break 'scan;
+                    }
+                }
+            }
+            assert_eq!(first_disc_overlap(&discs, allowed), brute, "case {case}");
+        }
+    }
+
     /// The worst relative error |J − J_fd| / (1 + |J|) of the step's Jacobian at `x` against
     /// central differences of step `h`, with its entry (row, column).
     pub(super) fn jacobian_error(ctx: &StepContext, x: &[f64], h: f64) -> (f64, usize, usize) {
@@ -1904,6 +1934,40 @@ mod bridge_tests {
         assert!(mean.abs() < 4.0 * (expected / n as f64).sqrt(), "mean {mean}");
         assert!((var / expected - 1.0).abs() < 0.05, "variance {var} vs {expected}");
     }
+}
+
+/// The pair of discs `(d, e, depth)`, `d < e`, first in the order `(d, e)` whose overlap is
+/// deeper than `allowed`, by a sweep along x over the discs' boxes (each widened by
+/// `max(0, −allowed)`): `O(D log D)` plus the pairs whose boxes meet, where checking every pair
+/// costs `O(D²)` (12.5 million pairs for 5000 discs).
+fn first_disc_overlap(
+    discs: &[bucklebot_contact::geometry::Disc],
+    allowed: f64,
+) -> Option<(usize, usize, f64)> {
+    let margin = (-allowed).max(0.0);
+    let lo = |d: &bucklebot_contact::geometry::Disc| d.center.x - d.radius - margin;
+    let mut order: Vec<usize> = (0..discs.len()).collect();
+    order.sort_by(|&a, &b| lo(&discs[a]).total_cmp(&lo(&discs[b])));
+    let mut first: Option<(usize, usize, f64)> = None;
+    for (k, &a) in order.iter().enumerate() {
+        let da = &discs[a];
+        let hi = da.center.x + da.radius + margin;
+        for &b in &order[k + 1..] {
+            let db = &discs[b];
+            if lo(db) > hi {
+                break;
+            }
+            if (da.center.y - db.center.y).abs() > da.radius + db.radius + 2.0 * margin {
+                continue;
+            }
+            let depth = bucklebot_contact::geometry::disc_disc(da, db).depth;
+            let (d, e) = (a.min(b), a.max(b));
+            if depth > allowed && first.is_none_or(|(fd, fe, _)| (d, e) < (fd, fe)) {
+                first = Some((d, e, depth));
+            }
+        }
+    }
+    first
 }
 
 #[cfg(test)]
