@@ -1,6 +1,7 @@
 //! Output files that survive an interruption.
 //!
-//! [`RowWriter`] gathers whole CSV lines in memory and hands each block to the file with one
+//! [`RowWriter`] gathers whole CSV records in memory (written by the `csv` crate: fields, quoting
+//! where a field needs it, `\n` after each record) and hands each block to the file with one
 //! `write_all` on an unbuffered [`File`], every [`FLUSH_ROWS`] rows or [`FLUSH_SECONDS`] of wall
 //! time. A killed process therefore leaves a file whose complete lines are all valid rows
 //! (the kernel writes a block of a regular file whole, so in practice even the last line is
@@ -22,7 +23,8 @@ pub const FLUSH_SECONDS: f64 = 0.25;
 pub struct RowWriter {
     path: PathBuf,
     file: File,
-    block: String,
+    /// The pending records, as the csv crate writes them.
+    block: csv::Writer<Vec<u8>>,
     pending: usize,
     last_write: Instant,
     /// Bytes on disk (the header included; pending rows excluded).
@@ -32,11 +34,17 @@ pub struct RowWriter {
 }
 
 impl RowWriter {
-    /// Creates (truncates) `path` and writes `header` at once.
-    pub fn create(path: &Path, header: &str) -> std::io::Result<Self> {
+    /// Creates (truncates) `path` and writes the `header` record at once.
+    pub fn create<I, F>(path: &Path, header: I) -> std::io::Result<Self>
+    where
+        I: IntoIterator<Item = F>,
+        F: AsRef<[u8]>,
+    {
         let mut file = File::create(path)?;
-        let header = format!("{header}\n");
-        file.write_all(header.as_bytes())?;
+        let mut block = records();
+        block.write_record(header).map_err(std::io::Error::other)?;
+        let header = block.into_inner().map_err(|e| e.into_error())?;
+        file.write_all(&header)?;
         Ok(Self::at(path, file, header.len() as u64, 0))
     }
 
@@ -44,7 +52,7 @@ impl RowWriter {
         Self {
             path: path.to_path_buf(),
             file,
-            block: String::new(),
+            block: records(),
             pending: 0,
             last_write: Instant::now(),
             written,
@@ -84,9 +92,12 @@ impl RowWriter {
     }
 
     /// Adds one row (without its newline); writes the block when it is due.
-    pub fn row(&mut self, line: &str) -> std::io::Result<()> {
-        self.block.push_str(line);
-        self.block.push('\n');
+    pub fn row<I, F>(&mut self, fields: I) -> std::io::Result<()>
+    where
+        I: IntoIterator<Item = F>,
+        F: AsRef<[u8]>,
+    {
+        self.block.write_record(fields).map_err(std::io::Error::other)?;
         self.pending += 1;
         self.rows += 1;
         self.maybe_flush()
@@ -105,10 +116,11 @@ impl RowWriter {
 
     /// Writes the pending rows now.
     pub fn flush(&mut self) -> std::io::Result<()> {
-        if !self.block.is_empty() {
-            self.file.write_all(self.block.as_bytes())?;
-            self.written += self.block.len() as u64;
-            self.block.clear();
+        if self.pending > 0 {
+            let bytes =
+                std::mem::replace(&mut self.block, records()).into_inner().map_err(|e| e.into_error())?;
+            self.file.write_all(&bytes)?;
+            self.written += bytes.len() as u64;
         }
         self.pending = 0;
         self.last_write = Instant::now();
@@ -121,6 +133,14 @@ impl RowWriter {
         self.file.sync_all()?;
         Ok(self.rows)
     }
+}
+
+/// A CSV writer into memory: no header handling of its own, `\n` after each record.
+fn records() -> csv::Writer<Vec<u8>> {
+    csv::WriterBuilder::new()
+        .has_headers(false)
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new())
 }
 
 /// The temporary file [`write_atomic`] writes `name` through.
@@ -160,12 +180,12 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("bucklebot-output-{}", std::process::id()));
         let _ = std::fs::create_dir_all(&dir);
         let path = dir.join("rows.csv");
-        let mut w = match RowWriter::create(&path, "a,b") {
+        let mut w = match RowWriter::create(&path, ["a", "b"]) {
             Ok(w) => w,
             Err(e) => panic!("{e}"),
         };
         for k in 0..(FLUSH_ROWS + 3) {
-            assert!(w.row(&format!("{k},{}", 2 * k)).is_ok());
+            assert!(w.row([k.to_string(), (2 * k).to_string()]).is_ok());
         }
         // One full block is on disk, three rows wait in memory.
         let text = std::fs::read_to_string(&path).unwrap_or_default();

@@ -648,30 +648,22 @@ fn trajectory_header(plan: &Plan) -> String {
     h
 }
 
-fn trajectory_row(plan: &Plan, state: &State, time_user: f64) -> String {
+fn trajectory_row(plan: &Plan, state: &State, time_user: f64) -> Vec<String> {
     let ls = plan.units.length_scale();
-    let mut row = number(time_user);
+    let mut row = vec![number(time_user)];
     for pose in &state.poses {
-        let _ = write!(
-            row,
-            ",{},{},{}",
-            number(pose.position.x * ls),
-            number(pose.position.y * ls),
-            number(pose.angle)
-        );
+        row.extend([number(pose.position.x * ls), number(pose.position.y * ls), number(pose.angle)]);
     }
     let com = center_of_mass(state);
-    let _ = write!(row, ",{},{}", number(com.x * ls), number(com.y * ls));
+    row.extend([number(com.x * ls), number(com.y * ls)]);
     match plan.kind {
         Kind::Bucklebot | Kind::Chain => {
-            for k in 0..plan.beams() {
-                let _ = write!(row, ",{}", number(bending_angle(state, k, k + 1)));
-            }
+            row.extend((0..plan.beams()).map(|k| number(bending_angle(state, k, k + 1))));
         }
         Kind::Single | Kind::Tail => {}
     }
     let v = if plan.body.force > 0.0 { center_velocity(state).norm() / plan.body.force } else { 0.0 };
-    let _ = write!(row, ",{}", number(v));
+    row.push(number(v));
     row
 }
 
@@ -1171,7 +1163,7 @@ impl Writers {
         let (tu, lu) = (plan.units.time_unit(), plan.units.length_unit());
         let open = |name: &str, header: &str| {
             let path = dir.join(name);
-            RowWriter::create(&path, header).map_err(write_error(&path))
+            RowWriter::create(&path, header.split(',')).map_err(write_error(&path))
         };
         Ok(Self {
             discs: match &report.discs_file {
@@ -1238,7 +1230,7 @@ impl Writers {
     /// Writes what is due at `event`: a trajectory row, a frame of every beam, the discs.
     fn write(&mut self, plan: &Plan, stepper: &Stepper, state: &State, event: &Event) -> Result<()> {
         let ls = plan.units.length_scale();
-        let row = |w: &mut RowWriter, line: &str| w.row(line).map_err(write_error(w.path()));
+        let row = |w: &mut RowWriter, fields: &[String]| w.row(fields).map_err(write_error(w.path()));
         if event.sample {
             row(&mut self.trajectory, &trajectory_row(plan, state, event.time_user))?;
         }
@@ -1248,13 +1240,13 @@ impl Writers {
             for b in 0..plan.beams() {
                 for p in beam_shape(stepper, state, b, plan.frame_points) {
                     let (s, x, y) = (number(p.s * ls), number(p.x * ls), number(p.y * ls));
-                    row(w, &format!("{f},{t},{b},{s},{x},{y},{}", number(p.theta)))?;
+                    row(w, &[f.to_string(), t.clone(), b.to_string(), s, x, y, number(p.theta)])?;
                 }
             }
         }
         if let Some(w) = self.discs.as_mut() {
             for (k, p) in state.discs.iter().enumerate() {
-                row(w, &format!("{f},{t},{k},{},{}", number(p.x * ls), number(p.y * ls)))?;
+                row(w, &[f.to_string(), t.clone(), k.to_string(), number(p.x * ls), number(p.y * ls)])?;
             }
         }
         if let Some(v) = self.vtk.as_mut() {
