@@ -786,7 +786,9 @@ fn shards_merge_into_the_whole_job() {
         assert_eq!(summary["shard"], serde_json::json!([i, 3]));
     }
     let merged = root.join("merged");
-    let args: Vec<String> = ["merge", &file]
+    // The merge given the scenario by another spelling of its path still writes the shards' name.
+    let other_spelling = scenarios_dir().join("../scenarios/bucklebot-noisy.toml").display().to_string();
+    let args: Vec<String> = ["merge", &other_spelling]
         .into_iter()
         .map(String::from)
         .chain(shards.iter().map(|s| s.display().to_string()))

@@ -352,7 +352,13 @@ impl Scenario {
             let reports: Vec<RunReport> = serde_json::from_value(value["run_reports"].clone())
                 .map_err(|e| output(&path, format!("its run reports cannot be read: {e}")))?;
             let wall = value["wall_time_s"].as_f64().unwrap_or(0.0);
-            parts.push((shard, folder, reports, wall));
+            // The scenario as the shard names it (the path it was given, which the merge's own
+            // may spell differently).
+            let name = value["scenario"].as_str().unwrap_or(&self.name).to_string();
+            parts.push((shard, folder, reports, wall, name));
+        }
+        if parts.is_empty() {
+            return Err(output(dir, "no shard folders given to merge".into()));
         }
         parts.sort_by_key(|(s, ..)| s.index);
         let count = parts.first().map_or(0, |(s, ..)| s.count);
@@ -364,7 +370,7 @@ impl Scenario {
             ));
         }
         let mut reports: Vec<RunReport> = Vec::with_capacity(plan.runs);
-        for (shard, folder, shard_reports, _) in &parts {
+        for (shard, folder, shard_reports, ..) in &parts {
             let runs: Vec<usize> = shard_reports.iter().map(|r| r.run).collect();
             if runs != Shard::runs(Some(*shard), plan.runs) {
                 return Err(output(
@@ -379,7 +385,7 @@ impl Scenario {
         }
         reports.sort_by_key(|r| r.run);
         prepare_folder(plan, dir, existing)?;
-        for (_, folder, shard_reports, _) in &parts {
+        for (_, folder, shard_reports, ..) in &parts {
             for r in shard_reports {
                 for name in
                     [Some(&r.trajectory), r.frames_file.as_ref(), r.discs_file.as_ref()].into_iter().flatten()
@@ -409,10 +415,10 @@ impl Scenario {
                 }
             }
         }
-        let mut summary = Summary::new(plan, &self.name);
+        let mut summary = Summary::new(plan, &parts[0].4);
         summary.scene = Scene::of(plan, self.world.as_ref());
         summary.conclude(reports);
-        summary.wall_time_s = parts.iter().map(|(.., wall)| wall).sum();
+        summary.wall_time_s = parts.iter().map(|p| p.3).sum();
         write_summary(&dir.join(&plan.summary_file), &summary)?;
         Ok(summary)
     }

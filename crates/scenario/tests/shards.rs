@@ -142,6 +142,8 @@ fn a_merge_refuses_what_is_not_the_shards_of_one_job() {
         Ok(_) => panic!("merged"),
         Err(e) => e.to_string(),
     };
+    let none = message(scenario.merge(&[], &out, Existing::Refuse));
+    assert!(none.contains("no shard folders"), "{none}");
     let missing = message(scenario.merge(&dirs[..1], &out, Existing::Refuse));
     assert!(missing.contains("exactly once"), "{missing}");
     let twice = message(scenario.merge(&[dirs[0].clone(), dirs[0].clone()], &out, Existing::Refuse));
