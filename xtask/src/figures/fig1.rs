@@ -313,12 +313,14 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         series.push(Series::new(format!("{}: exited", s.robot), exited, Style::Points, PALETTE[k]));
         series.push(Series::new(format!("{}: not exited (at its end time)", s.robot), not, Style::Points, PALETTE[k + 4]));
     }
-    series.push(Series::new("paper: bucklebot ≈ 25 s", vec![(0.0, PAPER_EXIT_S), (robots.iter().map(|r| r.2).max().unwrap_or(1) as f64, PAPER_EXIT_S)], Style::Dashed, REFERENCE));
-    let y_max = rows.iter().map(|r| r.time_s).fold(PAPER_EXIT_S, f64::max) * 1.1;
+    let last_run = robots.iter().map(|r| r.2).max().unwrap_or(1) as f64 - 0.5;
+    series.push(Series::new("paper: bucklebot ≈ 25 s", vec![(-0.5, PAPER_EXIT_S), (last_run, PAPER_EXIT_S)], Style::Dashed, REFERENCE));
+    // Headroom above the data for the legend.
+    let y_max = rows.iter().map(|r| r.time_s).fold(PAPER_EXIT_S, f64::max) * 1.45;
     let times = plot::line_panels(
         &[Panel {
             title: "time to exit the maze (runs that did not exit: where they ended)".into(),
-            x: Axis::linear("run", -0.5, robots.iter().map(|r| r.2).max().unwrap_or(1) as f64 - 0.5),
+            x: Axis::linear("run", -0.5, last_run),
             y: Axis::linear("t (s)", 0.0, y_max),
             series,
             legend: LegendPosition::UpperRight,

@@ -335,9 +335,12 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             color: PALETTE[1],
         });
     }
-    for s in bots.iter().filter(|s| s.ratio_mean.is_finite()) {
-        series.push(Series { label: None, points: vec![(s.force, s.ideal_ratio)], style: Style::Points, color: REFERENCE });
-    }
+    series.push(Series::new(
+        "ideal: the shortest trip at each 𝓕",
+        bots.iter().filter(|s| s.ratio_mean.is_finite()).map(|s| (s.force, s.ideal_ratio)).collect(),
+        Style::Points,
+        REFERENCE,
+    ));
     if single.ratio_mean.is_finite() {
         series.push(Series::new(
             format!("single microbot {:.2} (± sd dashed)", single.ratio_mean),
@@ -352,7 +355,12 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             }
         }
     }
-    series.push(Series::new("paper: single ≈ 4; optimum 1", vec![(f_lo, 4.0), (f_hi, 4.0)], Style::Dashed, REFERENCE));
+    series.push(Series::new(
+        "paper: single ≈ 4 (spread ≈ 100 %); optimum 1",
+        vec![(f_lo, 4.0), (f_hi, 4.0)],
+        Style::Dashed,
+        REFERENCE,
+    ));
     series.push(Series { label: None, points: vec![(f_lo, 1.0), (f_hi, 1.0)], style: Style::Dashed, color: REFERENCE });
     let y_max = summary
         .iter()
@@ -367,7 +375,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     let svg = plot::line_panels(
         &[Panel {
             title: format!(
-                "(a) dead end {:.0} × {PATH_LENGTH_MM:.0} mm: travelled / 2L_p (black: ideal); back: {}",
+                "(a) dead end {:.0} × {PATH_LENGTH_MM:.0} mm: travelled / 2L_p; back: {}",
                 width,
                 outcome_text.join(", ")
             ),

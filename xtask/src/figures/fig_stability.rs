@@ -276,7 +276,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
                 })
             })
             .collect(),
-        value_label: "Re σ₁ ℓ/V_f (growth per beam-travel time; < 0 stable)".to_string(),
+        value_label: "Re σ₁ ℓ/V_f (leading eigenvalue per beam-travel time; < 0 stable)".to_string(),
         value_range: (-3.0, 3.0),
         overlay: overlay.clone(),
         legend: LegendPosition::LowerRight,
@@ -284,7 +284,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     let svg = plot::heat_maps(
         &[
             map(1, "mode 1: straight beam below onset, arch above"),
-            map(2, "mode 2 (symmetric, three half-waves), where it exists"),
+            map(2, "mode 2 (symmetric, three half-waves); grey: no mode-2 state"),
         ],
         (1300, 540),
     )?;
