@@ -183,6 +183,9 @@ fn scaling(c: &mut Criterion, name: &str, unit: &str, all: &[usize], make: fn(us
             (size as f64, criterion_median(size).unwrap_or(samples[samples.len() / 2]))
         })
         .collect();
+    if medians.is_empty() {
+        return; // every size filtered out on the command line
+    }
     write_outputs(&target.join("criterion"), name, unit, &medians);
     let fit = |points: &[(f64, f64)]| -> String {
         let (x, y): (Vec<f64>, Vec<f64>) = points.iter().copied().unzip();

@@ -4,10 +4,23 @@
 //! `Mat::partial_piv_lu` allocates on each call; this wrapper keeps the matrix, the permutation
 //! and the scratch memory and reuses them, and checks the factor for a zero or non-finite pivot
 //! (faer's partial-pivoting LU does not report singularity).
+//!
+//! **Large systems.** From [`SPARSE_MIN`] unknowns up, [`DenseLu::factor`] factors the matrix
+//! by a sparse LU instead ([`crate::sparse::SparseLu`]: COLAMD ordering, the symbolic analysis
+//! reused while the pattern of nonzeros stays the same). The matrix is still filled densely; the
+//! factorization then costs about the fill-in of its pattern instead of n³/3 (a chain of 64
+//! microbots, 1263 unknowns in blocks of one beam each: docs/PERFORMANCE.md, "Scaling"). The
+//! dense storage keeps the matrix itself, so [`DenseLu::factors`] of a large system holds the
+//! matrix, and [`DenseLu::set_factors`] factors it again (the same matrix gives the same factors
+//! bit for bit, as a resumed run needs).
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::lu::partial_pivoting::{factor, solve};
 use faer::{MatMut, MatRef, Par};
+
+/// Order from which [`DenseLu`] factors sparsely: below it, dense LU is as fast (a bucklebot has
+/// 40–45 unknowns, a chain of three 43), and every system of the paper stays on the dense path.
+pub const SPARSE_MIN: usize = 128;
 
 /// Dense `n × n` LU workspace.
 pub struct DenseLu {
@@ -17,6 +30,9 @@ pub struct DenseLu {
     perm_inv: Vec<usize>,
     buffer: MemBuffer,
     n: usize,
+    /// From [`SPARSE_MIN`] up: the sparse factorization of `data` and its pattern (the
+    /// column-major positions of the nonzeros).
+    sparse: Option<(Vec<usize>, crate::sparse::SparseLu)>,
 }
 
 impl std::fmt::Debug for DenseLu {
@@ -49,6 +65,11 @@ impl DenseLu {
         }
     }
 
+    /// Whether this workspace factors sparsely (order ≥ [`SPARSE_MIN`]).
+    pub fn is_sparse(&self) -> bool {
+        self.n >= SPARSE_MIN
+    }
+
     /// Puts `factors` back (from a workspace of the same order); `false`, and nothing changed, if
     /// the order or a length differs or a permutation index is out of range.
     pub fn set_factors(&mut self, factors: &LuFactors) -> bool {
@@ -62,6 +83,11 @@ impl DenseLu {
             self.data.copy_from_slice(&factors.data);
             self.perm.copy_from_slice(&factors.perm);
             self.perm_inv.copy_from_slice(&factors.perm_inv);
+            if self.is_sparse() {
+                // The matrix itself was kept: factor it again.
+                self.sparse = None;
+                return self.factor_sparse();
+            }
         }
         ok
     }
@@ -78,6 +104,7 @@ impl DenseLu {
             perm_inv: vec![0; n],
             buffer: MemBuffer::new(req),
             n,
+            sparse: None,
         }
     }
 
@@ -87,8 +114,13 @@ impl DenseLu {
         &mut self.data
     }
 
-    /// Factorizes the matrix in place. Returns `false` if a pivot is zero or not finite.
+    /// Factorizes the matrix (in place, below [`SPARSE_MIN`]; sparsely, keeping the matrix, from
+    /// it up). Returns `false` if a pivot is zero or not finite (sparse: if faer's factorization
+    /// fails or an entry is not finite).
     pub fn factor(&mut self) -> bool {
+        if self.is_sparse() {
+            return self.factor_sparse();
+        }
         let stack = MemStack::new(&mut self.buffer);
         let n = self.n;
         factor::lu_in_place(
@@ -106,8 +138,41 @@ impl DenseLu {
         })
     }
 
+    /// The sparse factorization of `data`: the pattern of its nonzeros, analysed again only when
+    /// it differs from the last one's.
+    fn factor_sparse(&mut self) -> bool {
+        let n = self.n;
+        // The pattern is exactly the nonzeros of this matrix (a function of the matrix alone, so
+        // that a restored workspace analyses the same pattern); compared without allocating.
+        let same = self.sparse.as_ref().is_some_and(|(p, _)| {
+            let mut expected = p.iter();
+            self.data.iter().enumerate().filter(|(_, v)| **v != 0.0).all(|(k, _)| expected.next() == Some(&k))
+                && expected.next().is_none()
+        });
+        if !same {
+            let pattern: Vec<usize> = (0..n * n).filter(|&k| self.data[k] != 0.0).collect();
+            let entries: Vec<(usize, usize)> = pattern.iter().map(|&k| (k % n, k / n)).collect();
+            match crate::sparse::SparseLu::new(n, &entries) {
+                Some(lu) => self.sparse = Some((pattern, lu)),
+                None => {
+                    self.sparse = None;
+                    return false;
+                }
+            }
+        }
+        let Some((pattern, lu)) = self.sparse.as_mut() else { return false };
+        // The pattern's order (column-major, rows sorted) is the sparse LU's value order.
+        for (v, &k) in lu.values_mut().iter_mut().zip(pattern.iter()) {
+            *v = self.data[k];
+        }
+        lu.factor()
+    }
+
     /// Solves in place with the last factorization; returns `false` if the result is not finite.
     pub fn solve(&mut self, rhs: &mut [f64]) -> bool {
+        if self.is_sparse() {
+            return self.sparse.as_mut().is_some_and(|(_, lu)| lu.solve(rhs));
+        }
         let n = self.n;
         let perm = perm_ref(&self.perm, &self.perm_inv);
         let mut rhs_mat = faer::MatMut::from_column_major_slice_mut(rhs, n, 1);
@@ -125,6 +190,66 @@ fn perm_ref<'a>(perm: &'a [usize], perm_inv: &'a [usize]) -> faer::perm::PermRef
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A block-tridiagonal matrix of order `n` (blocks of 7, diagonally dominant), with a few
+    /// far couplings, column-major.
+    fn blocky(n: usize, seed: u64) -> Vec<f64> {
+        let mut state = seed;
+        let mut next = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        let mut a = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                if (i / 7).abs_diff(j / 7) <= 1 || (i + 3 * j) % 97 == 0 {
+                    a[i + j * n] = next();
+                }
+            }
+            a[i + i * n] += 8.0;
+        }
+        a
+    }
+
+    #[test]
+    fn large_systems_factor_sparsely_solve_exactly_and_restore_bit_for_bit() {
+        let n = SPARSE_MIN + 72;
+        let a = blocky(n, 3);
+        let mut lu = DenseLu::new(n);
+        assert!(lu.is_sparse() && !DenseLu::new(SPARSE_MIN - 1).is_sparse());
+        lu.data_mut().copy_from_slice(&a);
+        assert!(lu.factor());
+        let x_true: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
+        let b: Vec<f64> = (0..n).map(|i| (0..n).map(|j| a[i + j * n] * x_true[j]).sum()).collect();
+        let mut x = b.clone();
+        assert!(lu.solve(&mut x));
+        let err = x.iter().zip(&x_true).map(|(u, v)| (u - v).abs()).fold(0.0, f64::max);
+        assert!(err < 1e-12, "error {err}");
+        // The checkpoint holds the matrix; a fresh workspace restored from it solves bit for bit
+        // as the original does, also after the values change with the same pattern.
+        let saved = lu.factors();
+        let mut again = DenseLu::new(n);
+        assert!(again.set_factors(&saved));
+        let mut y = b.clone();
+        assert!(again.solve(&mut y));
+        assert_eq!(x, y);
+        let a2: Vec<f64> = a.iter().map(|v| if *v != 0.0 { v * 1.01 } else { 0.0 }).collect();
+        for w in [&mut lu, &mut again] {
+            w.data_mut().copy_from_slice(&a2);
+            assert!(w.factor());
+        }
+        let (mut p, mut q) = (b.clone(), b.clone());
+        assert!(lu.solve(&mut p) && again.solve(&mut q));
+        assert_eq!(p, q);
+        // A singular matrix (a zero column) is reported.
+        let mut singular = a.clone();
+        for i in 0..n {
+            singular[i + 5 * n] = 0.0;
+        }
+        lu.data_mut().copy_from_slice(&singular);
+        let mut z = b.clone();
+        assert!(!lu.factor() || !lu.solve(&mut z));
+    }
 
     #[test]
     fn solves_a_small_system_and_flags_a_singular_one() {
