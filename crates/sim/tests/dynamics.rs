@@ -245,3 +245,61 @@ fn advance_takes_no_sliver_step_at_the_end() {
     assert_eq!(stepper.steps, 90, "three steps per interval");
     assert!((state.time - 30.0 * 0.1 * 0.0025).abs() < 1e-12);
 }
+
+/// Six bucklebots in one walled room (138 unknowns: the stepper's LU is sparse from 128),
+/// noisy: stopped after 15 steps, checkpointed and restored into a new stepper, they go on bit
+/// for bit as the uninterrupted ones (the checkpoint holds the matrix the sparse factors come
+/// from), and their steps converge as the dense path's do.
+#[test]
+fn a_large_system_factors_sparsely_and_resumes_bit_for_bit() {
+    use bucklebot_contact::geometry::Segment;
+    use bucklebot_contact::world::LengthUnit;
+    use bucklebot_contact::World;
+    use bucklebot_sim::{Anchor, BeamLink, Environment};
+    let k = 6;
+    let body = BodyParams { rot_diffusion: 2.0, ..BodyParams::new(60.0, 0.3) };
+    let system = System {
+        bodies: vec![body; 2 * k],
+        beams: (0..k)
+            .map(|j| BeamLink { start: Anchor::Body(2 * j), end: Anchor::Body(2 * j + 1) })
+            .collect(),
+    };
+    // Each bucklebot in its release state (`release::release_state`'s poses), 2.5 ℓ apart.
+    let mut single = Stepper::new(System::bucklebot(body), StepperConfig::default(), None).expect("stepper");
+    let release = bucklebot_sim::release::release_state(&mut single, 0.05).expect("release state");
+    let poses: Vec<Pose> = (0..k)
+        .flat_map(|j| {
+            let shift = Vector2::new((j % 3) as f64 * 2.5, (j / 3) as f64 * 2.5);
+            release.poses.iter().map(move |p| Pose { position: p.position + shift, angle: p.angle })
+        })
+        .collect();
+    let c =
+        [Vector2::new(-2.0, -2.0), Vector2::new(7.0, -2.0), Vector2::new(7.0, 5.0), Vector2::new(-2.0, 5.0)];
+    let world =
+        World::new(LengthUnit::BeamLength).with_walls((0..4).map(|i| Segment::new(c[i], c[(i + 1) % 4])));
+    let make = || {
+        let env = Environment::for_lambda(world.clone(), 0.3).expect("environment");
+        Stepper::new(system.clone(), StepperConfig::default(), Some((5, 0)))
+            .expect("stepper")
+            .with_environment(env)
+    };
+    let dt = 5e-4;
+    let mut a = make();
+    let mut state = a.initial_state(poses).expect("initial state");
+    for _ in 0..15 {
+        a.step(&mut state, dt).expect("step");
+    }
+    let (checkpoint, at) = (a.checkpoint(), state.clone());
+    assert!(checkpoint.factorization.is_some(), "a stepper in a world carries its factorization");
+    for _ in 0..15 {
+        a.step(&mut state, dt).expect("step");
+    }
+    let mut b = make();
+    b.restore(&checkpoint).expect("restore");
+    let mut resumed = at;
+    for _ in 0..15 {
+        b.step(&mut resumed, dt).expect("step");
+    }
+    assert_eq!(resumed, state, "the resumed bucklebots differ from the uninterrupted ones");
+    assert!(a.median_iterations() <= 6.0, "median Newton iterations {}", a.median_iterations());
+}
