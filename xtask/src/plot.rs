@@ -150,17 +150,24 @@ pub struct Axis {
     pub max: f64,
     /// Logarithmic axis.
     pub log: bool,
+    /// A linear axis of whole numbers (run indices): labels at integers only.
+    pub integer: bool,
 }
 
 impl Axis {
     /// A linear axis.
     pub fn linear(label: impl Into<String>, min: f64, max: f64) -> Self {
-        Self { label: label.into(), min, max, log: false }
+        Self { label: label.into(), min, max, log: false, integer: false }
+    }
+
+    /// A linear axis of whole numbers (e.g. run indices): labels at the integers only.
+    pub fn integers(label: impl Into<String>, min: f64, max: f64) -> Self {
+        Self { label: label.into(), min, max, log: false, integer: true }
     }
 
     /// A logarithmic axis (`0 < min < max`).
     pub fn log(label: impl Into<String>, min: f64, max: f64) -> Self {
-        Self { label: label.into(), min, max, log: true }
+        Self { label: label.into(), min, max, log: true, integer: false }
     }
 
     /// Data value to plot coordinate (log₁₀ on a log axis).
@@ -181,6 +188,9 @@ impl Axis {
         if self.log {
             let r = self.range();
             (r.end.floor() - r.start.ceil()).max(0.0) as usize + 1
+        } else if self.integer {
+            // One label per whole number up to 12 of them; plotters then puts them on the integers.
+            ((self.max.floor() - self.min.ceil()).max(0.0) as usize + 1).min(12)
         } else {
             6
         }
@@ -217,6 +227,12 @@ fn tick_label(axis: &Axis, v: f64) -> String {
             let digits: String =
                 k.unsigned_abs().to_string().bytes().map(|b| SUPERSCRIPT[usize::from(b - b'0')]).collect();
             format!("10{}{digits}", if k < 0 { "⁻" } else { "" })
+        }
+    } else if axis.integer {
+        if (v - v.round()).abs() < 1e-9 {
+            format!("{}", v.round())
+        } else {
+            String::new()
         }
     } else {
         let s = format!("{:.3}", v);
@@ -810,6 +826,9 @@ mod tests {
         assert_eq!(scripts("a _ b ^", 10.0), "a _ b ^");
         assert_eq!(tick_label(&Axis::log("", 1e-6, 1e6), 6.0), "10⁶");
         assert_eq!(tick_label(&Axis::log("", 1e-6, 1e6), -5.0), "10⁻⁵");
+        let runs = Axis::integers("run", -0.5, 7.5);
+        assert_eq!((tick_label(&runs, 3.0), tick_label(&runs, 2.5)), ("3".to_string(), String::new()));
+        assert_eq!(runs.labels(), 8);
     }
 
     #[test]

@@ -320,7 +320,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     let times = plot::line_panels(
         &[Panel {
             title: "time to exit the maze (runs that did not exit: where they ended)".into(),
-            x: Axis::linear("run", -0.5, last_run),
+            x: Axis::integers("run", -0.5, last_run),
             y: Axis::linear("t (s)", 0.0, y_max),
             series,
             legend: LegendPosition::UpperRight,
