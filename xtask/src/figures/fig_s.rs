@@ -178,6 +178,13 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     let overlay = vec![
         Series::new("paper: onset 𝓕 = f_c(λ) (SI, corrected)", onset_curve, Style::Line, RGBColor(240, 70, 40)),
         Series::new("onset, discrete solver", discrete_points, Style::Points, RGBColor(0, 200, 255)),
+        // The paper's large-λ law (its leading term only: the comparison in meta.json says how far).
+        Series::new(
+            "paper: f_c ≈ 4/λ (large λ)",
+            linspace(0.5, LAMBDA_RANGE.1, 60).into_iter().map(|l| (4.0 / l, l)).collect(),
+            Style::Dashed,
+            RGBColor(0, 0, 0),
+        ),
     ];
     let map = |title: &str, label: &str, range: (f64, f64), value: fn(&GridRow) -> f64| HeatMap {
         title: title.to_string(),
