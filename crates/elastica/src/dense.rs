@@ -6,7 +6,7 @@
 //! (faer's partial-pivoting LU does not report singularity).
 //!
 //! **Large systems.** From [`SPARSE_MIN`] unknowns up, [`DenseLu::factor`] factors the matrix
-//! by a sparse LU instead ([`crate::sparse::SparseLu`]: COLAMD ordering, the symbolic analysis
+//! by a sparse LU instead (the crate's `sparse::SparseLu`: COLAMD ordering, the symbolic analysis
 //! reused while the pattern of nonzeros stays the same). The matrix is still filled densely; the
 //! factorization then costs about the fill-in of its pattern instead of n³/3 (a chain of 64
 //! microbots, 1263 unknowns in blocks of one beam each: docs/PERFORMANCE.md, "Scaling"). The
