@@ -33,6 +33,7 @@ use crate::output::{logspace, Result};
 use crate::paper::{self, PhysicalBeam};
 use crate::plot::{self, Axis, LegendPosition, Panel, Series, Style, PALETTE, REFERENCE};
 use bucklebot_analytic::fit::power_law;
+use bucklebot_experiments::stats::{mean_sd, median};
 use bucklebot_sim::encounter::{
     EncounterConfig, Launcher, Structure, WallEncounter, WallOutcome, DEFAULT_MICROBOT_WALL,
 };
@@ -189,33 +190,6 @@ struct ModelRow {
     length_mm: f64,
     time_l_over_vf: Option<f64>,
     time_s: Option<f64>,
-}
-
-fn mean_sd(v: &[f64]) -> (f64, f64) {
-    if v.is_empty() {
-        return (f64::NAN, f64::NAN);
-    }
-    let m = v.iter().sum::<f64>() / v.len() as f64;
-    let sd = if v.len() > 1 {
-        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
-    } else {
-        f64::NAN
-    };
-    (m, sd)
-}
-
-fn median(v: &[f64]) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    let n = s.len();
-    if n % 2 == 1 {
-        s[n / 2]
-    } else {
-        0.5 * (s[n / 2 - 1] + s[n / 2])
-    }
 }
 
 fn summarize(set: Set, rows: &[&LaunchRow]) -> Option<Summary> {

@@ -170,7 +170,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     let physical = forces
         .iter()
         .map(|&f| paper::beam_of(PHYSICAL_THICKNESS_M, paper::length_for_force(f, PHYSICAL_THICKNESS_M)?))
-        .collect::<Result<Vec<_>>>()?;
+        .collect::<bucklebot_experiments::Result<Vec<_>>>()?;
     let physical_oscillating: Vec<bool> =
         physical.par_iter().map(|b| oscillates(b.groups.force, b.groups.lambda, &opts)).collect::<Result<_>>()?;
 

@@ -29,6 +29,7 @@ use crate::paper::{self, PhysicalBeam};
 use crate::plot::{self, Axis, HeatMap, LegendPosition, Series, Style, PALETTE, REFERENCE};
 use bucklebot_analytic::slit::min_slit_width;
 use bucklebot_elastica::{solve_steady, SteadyConfig, SteadyProblem};
+use bucklebot_experiments::stats::median;
 use bucklebot_sim::encounter::{EncounterConfig, Launcher, SlitEncounter, SlitOutcome, Structure};
 use bucklebot_sim::BodyParams;
 use rayon::prelude::*;
@@ -150,7 +151,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
 
     let setup_start = Instant::now();
     let beams: Vec<PhysicalBeam> =
-        plan.forces.iter().map(|&f| paper::beam_for_force(f)).collect::<Result<_>>()?;
+        plan.forces.iter().map(|&f| paper::beam_for_force(f)).collect::<bucklebot_experiments::Result<_>>()?;
     let launchers: Vec<Launcher> = beams
         .par_iter()
         .map(|b| {
@@ -293,18 +294,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         .collect();
     let ratios: Vec<f64> =
         boundaries.iter().filter_map(|b| b["ratio"].as_f64()).filter(|r| r.is_finite()).collect();
-    let ratio_median = if ratios.is_empty() {
-        f64::NAN
-    } else {
-        let mut r = ratios.clone();
-        r.sort_by(f64::total_cmp);
-        let n = r.len();
-        if n % 2 == 1 {
-            r[n / 2]
-        } else {
-            0.5 * (r[n / 2 - 1] + r[n / 2])
-        }
-    };
+    let ratio_median = median(&ratios);
     let totals = json!({
         "launches": rows.len(),
         "passed": rows.iter().filter(|r| r.outcome == SlitOutcome::Passed).count(),

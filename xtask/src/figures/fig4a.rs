@@ -178,7 +178,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         robots.push((format!("bucklebot 𝓕 = {:.0}", beam.groups.force), Robot { kind: Kind::Bucklebot, beam }));
     }
     let sizes: Vec<(f64, f64)> =
-        robots.par_iter().map(|(_, r)| arena::steady_size_mm(r)).collect::<Result<Vec<_>>>()?;
+        robots.par_iter().map(|(_, r)| arena::steady_size_mm(r)).collect::<bucklebot_experiments::Result<Vec<_>>>()?;
     let setup_s = setup.elapsed().as_secs_f64();
 
     let mut tasks: Vec<(usize, usize)> = Vec::new();

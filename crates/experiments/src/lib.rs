@@ -1,0 +1,48 @@
+//! The paper's experiments as library functions, below the figures that `cargo xtask reproduce`
+//! draws from them: a crate user can run the same maze and path experiments with configs of
+//! their own, and `xtask` only chooses the configs, writes the files and draws the plots.
+//!
+//! | module | what |
+//! |---|---|
+//! | [`paper`] | the paper's hardware (the Hexbug Nano microbot, the polyester shims) and our rule that turns a target 𝓕 into a physical beam ([`paper::beam_for_force`]) |
+//! | [`arena`] | one noisy microbot or bucklebot sent into a world of walls and stepped until its outcome is decided ([`arena::run`]); the probing protocol of Fig. 4's paths ([`arena::Trip`]) |
+//! | [`stats`] | mean and sample standard deviation, median |
+//! | [`error`] | [`ExperimentError`]: the layer below's error with its source, or a bad setting |
+//!
+//! A bucklebot on the paper's thinnest shim at 𝓕 ≈ 160, sent into a straight corridor open at
+//! both ends, runs until its centre has travelled 100 mm:
+//!
+//! ```
+//! use bucklebot_contact::geometry::{Segment, Vec2};
+//! use bucklebot_contact::world::{LengthUnit, World};
+//! use bucklebot_experiments::arena::{self, Kind, Outcome, Robot, RunSpec};
+//!
+//! # fn main() -> Result<(), bucklebot_experiments::ExperimentError> {
+//! let beam = arena::beam_on_thin_shim(160.0)?;
+//! let corridor = |y: f64| Segment::new(Vec2::new(-500.0, y), Vec2::new(500.0, y));
+//! let world = World::new(LengthUnit::Millimetre).with_walls(vec![corridor(-150.0), corridor(150.0)]);
+//! let spec = RunSpec {
+//!     world_mm: &world,
+//!     robot: Robot { kind: Kind::Bucklebot, beam },
+//!     start_mm: Vec2::zeros(),
+//!     heading: 0.0,
+//!     seed: 1,
+//!     run: 0,
+//!     dt_travel: 0.005,
+//!     cap_s: 5.0,
+//!     sample_every: 10,
+//!     frame_every_s: None,
+//! };
+//! let result = arena::run(&spec, &mut |probe| probe.travelled_mm > 100.0)?;
+//! assert_eq!(result.outcome, Outcome::Done);
+//! assert!(result.travelled_mm > 100.0 && result.time_s < 5.0);
+//! # Ok(())
+//! # }
+//! ```
+
+pub mod arena;
+pub mod error;
+pub mod paper;
+pub mod stats;
+
+pub use error::{ExperimentError, Result};
