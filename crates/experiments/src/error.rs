@@ -19,6 +19,18 @@ pub enum ExperimentError {
     /// The simulation could not be set up or run (`bucklebot-sim`).
     #[error(transparent)]
     Sim(#[from] bucklebot_sim::SimError),
+    /// A noise-free release did not end on the steady state it should reach.
+    #[error("release at 𝓕 = {force}, λ = {lambda} ended at ψ = {psi}, not the steady {psi_steady}")]
+    NotSteady {
+        /// 𝓕.
+        force: f64,
+        /// λ.
+        lambda: f64,
+        /// ψ at the end of the release.
+        psi: f64,
+        /// The steady solver's ψ.
+        psi_steady: f64,
+    },
     /// A setting of the experiment is outside its domain.
     #[error("invalid setting `{name}` = {value}: {reason}")]
     InvalidSetting {

@@ -7,7 +7,8 @@
 //! translational noise. On a bucklebot each microbot draws from its own stream `(seed, run, body)`
 //! and the beam resists its rotation.
 //!
-//! **Runs.** The single microbot is `bucklebot_microbot::abp::simulate_free` in SI (overdamped,
+//! **Runs.** `bucklebot_experiments::ensembles` (the runs, and the observables beyond the MSD);
+//! this figure chooses the ensembles, analyses them, writes the files and draws the plot. The single microbot is `bucklebot_microbot::abp::simulate_free` in SI (overdamped,
 //! exact angle increments). A bucklebot is `bucklebot_sim::System::bucklebot` with
 //! `BodyParams::from_groups`, on the physical beam [`paper::beam_for_force`] picks for the target
 //! 𝓕 (≈ 40: the 0.191 mm shim, ℓ = 152 mm, λ = 0.296; ≈ 1000: the 0.102 mm shim, ℓ = 297 mm,
@@ -31,23 +32,21 @@
 
 use super::{Comparison, Ctx, Figure, FigureReport};
 use crate::output::{logspace, Result};
-use crate::paper::{self, PhysicalBeam};
+use crate::paper;
 use crate::plot::{self, Axis, LegendPosition, Panel, Series, Style, PALETTE, REFERENCE};
 use bucklebot_analytic::fit::power_law;
-use bucklebot_elastica::{solve_steady, SteadyConfig, SteadyProblem};
-use bucklebot_microbot::abp::{msd_closed_form, simulate_free};
-use bucklebot_microbot::noise::NoiseStream;
-use bucklebot_microbot::observables::{local_exponent, long_time_exponent, msd};
-use bucklebot_microbot::{MicrobotSpec, Pose};
-use bucklebot_sim::driver::{drive, Outcome, Sample, Schedule, StepMode};
-use bucklebot_sim::observables::{bending_angle, center_of_mass, orientation, wrap_angle};
-use bucklebot_sim::release::release_state;
-use bucklebot_sim::{BodyParams, State, Stepper, StepperConfig, System};
+use bucklebot_microbot::abp::msd_closed_form;
+use bucklebot_microbot::observables::{local_exponent, msd};
+use bucklebot_microbot::MicrobotSpec;
+use bucklebot_sim::StepperConfig;
+use bucklebot_experiments::ensembles::{
+    heading_correlation, mean_abs_turn_rate, one_over_e_time, reorientation_fit, simulate, steady_state, window_exponent,
+    Ensemble, Kind, Sampling, Trajectory, LOW_ALIGNMENT, RELEASE_TILT,
+};
 use nalgebra::Vector2;
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use serde_json::json;
-use std::ops::ControlFlow;
 use std::time::Instant;
 
 /// The figure's registry entry.
@@ -62,13 +61,6 @@ pub const FIGURE: Figure = Figure {
 const SEED: u64 = 0x2d00;
 /// Target 𝓕 of the two bucklebot curves.
 const MAIN_FORCES: [f64; 2] = [40.0, 1000.0];
-/// Tilt of the noise-free release that gives the initial steady arch (rad).
-const RELEASE_TILT: f64 = 0.05;
-/// Alignment |e₀ + e₁|/2 below which a sample counts as "not an arch".
-const LOW_ALIGNMENT: f64 = 0.5;
-/// Clamp angle from the chord (rad) beyond which an S-shape is counted.
-const S_SHAPE_ANGLE: f64 = 0.2;
-
 /// Sizes of the computation.
 #[derive(Debug, Clone, Serialize)]
 struct Plan {
@@ -133,56 +125,13 @@ impl Plan {
         }
     }
 
+    fn sampling(&self) -> Sampling {
+        Sampling { dt_s: self.dt_s, sample_every: self.sample_every, burn_in_s: self.burn_in_s }
+    }
+
     fn sample_s(&self) -> f64 {
-        self.dt_s * self.sample_every as f64
+        self.sampling().sample_s()
     }
-}
-
-/// What is simulated.
-#[derive(Debug, Clone)]
-enum Kind {
-    /// A free microbot (SI).
-    Single,
-    /// A bucklebot on a physical beam, from its noise-free steady state.
-    Bucklebot { beam: PhysicalBeam, steady: Box<State>, psi_steady: f64, v_over_vf_steady: f64 },
-}
-
-/// An ensemble of independent noisy runs.
-#[derive(Debug, Clone)]
-struct Ensemble {
-    label: String,
-    role: &'static str,
-    kind: Kind,
-    runs: usize,
-    duration_s: f64,
-    seed: u64,
-}
-
-impl Ensemble {
-    fn force(&self) -> Option<f64> {
-        match &self.kind {
-            Kind::Single => None,
-            Kind::Bucklebot { beam, .. } => Some(beam.groups.force),
-        }
-    }
-}
-
-/// One recorded run.
-#[derive(Debug, Clone, Default, Serialize, Deserialize)]
-struct Trajectory {
-    /// Centre of mass, mm.
-    positions_mm: Vec<Vector2<f64>>,
-    /// Heading φ of the structure (rad).
-    headings: Vec<f64>,
-    /// Samples with |e₀ + e₁|/2 < [`LOW_ALIGNMENT`].
-    low_alignment: usize,
-    /// Of those, the samples with an S-shaped beam (both clamp angles on the same side of the
-    /// chord by more than [`S_SHAPE_ANGLE`]; the arch has them on opposite sides).
-    s_shape: usize,
-    /// Steps whose Newton solve failed and that `Stepper::step` split by the Brownian bridge.
-    fallbacks: usize,
-    /// Steps taken (burn-in included).
-    steps: usize,
 }
 
 /// One row of `msd.csv`.
@@ -240,87 +189,6 @@ struct Curve {
     row: ExponentRow,
 }
 
-/// The noise-free steady state of a bucklebot (𝓕, λ): a release from a small tilt, run for 40
-/// ℓ/V_f; checked against the steady solver's first mode.
-fn steady_state(force: f64, lambda: f64) -> Result<(State, f64, f64)> {
-    let steady = solve_steady(&SteadyProblem::new(force, lambda), &SteadyConfig::default())?;
-    let mut stepper = Stepper::new(System::bucklebot(BodyParams::new(force, lambda)), StepperConfig::default(), None)?;
-    let mut state = release_state(&mut stepper, RELEASE_TILT)?;
-    stepper.advance(&mut state, 40.0 / force, 0.02 / force)?;
-    let psi = bending_angle(&state);
-    if (psi - steady.psi).abs() > 1e-3 {
-        return Err(format!("release at 𝓕 = {force}, λ = {lambda} ended at ψ = {psi}, not the steady {}", steady.psi).into());
-    }
-    state.time = 0.0;
-    Ok((state, steady.psi, steady.v_over_vf))
-}
-
-/// Runs run `run` of `ensemble`.
-fn simulate(ensemble: &Ensemble, run: usize, plan: &Plan, bot: &MicrobotSpec) -> Result<Trajectory> {
-    let samples = (ensemble.duration_s / plan.sample_s()).round() as usize;
-    let steps = samples * plan.sample_every;
-    match &ensemble.kind {
-        Kind::Single => {
-            let mut noise = NoiseStream::new(ensemble.seed, run as u64, 0);
-            let path = simulate_free(Pose::new(0.0, 0.0, 0.0), &bot.abp_params(), plan.dt_s, steps, plan.sample_every, &mut noise)?;
-            Ok(Trajectory {
-                positions_mm: path.iter().map(|(_, p)| p.position * 1e3).collect(),
-                headings: path.iter().map(|(_, p)| p.angle).collect(),
-                low_alignment: 0,
-                s_shape: 0,
-                fallbacks: 0,
-                steps,
-            })
-        }
-        Kind::Bucklebot { beam, steady, .. } => {
-            let g = &beam.groups;
-            let config = StepperConfig::default();
-            let body = BodyParams::from_groups(g);
-            let mut stepper = Stepper::new(System::bucklebot(body), config, Some((ensemble.seed, run as u64)))?;
-            let mut state = (**steady).clone();
-            let dt = plan.dt_s / g.t_overdamped_s;
-            let l_mm = beam.length_m * 1e3;
-            let burn_in = (plan.burn_in_s / plan.dt_s).round() as usize;
-            let mut out = Trajectory::default();
-            let fixed = |count: usize| Schedule::Steps { dt, mode: StepMode::Fixed, max_steps: Some(count), until: None };
-            let burn = drive::<()>(&mut stepper, &mut state, &fixed(burn_in), &mut [])?;
-            if let Outcome::Failed(e) = burn.outcome {
-                return Err(e.into());
-            }
-            let system = System::bucklebot(body);
-            let record = |state: &State, out: &mut Trajectory| {
-                out.positions_mm.push(center_of_mass(state) * l_mm);
-                out.headings.push(orientation(state));
-                let e = state.poses[0].heading() + state.poses[1].heading();
-                if 0.5 * e.norm() < LOW_ALIGNMENT {
-                    out.low_alignment += 1;
-                    let chord = system.collar(1, &state.poses[1]) - system.collar(0, &state.poses[0]);
-                    let phi = chord.y.atan2(chord.x);
-                    let theta = &state.beams[0].theta;
-                    let d0 = wrap_angle(theta[0] - phi);
-                    let d1 = wrap_angle(theta[theta.len() - 1] - phi);
-                    if d0 * d1 > 0.0 && d0.abs().min(d1.abs()) > S_SHAPE_ANGLE {
-                        out.s_shape += 1;
-                    }
-                }
-            };
-            let mut sampler = |seen: &Sample<'_>| {
-                if seen.step % plan.sample_every == 0 {
-                    record(seen.state, &mut out);
-                }
-                ControlFlow::<()>::Continue(())
-            };
-            let run = drive(&mut stepper, &mut state, &fixed(steps), &mut [&mut sampler])?;
-            if let Outcome::Failed(e) = run.outcome {
-                return Err(e.into());
-            }
-            out.steps = burn_in + steps;
-            out.fallbacks = stepper.bridged_steps();
-            Ok(out)
-        }
-    }
-}
-
 /// Lags (in samples) log-spaced over `range` seconds, unique, at most `max_lag`.
 fn lags_in_samples(range: (f64, f64), count: usize, sample_s: f64, max_lag: usize) -> Vec<usize> {
     let mut lags: Vec<usize> = logspace(range.0, range.1, count)
@@ -329,86 +197,6 @@ fn lags_in_samples(range: (f64, f64), count: usize, sample_s: f64, max_lag: usiz
         .collect();
     lags.dedup();
     lags
-}
-
-/// ⟨cos(φ(i + lag) − φ(i))⟩ over all runs and starting samples.
-/// Mean |φ(t + window) − φ(t)| / window over all runs and start times, φ unwrapped (rad/s).
-fn mean_abs_turn_rate(trajectories: &[Trajectory], sample_s: f64, window_s: f64) -> f64 {
-    let lag = ((window_s / sample_s).round() as usize).max(1);
-    let (mut sum, mut count) = (0.0, 0usize);
-    for traj in trajectories {
-        let mut unwrapped = Vec::with_capacity(traj.headings.len());
-        let mut acc = traj.headings.first().copied().unwrap_or(0.0);
-        for (k, h) in traj.headings.iter().enumerate() {
-            if k > 0 {
-                acc += wrap_angle(h - traj.headings[k - 1]);
-            }
-            unwrapped.push(acc);
-        }
-        for w in unwrapped.windows(lag + 1) {
-            sum += (w[lag] - w[0]).abs() / (lag as f64 * sample_s);
-            count += 1;
-        }
-    }
-    if count == 0 {
-        f64::NAN
-    } else {
-        sum / count as f64
-    }
-}
-
-fn heading_correlation(trajectories: &[Trajectory], lag: usize) -> f64 {
-    let (mut sum, mut count) = (0.0, 0usize);
-    for traj in trajectories {
-        let h = &traj.headings;
-        if h.len() > lag {
-            sum += h.iter().zip(&h[lag..]).map(|(a, b)| (b - a).cos()).sum::<f64>();
-            count += h.len() - lag;
-        }
-    }
-    if count == 0 {
-        f64::NAN
-    } else {
-        sum / count as f64
-    }
-}
-
-/// Least-squares slope of ln MSD against ln t over `window` (both ends included).
-fn window_exponent(t: &[f64], m: &[f64], window: (f64, f64)) -> f64 {
-    let keep: Vec<usize> = (0..t.len()).filter(|&i| t[i] <= window.1 * (1.0 + 1e-9)).collect();
-    let tt: Vec<f64> = keep.iter().map(|&i| t[i]).collect();
-    let mm: Vec<f64> = keep.iter().map(|&i| m[i]).collect();
-    long_time_exponent(&tt, &mm, window.0 * (1.0 - 1e-9)).unwrap_or(f64::NAN)
-}
-
-/// The first lag at which the correlation drops below 1/e (log-linear interpolation).
-fn one_over_e_time(t: &[f64], c: &[f64]) -> Option<f64> {
-    let target = (-1.0f64).exp();
-    for i in 1..t.len() {
-        if c[i] < target && c[i - 1] >= target {
-            let (a, b) = (c[i - 1].max(1e-12).ln(), c[i].max(1e-12).ln());
-            let f = (target.ln() - a) / (b - a);
-            return Some(t[i - 1] + f * (t[i] - t[i - 1]));
-        }
-    }
-    None
-}
-
-/// τ from a one-parameter fit C(t) = e^{−t/τ} (least squares of ln C through the origin) over the
-/// lags where C > 0.05.
-fn reorientation_fit(t: &[f64], c: &[f64]) -> f64 {
-    let (mut stt, mut stl) = (0.0, 0.0);
-    for (&ti, &ci) in t.iter().zip(c) {
-        if ci > 0.05 && ci.is_finite() {
-            stt += ti * ti;
-            stl += ti * ci.min(1.0).ln();
-        }
-    }
-    if stl < 0.0 {
-        -stt / stl
-    } else {
-        f64::INFINITY
-    }
 }
 
 fn analyse(ensemble: &Ensemble, trajectories: &[Trajectory], plan: &Plan, bot: &MicrobotSpec) -> Result<Curve> {
@@ -533,7 +321,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     let sim_start = Instant::now();
     let results: Vec<((usize, usize), Trajectory)> = ctx.runs("fig2d runs", &tasks, |&(k, r), progress| {
         let traj =
-            simulate(&ensembles[k], r, &plan, &bot).map_err(|e| format!("{} run {r}: {e}", ensembles[k].label))?;
+            simulate(&ensembles[k], r, &plan.sampling(), &bot).map_err(|e| format!("{} run {r}: {e}", ensembles[k].label))?;
         progress.inc(1);
         Ok(((k, r), traj))
     })?;
