@@ -292,3 +292,56 @@ pub fn reorientation_fit(t: &[f64], c: &[f64]) -> f64 {
         f64::INFINITY
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A trajectory turning at a steady rate `omega` (rad/s), sampled every `sample_s`.
+    fn turning(omega: f64, sample_s: f64, samples: usize) -> Trajectory {
+        Trajectory {
+            headings: (0..samples).map(|k| wrap_angle(omega * k as f64 * sample_s)).collect(),
+            ..Trajectory::default()
+        }
+    }
+
+    #[test]
+    fn a_steady_turn_gives_its_rate_and_a_cosine_correlation() {
+        let (omega, sample_s) = (0.7, 0.01);
+        // 3000 samples turn by 21 rad: the headings wrap several times, the unwrapped rate does not.
+        let runs = [turning(omega, sample_s, 3000), turning(-omega, sample_s, 3000)];
+        let rate = mean_abs_turn_rate(&runs, sample_s, 1.0);
+        assert!((rate - omega).abs() < 1e-9, "rate {rate}");
+        for lag in [1, 10, 250] {
+            let c = heading_correlation(&runs, lag);
+            let exact = (omega * lag as f64 * sample_s).cos();
+            assert!((c - exact).abs() < 1e-9, "lag {lag}: {c} against {exact}");
+        }
+        // Too short a trajectory for the lag: no estimate.
+        assert!(heading_correlation(&runs, 3000).is_nan());
+        assert!(mean_abs_turn_rate(&runs, sample_s, 100.0).is_nan());
+    }
+
+    #[test]
+    fn reorientation_times_of_an_exponential_are_exact() {
+        let tau = 1.3;
+        let t: Vec<f64> = (1..=40).map(|k| 0.1 * k as f64).collect();
+        let c: Vec<f64> = t.iter().map(|x| (-x / tau).exp()).collect();
+        let crossing = one_over_e_time(&t, &c).unwrap_or(f64::NAN);
+        assert!((crossing - tau).abs() < 1e-12, "1/e time {crossing}");
+        let fit = reorientation_fit(&t, &c);
+        assert!((fit - tau).abs() < 1e-12, "fitted τ {fit}");
+        // A correlation that never decays has no crossing and an infinite fitted time.
+        let flat = vec![1.0; t.len()];
+        assert!(one_over_e_time(&t, &flat).is_none());
+        assert!(reorientation_fit(&t, &flat).is_infinite());
+    }
+
+    #[test]
+    fn the_windowed_exponent_of_a_power_law_is_its_power() {
+        let t: Vec<f64> = (1..=60).map(|k| 0.5 * k as f64).collect();
+        let m: Vec<f64> = t.iter().map(|x| 3.0 * x.powf(1.7)).collect();
+        let b = window_exponent(&t, &m, (5.0, 20.0));
+        assert!((b - 1.7).abs() < 1e-12, "exponent {b}");
+    }
+}
