@@ -162,7 +162,19 @@ fn crush(width: f64, force: f64, seeds: std::ops::Range<u64>, start_x: f64, min_
         let dt = 0.01 / force;
         let mut front = f64::NEG_INFINITY;
         for k in 0..1500 {
-            stepper.step(&mut state, dt).unwrap_or_else(|e| panic!("{case}, step {k}: {e}"));
+            stepper.step(&mut state, dt).unwrap_or_else(|e| {
+                // How hard the steps before this one were: the splits (each a failed attempt
+                // redone as two halves) and the iterations of the accepted solves.
+                let counts = stepper.iteration_counts();
+                let solves: u64 = counts.iter().sum();
+                let iterations: u64 = counts.iter().enumerate().map(|(i, c)| i as u64 * c).sum();
+                panic!(
+                    "{case}, step {k}: {e} (before it: {} splits over {k} steps, {solves} accepted solves, \
+                     {:.1} Newton iterations per solve)",
+                    stepper.bridged_steps(),
+                    iterations as f64 / solves.max(1) as f64
+                )
+            });
             check(&stepper, &state, &walls).unwrap_or_else(|e| panic!("{case}, step {k}: {e}"));
             for p in &state.poses {
                 let inside_box = p.position.x > -box_depth && p.position.y.abs() < half_box;
