@@ -234,31 +234,24 @@ fn summarize(set: Set, rows: &[&LaunchRow]) -> Option<Summary> {
     })
 }
 
-fn run(ctx: &Ctx) -> Result<FigureReport> {
-    let plan = Plan::new(ctx.quick);
-    let config = EncounterConfig { max_contact: plan.max_contact, ..EncounterConfig::default() };
+/// The launches of the figure and the beams they were made on.
+struct Launches {
+    /// Every beam with its structure: the residence forces first (in `plan.forces`' order), then
+    /// the sweep force's bucklebot and single microbot.
+    beams: Vec<(PhysicalBeam, Structure)>,
+    /// The beam of the β sweep and of the single microbot.
+    sweep_beam: PhysicalBeam,
+    /// 𝓕 of the residence beams (the first `plan.forces.len()` of `beams`).
+    residence_forces: Vec<f64>,
+    results: Vec<WallEncounter>,
+    rows: Vec<LaunchRow>,
+    setup_s: f64,
+    simulation_s: f64,
+}
 
-    // Beams and launchers: the force grid, the sweep force (bucklebot and single microbot).
-    let setup_start = Instant::now();
-    let mut beams: Vec<(PhysicalBeam, Structure)> = Vec::new();
-    for &f in &plan.forces {
-        beams.push((paper::beam_for_force(f)?, Structure::Bucklebot));
-    }
-    let sweep_beam = paper::beam_for_force(SWEEP_FORCE)?;
-    let sweep = beams.len();
-    beams.push((sweep_beam, Structure::Bucklebot));
-    let single = beams.len();
-    beams.push((sweep_beam, Structure::Single));
-    let launchers: Vec<Launcher> = beams
-        .par_iter()
-        .map(|(beam, structure)| {
-            Launcher::new(*structure, BodyParams::from_groups(&beam.groups), config)
-                .map_err(|e| format!("launcher at 𝓕 = {:.1}: {e}", beam.groups.force).into())
-        })
-        .collect::<Result<Vec<_>>>()?;
-    let setup_s = setup_start.elapsed().as_secs_f64();
-
-    // Every launch, one parallel job (run numbers fixed by the order here, not by threads).
+/// Every launch to run, in the order that fixes its run number: the residence set at each
+/// force and α, the β sweep, the single microbot.
+fn tasks(plan: &Plan, sweep: usize, single: usize) -> Vec<Task> {
     let mut tasks = Vec::new();
     for k in 0..plan.forces.len() {
         for &(alpha, label) in &fig3b_model::ALPHAS {
@@ -299,6 +292,61 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     for (k, t) in tasks.iter_mut().enumerate() {
         t.run = k as u64;
     }
+    tasks
+}
+
+/// The row of `launches.csv` of launch `t`, made on `beam`.
+fn launch_row(t: &Task, beam: &PhysicalBeam, e: &WallEncounter) -> LaunchRow {
+    LaunchRow {
+        set: t.set,
+        force: beam.groups.force,
+        lambda: beam.groups.lambda,
+        length_mm: beam.length_m * 1e3,
+        travel_time_s: beam.travel_time_s,
+        alpha: t.alpha,
+        alpha_label: t.alpha_label.clone(),
+        run: t.run,
+        outcome: e.outcome,
+        first_contact_l_over_vf: e.first_contact,
+        residence_l_over_vf: e.residence_time,
+        residence_s: e.residence_time.map(|r| r * beam.travel_time_s),
+        beta: e.beta,
+        following_l_over_vf: e.following_time,
+        follow_distance: e.follow_distance,
+        min_bending_angle: e.min_bending_angle,
+        final_bending_angle: e.final_bending_angle,
+        duration_l_over_vf: e.duration,
+        steps: e.steps,
+        bridged_steps: e.bridged_steps,
+        contact_rejections: e.contact_rejections,
+        failure: e.failure.clone(),
+    }
+}
+
+/// Beams and launchers (the force grid, the sweep force's bucklebot and single microbot), every
+/// launch as one parallel job, and `launches.csv`.
+fn launch(ctx: &Ctx, plan: &Plan, config: EncounterConfig) -> Result<Launches> {
+    let setup_start = Instant::now();
+    let mut beams: Vec<(PhysicalBeam, Structure)> = Vec::new();
+    for &f in &plan.forces {
+        beams.push((paper::beam_for_force(f)?, Structure::Bucklebot));
+    }
+    let sweep_beam = paper::beam_for_force(SWEEP_FORCE)?;
+    let sweep = beams.len();
+    beams.push((sweep_beam, Structure::Bucklebot));
+    let single = beams.len();
+    beams.push((sweep_beam, Structure::Single));
+    let launchers: Vec<Launcher> = beams
+        .par_iter()
+        .map(|(beam, structure)| {
+            Launcher::new(*structure, BodyParams::from_groups(&beam.groups), config)
+                .map_err(|e| format!("launcher at 𝓕 = {:.1}: {e}", beam.groups.force).into())
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let setup_s = setup_start.elapsed().as_secs_f64();
+
+    // Every launch, one parallel job (run numbers fixed by the order here, not by threads).
+    let tasks = tasks(plan, sweep, single);
     let sim_start = Instant::now();
     let results: Vec<WallEncounter> = ctx.runs("fig3ab launches", &tasks, |t, progress| {
         let e = launchers[t.launcher]
@@ -309,48 +357,35 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     })?;
     let simulation_s = sim_start.elapsed().as_secs_f64();
 
-    let rows: Vec<LaunchRow> = tasks
-        .iter()
-        .zip(&results)
-        .map(|(t, e)| {
-            let beam = &beams[t.launcher].0;
-            LaunchRow {
-                set: t.set,
-                force: beam.groups.force,
-                lambda: beam.groups.lambda,
-                length_mm: beam.length_m * 1e3,
-                travel_time_s: beam.travel_time_s,
-                alpha: t.alpha,
-                alpha_label: t.alpha_label.clone(),
-                run: t.run,
-                outcome: e.outcome,
-                first_contact_l_over_vf: e.first_contact,
-                residence_l_over_vf: e.residence_time,
-                residence_s: e.residence_time.map(|r| r * beam.travel_time_s),
-                beta: e.beta,
-                following_l_over_vf: e.following_time,
-                follow_distance: e.follow_distance,
-                min_bending_angle: e.min_bending_angle,
-                final_bending_angle: e.final_bending_angle,
-                duration_l_over_vf: e.duration,
-                steps: e.steps,
-                bridged_steps: e.bridged_steps,
-                contact_rejections: e.contact_rejections,
-                failure: e.failure.clone(),
-            }
-        })
-        .collect();
+    let rows: Vec<LaunchRow> =
+        tasks.iter().zip(&results).map(|(t, e)| launch_row(t, &beams[t.launcher].0, e)).collect();
     ctx.out.write_csv("launches.csv", &rows)?;
+    let residence_forces = beams.iter().take(plan.forces.len()).map(|(b, _)| b.groups.force).collect();
+    Ok(Launches { beams, sweep_beam, residence_forces, results, rows, setup_s, simulation_s })
+}
 
-    // Summaries per (𝓕, α) and per sweep α.
+/// The summaries of the launches, and `residence.csv` and `reflection.csv`.
+struct Summaries {
+    /// Per (𝓕, α) of the residence set.
+    residence: Vec<Summary>,
+    /// Per α of the β set.
+    reflection: Vec<Summary>,
+    /// The single microbot.
+    single: Option<Summary>,
+    /// The set β versus α is taken from: the sweep, or in quick mode the residence launches.
+    beta_set: Set,
+}
+
+/// Summaries per (𝓕, α) and per sweep α.
+fn summaries(ctx: &Ctx, plan: &Plan, launches: &Launches) -> Result<Summaries> {
+    let rows = &launches.rows;
     let group = |set: Set, pred: &dyn Fn(&LaunchRow) -> bool| -> Option<Summary> {
         let g: Vec<&LaunchRow> = rows.iter().filter(|r| r.set == set && pred(r)).collect();
         summarize(set, &g)
     };
     let mut residence = Vec::new();
-    for beam in beams.iter().take(plan.forces.len()) {
+    for &f in &launches.residence_forces {
         for &(_, label) in &fig3b_model::ALPHAS {
-            let f = beam.0.groups.force;
             if let Some(s) =
                 group(Set::Residence, &|r| r.force.to_bits() == f.to_bits() && r.alpha_label == label)
             {
@@ -367,14 +402,16 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     };
     let reflection: Vec<Summary> =
         beta_alphas.iter().filter_map(|label| group(beta_set, &|r| &r.alpha_label == label)).collect();
-    let single_summary = group(Set::Single, &|_| true);
+    let single = group(Set::Single, &|_| true);
     let mut reflection_out = reflection.clone();
-    reflection_out.extend(single_summary.clone());
+    reflection_out.extend(single.clone());
     ctx.out.write_csv("reflection.csv", &reflection_out)?;
+    Ok(Summaries { residence, reflection, single, beta_set })
+}
 
-    // Tail-model lines on the same physical beams.
+/// Tail-model lines on the same physical beams (`tail_model.csv`), and the time they took.
+fn tail_model(ctx: &Ctx, plan: &Plan, opts: &bucklebot_sim::tail::TailOptions) -> Result<(Vec<ModelRow>, f64)> {
     let model_start = Instant::now();
-    let opts = fig3b_model::options(ctx.quick);
     let mut model_forces: Vec<f64> = plan.model_forces.iter().chain(&plan.forces).copied().collect();
     model_forces.sort_by(f64::total_cmp);
     model_forces.dedup_by(|a, b| (*a / *b - 1.0).abs() < 1e-9);
@@ -387,7 +424,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         .par_iter()
         .map(|((alpha, label), beam)| -> Result<ModelRow> {
             let g = &beam.groups;
-            let t = time_to_pi(g.force, g.lambda, *alpha, fig3b_model::TOLERANCE, &opts)?;
+            let t = time_to_pi(g.force, g.lambda, *alpha, fig3b_model::TOLERANCE, opts)?;
             Ok(ModelRow {
                 alpha: *alpha,
                 alpha_label: label,
@@ -400,24 +437,54 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         })
         .collect::<Result<Vec<_>>>()?;
     ctx.out.write_csv("tail_model.csv", &model)?;
-    let model_s = model_start.elapsed().as_secs_f64();
+    Ok((model, model_start.elapsed().as_secs_f64()))
+}
 
+/// The β of every residence launch at `force` that left.
+fn residence_betas(rows: &[LaunchRow], force: f64) -> Vec<f64> {
+    rows.iter()
+        .filter(|r| r.set == Set::Residence && r.outcome == WallOutcome::Left && r.force.to_bits() == force.to_bits())
+        .filter_map(|r| r.beta)
+        .collect()
+}
+
+/// The numbers of the figure's results and comparison.
+struct Analysis {
+    /// Forces where at least 75 % of the departures (all α) lie within π/2 ± π/6.
+    snap_forces: Vec<f64>,
+    /// The fits τ_r ∝ 𝓕^b per α.
+    exponents: Vec<serde_json::Value>,
+    /// Forces ordered τ(π/6) > τ(π/3) > τ(4π/9), of those compared.
+    ordered: usize,
+    compared: usize,
+    /// Simulated τ_r over the tail model's time (seconds), per (𝓕, α).
+    ratios: Vec<f64>,
+    ratio_median: f64,
+    beta_by_force: Vec<serde_json::Value>,
+    /// β of the β set's launches that left, their mean and sd.
+    left_betas: Vec<f64>,
+    beta_mean: f64,
+    beta_sd: f64,
+    /// Departures within π/2 ± π/6 over the whole (𝓕, α) grid.
+    near_fraction: f64,
+    outcome_totals: serde_json::Value,
+}
+
+/// b of the fit τ_r ∝ 𝓕^b in seconds at α `label` (NaN without a fit).
+fn exponent_of(exponents: &[serde_json::Value], label: &str) -> f64 {
+    exponents.iter().find(|e| e["alpha"] == label).and_then(|e| e["seconds"].as_f64()).unwrap_or(f64::NAN)
+}
+
+fn analyse(launches: &Launches, summaries: &Summaries, model: &[ModelRow]) -> Analysis {
+    let (rows, residence) = (&launches.rows, &summaries.residence);
     // Fits τ_r ∝ 𝓕^b per α (means of the launches that left, points with ≥ 2 of them).
     // The snap regime: forces where at least 75 % of the departures (all α) lie within π/2 ± π/6.
-    let snap_forces: Vec<f64> = beams
+    let snap_forces: Vec<f64> = launches
+        .residence_forces
         .iter()
-        .take(plan.forces.len())
-        .map(|(b, _)| b.groups.force)
+        .copied()
         .filter(|&f| {
-            let betas: Vec<f64> = rows
-                .iter()
-                .filter(|r| {
-                    r.set == Set::Residence
-                        && r.outcome == WallOutcome::Left
-                        && r.force.to_bits() == f.to_bits()
-                })
-                .filter_map(|r| r.beta)
-                .collect();
+            let betas = residence_betas(rows, f);
             let near = betas.iter().filter(|b| (*b - FRAC_PI_2).abs() <= PI / 6.0).count();
             !betas.is_empty() && near as f64 >= 0.75 * betas.len() as f64
         })
@@ -442,14 +509,10 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
                     "snap_points": n_snap, "snap_seconds": b_snap, "snap_l_over_vf": b_snap_u })
         })
         .collect();
-    let exponent = |l: &str| -> f64 {
-        exponents.iter().find(|e| e["alpha"] == l).and_then(|e| e["seconds"].as_f64()).unwrap_or(f64::NAN)
-    };
 
     // Ordering τ(π/6) > τ(π/3) > τ(4π/9) at each force.
     let (mut ordered, mut compared) = (0usize, 0usize);
-    for beam in beams.iter().take(plan.forces.len()) {
-        let f = beam.0.groups.force;
+    for &f in &launches.residence_forces {
         let t: Vec<f64> = fig3b_model::ALPHAS
             .iter()
             .map(|&(_, l)| {
@@ -469,7 +532,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
 
     // Simulation over tail model (seconds), on the same beams (the model grid holds the forces).
     let mut ratios = Vec::new();
-    for s in &residence {
+    for s in residence {
         let m =
             model.iter().find(|m| m.alpha_label == s.alpha_label && m.force.to_bits() == s.force.to_bits());
         if let Some(t) = m.and_then(|m| m.time_s) {
@@ -482,16 +545,11 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
 
     // β by force over the residence launches (all three α): mean, spread and the fraction of
     // departures within π/2 ± π/6.
-    let beta_by_force: Vec<serde_json::Value> = beams
+    let beta_by_force: Vec<serde_json::Value> = launches
+        .residence_forces
         .iter()
-        .take(plan.forces.len())
-        .map(|(b, _)| {
-            let f = b.groups.force;
-            let betas: Vec<f64> = rows
-                .iter()
-                .filter(|r| r.set == Set::Residence && r.outcome == WallOutcome::Left && r.force.to_bits() == f.to_bits())
-                .filter_map(|r| r.beta)
-                .collect();
+        .map(|&f| {
+            let betas = residence_betas(rows, f);
             let (m, sd) = mean_sd(&betas);
             let near = betas.iter().filter(|b| (*b - FRAC_PI_2).abs() <= PI / 6.0).count();
             json!({ "force": f, "launches": betas.len(), "beta_mean": m, "beta_sd": sd,
@@ -500,11 +558,17 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         .collect();
     let left_betas: Vec<f64> = rows
         .iter()
-        .filter(|r| r.set == beta_set && r.outcome == WallOutcome::Left)
+        .filter(|r| r.set == summaries.beta_set && r.outcome == WallOutcome::Left)
         .filter_map(|r| r.beta)
         .collect();
     let (beta_mean, beta_sd) = mean_sd(&left_betas);
-    let count = |o: WallOutcome, set: Set| rows.iter().filter(|r| r.set == set && r.outcome == o).count();
+    let near_all: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.set == Set::Residence && r.outcome == WallOutcome::Left)
+        .filter_map(|r| r.beta)
+        .collect();
+    let near_fraction = near_all.iter().filter(|b| (*b - FRAC_PI_2).abs() <= PI / 6.0).count() as f64
+        / near_all.len().max(1) as f64;
     let bucklebot_rows: Vec<&LaunchRow> = rows.iter().filter(|r| r.set != Set::Single).collect();
     let outcome_totals = json!({
         "launches": bucklebot_rows.len(),
@@ -514,8 +578,29 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         "failed": bucklebot_rows.iter().filter(|r| r.outcome == WallOutcome::Failed).count(),
         "missed": bucklebot_rows.iter().filter(|r| r.outcome == WallOutcome::Missed).count(),
     });
+    Analysis {
+        snap_forces,
+        exponents,
+        ordered,
+        compared,
+        ratios,
+        ratio_median,
+        beta_by_force,
+        left_betas,
+        beta_mean,
+        beta_sd,
+        near_fraction,
+        outcome_totals,
+    }
+}
 
-    // Plots.
+fn force_axis() -> Axis {
+    Axis::log("𝓕 = Fℓ²/B", FORCE_RANGE.0 * 0.7, FORCE_RANGE.1 * 1.4)
+}
+
+/// The two residence panels: τ_r in seconds (with the paper's √𝓕 law) and in ℓ/V_f, each with
+/// the tail model's lines.
+fn residence_panels(residence: &[Summary], model: &[ModelRow]) -> Vec<Panel> {
     let series_of = |label: &str, unit: fn(&Summary) -> f64, sd: fn(&Summary) -> f64, color| -> Vec<Series> {
         let pts: Vec<&Summary> = residence.iter().filter(|s| s.alpha_label == label).collect();
         let mut out = vec![Series::new(
@@ -559,7 +644,6 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             (0.1, 100.0)
         }
     };
-    let force_axis = || Axis::log("𝓕 = Fℓ²/B", FORCE_RANGE.0 * 0.7, FORCE_RANGE.1 * 1.4);
     let mut panels = Vec::new();
     for (title, unit, sd, munit, y_label) in [
         (
@@ -607,6 +691,11 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             legend: LegendPosition::UpperLeft,
         });
     }
+    panels
+}
+
+/// β of every launch that left versus 𝓕, and the reflection inset β versus α.
+fn beta_panels(rows: &[LaunchRow], reflection: &[Summary], sweep_beam: &PhysicalBeam) -> (Panel, Panel) {
     let mut scatter = Vec::new();
     for (i, &(_, l)) in fig3b_model::ALPHAS.iter().enumerate() {
         scatter.push(Series::new(
@@ -638,7 +727,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         Style::Points,
         PALETTE[0],
     )];
-    for s in &reflection {
+    for s in reflection {
         if s.beta_sd.is_finite() {
             let (a, m, d) = (s.alpha.to_degrees(), s.beta_mean.to_degrees(), s.beta_sd.to_degrees());
             beta_series.push(Series {
@@ -661,18 +750,22 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         Style::Dashed,
         PALETTE[3],
     ));
-    panels.push(Panel {
+    let inset = Panel {
         title: "(b, inset) reflection angle".into(),
         x: Axis::linear("α (°)", 0.0, 95.0),
         y: Axis::linear("β (°)", 0.0, 180.0),
         series: beta_series,
         legend: LegendPosition::LowerRight,
-    });
-    panels.push(beta_force_panel);
-    let svg = plot::line_panels(&panels, (2200, 520))?;
-    ctx.out.write_svg("plot.svg", &svg)?;
+    };
+    (inset, beta_force_panel)
+}
 
-    // Comparison with the paper.
+/// The comparison with the paper.
+fn comparison(plan: &Plan, launches: &Launches, summaries: &Summaries, analysis: &Analysis) -> Vec<Comparison> {
+    let (rows, residence) = (&launches.rows, &summaries.residence);
+    let Analysis { snap_forces, exponents, ordered, compared, ratios, ratio_median, beta_by_force, left_betas, beta_mean, beta_sd, near_fraction, .. } = analysis;
+    let (ordered, compared, ratio_median, beta_mean, beta_sd, near_fraction) =
+        (*ordered, *compared, *ratio_median, *beta_mean, *beta_sd, *near_fraction);
     let mut comparison = Vec::new();
     let censored_note = |label: &str| -> String {
         let stuck: usize = residence.iter().filter(|s| s.alpha_label == label).map(|s| s.stuck).sum();
@@ -680,7 +773,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         format!("{stuck} of {total} launches at this α were still at the wall after {} ℓ/V_f (censored, not in the means)", plan.max_contact)
     };
     for &(_, label) in &fig3b_model::ALPHAS {
-        let b = exponent(label);
+        let b = exponent_of(exponents, label);
         let entry = exponents.iter().find(|e| e["alpha"] == label);
         let get = |k: &str| entry.and_then(|e| e[k].as_f64()).unwrap_or(f64::NAN);
         let (b_u, b_snap, b_snap_u) = (get("l_over_vf"), get("snap_seconds"), get("snap_l_over_vf"));
@@ -702,7 +795,8 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             ),
         ));
     }
-    let sweep_range: Vec<String> = reflection
+    let sweep_range: Vec<String> = summaries
+        .reflection
         .iter()
         .map(|s| {
             format!("{}: {:.0}° ± {:.0}°", s.alpha_label, s.beta_mean.to_degrees(), s.beta_sd.to_degrees())
@@ -741,13 +835,6 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             )
         })
         .collect();
-    let near_all: Vec<f64> = rows
-        .iter()
-        .filter(|r| r.set == Set::Residence && r.outcome == WallOutcome::Left)
-        .filter_map(|r| r.beta)
-        .collect();
-    let near_fraction = near_all.iter().filter(|b| (*b - FRAC_PI_2).abs() <= PI / 6.0).count() as f64
-        / near_all.len().max(1) as f64;
     comparison.push(Comparison::new(
         "fraction of departures within π/2 ± π/6 over the whole (𝓕, α) grid",
         "β ≈ π/2 for all α",
@@ -781,31 +868,57 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             ratios.len()
         ),
     ));
-    if let Some(s) = &single_summary {
-        let bucklebot_following: Vec<f64> = rows
-            .iter()
-            .filter(|r| r.set == beta_set && r.outcome == WallOutcome::Left && r.alpha_label == s.alpha_label)
-            .map(|r| r.following_l_over_vf)
-            .collect();
-        let single_following: Vec<f64> =
-            rows.iter().filter(|r| r.set == Set::Single).map(|r| r.following_l_over_vf).collect();
-        let sf = mean_sd(&single_following).0;
-        comparison.push(Comparison::new(
-            "single microbot: mean following time at α = π/3 (ℓ/V_f)",
-            "single microbots do not follow walls; they stay trapped",
-            None,
-            sf,
-            format!(
-                "the bucklebot at the same α and microbot follows for {:.2} ℓ/V_f on average; the single \
-                 microbot's launches ended {} left, {} stuck (pinned facing the wall), {} failed",
-                mean_sd(&bucklebot_following).0,
-                s.left,
-                s.stuck,
-                s.failed
-            ),
-        ));
-    }
+    comparison.extend(single_comparison(rows, summaries));
+    comparison
+}
 
+/// The single microbot against the bucklebot at the same α and microbot (`None` without it).
+fn single_comparison(rows: &[LaunchRow], summaries: &Summaries) -> Option<Comparison> {
+    let s = summaries.single.as_ref()?;
+    let bucklebot_following: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.set == summaries.beta_set && r.outcome == WallOutcome::Left && r.alpha_label == s.alpha_label)
+        .map(|r| r.following_l_over_vf)
+        .collect();
+    let single_following: Vec<f64> =
+        rows.iter().filter(|r| r.set == Set::Single).map(|r| r.following_l_over_vf).collect();
+    let sf = mean_sd(&single_following).0;
+    Some(Comparison::new(
+        "single microbot: mean following time at α = π/3 (ℓ/V_f)",
+        "single microbots do not follow walls; they stay trapped",
+        None,
+        sf,
+        format!(
+            "the bucklebot at the same α and microbot follows for {:.2} ℓ/V_f on average; the single \
+             microbot's launches ended {} left, {} stuck (pinned facing the wall), {} failed",
+            mean_sd(&bucklebot_following).0,
+            s.left,
+            s.stuck,
+            s.failed
+        ),
+    ))
+}
+
+fn run(ctx: &Ctx) -> Result<FigureReport> {
+    let plan = Plan::new(ctx.quick);
+    let config = EncounterConfig { max_contact: plan.max_contact, ..EncounterConfig::default() };
+    let launches = launch(ctx, &plan, config)?;
+    let summaries = summaries(ctx, &plan, &launches)?;
+    let opts = fig3b_model::options(ctx.quick);
+    let (model, model_s) = tail_model(ctx, &plan, &opts)?;
+    let analysis = analyse(&launches, &summaries, &model);
+
+    // Plots.
+    let mut panels = residence_panels(&summaries.residence, &model);
+    let (inset, beta_force_panel) = beta_panels(&launches.rows, &summaries.reflection, &launches.sweep_beam);
+    panels.push(inset);
+    panels.push(beta_force_panel);
+    let svg = plot::line_panels(&panels, (2200, 520))?;
+    ctx.out.write_svg("plot.svg", &svg)?;
+
+    let comparison = comparison(&plan, &launches, &summaries, &analysis);
+    let (rows, beams, results) = (&launches.rows, &launches.beams, &launches.results);
+    let count = |o: WallOutcome, set: Set| rows.iter().filter(|r| r.set == set && r.outcome == o).count();
     Ok(FigureReport {
         parameters: json!({
             "plan": plan,
@@ -830,28 +943,28 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             "build_profile": if cfg!(debug_assertions) { "debug" } else { "release" },
         }),
         results: json!({
-            "exponents": exponents,
-            "snap_regime_forces": snap_forces,
-            "beta_mean": beta_mean,
-            "beta_sd": beta_sd,
-            "beta_by_force": beta_by_force,
-            "beta_fraction_within_30_deg_of_normal": near_fraction,
-            "beta_launches": left_betas.len(),
-            "ordered_forces": ordered,
-            "compared_forces": compared,
-            "model_ratio_median": ratio_median,
-            "outcomes": outcome_totals,
+            "exponents": analysis.exponents,
+            "snap_regime_forces": analysis.snap_forces,
+            "beta_mean": analysis.beta_mean,
+            "beta_sd": analysis.beta_sd,
+            "beta_by_force": analysis.beta_by_force,
+            "beta_fraction_within_30_deg_of_normal": analysis.near_fraction,
+            "beta_launches": analysis.left_betas.len(),
+            "ordered_forces": analysis.ordered,
+            "compared_forces": analysis.compared,
+            "model_ratio_median": analysis.ratio_median,
+            "outcomes": analysis.outcome_totals,
             "single_outcomes": {
                 "left": count(WallOutcome::Left, Set::Single),
                 "stuck": count(WallOutcome::Stuck, Set::Single),
                 "failed": count(WallOutcome::Failed, Set::Single),
             },
-            "residence": residence,
-            "reflection": reflection,
-            "single": single_summary,
+            "residence": summaries.residence,
+            "reflection": summaries.reflection,
+            "single": summaries.single,
             "steps": rows.iter().map(|r| r.steps).sum::<usize>(),
-            "setup_time_s": setup_s,
-            "simulation_time_s": simulation_s,
+            "setup_time_s": launches.setup_s,
+            "simulation_time_s": launches.simulation_s,
             "tail_model_time_s": model_s,
         }),
         comparison,
