@@ -266,12 +266,9 @@ fn analyse(ensemble: &Ensemble, trajectories: &[Trajectory], plan: &Plan, bot: &
     Ok(Curve { t, points, exponents, correlation, row })
 }
 
-fn run(ctx: &Ctx) -> Result<FigureReport> {
-    let bot = paper::microbot();
-    let tau = 1.0 / bot.rot_diffusion_per_s;
-    let plan = Plan::new(ctx.quick, tau);
-
-    // The ensembles: single microbot, the two main bucklebots, the inset.
+/// The ensembles: the single microbot, the two main bucklebots, the inset; and the time their
+/// setup took (the bucklebots' steady states).
+fn ensembles(plan: &Plan) -> Result<(Vec<Ensemble>, f64)> {
     let setup_start = Instant::now();
     let mut ensembles = vec![Ensemble {
         label: "single microbot".into(),
@@ -310,7 +307,18 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     }
     let setup_s = setup_start.elapsed().as_secs_f64();
 
-    // All runs of all ensembles as one parallel job, longest first.
+    Ok((ensembles, setup_s))
+}
+
+/// The trajectories of every ensemble's runs, in run order, and what it cost.
+struct Runs {
+    by_ensemble: Vec<Vec<(usize, Trajectory)>>,
+    bucklebot_steps: usize,
+    simulation_s: f64,
+}
+
+/// All runs of all ensembles as one parallel job, longest first.
+fn simulate_all(ctx: &Ctx, ensembles: &[Ensemble], plan: &Plan, bot: &MicrobotSpec) -> Result<Runs> {
     let mut tasks: Vec<(usize, usize)> =
         ensembles.iter().enumerate().flat_map(|(k, e)| (0..e.runs).map(move |r| (k, r))).collect();
     let cost = |k: usize| match ensembles[k].kind {
@@ -321,7 +329,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     let sim_start = Instant::now();
     let results: Vec<((usize, usize), Trajectory)> = ctx.runs("fig2d runs", &tasks, |&(k, r), progress| {
         let traj =
-            simulate(&ensembles[k], r, &plan.sampling(), &bot).map_err(|e| format!("{} run {r}: {e}", ensembles[k].label))?;
+            simulate(&ensembles[k], r, &plan.sampling(), bot).map_err(|e| format!("{} run {r}: {e}", ensembles[k].label))?;
         progress.inc(1);
         Ok(((k, r), traj))
     })?;
@@ -332,20 +340,31 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     }
     let bucklebot_steps: usize = by_ensemble
         .iter()
-        .zip(&ensembles)
+        .zip(ensembles)
         .filter(|(_, e)| matches!(e.kind, Kind::Bucklebot { .. }))
         .flat_map(|(runs, _)| runs.iter().map(|(_, t)| t.steps))
         .sum();
 
-    // Analysis.
+    Ok(Runs { by_ensemble, bucklebot_steps, simulation_s })
+}
+
+/// Every ensemble analysed (in the ensembles' order), `msd.csv` and `exponents.csv`; the
+/// exponent rows and the time the analysis took.
+fn analyse_all(
+    ctx: &Ctx,
+    ensembles: &[Ensemble],
+    runs: &mut Runs,
+    plan: &Plan,
+    bot: &MicrobotSpec,
+) -> Result<(Vec<Curve>, Vec<ExponentRow>, f64)> {
     let analysis_start = Instant::now();
     let curves = ensembles
         .par_iter()
-        .zip(by_ensemble.par_iter_mut())
+        .zip(runs.by_ensemble.par_iter_mut())
         .map(|(e, runs)| {
             runs.sort_by_key(|(r, _)| *r);
             let trajectories: Vec<Trajectory> = runs.drain(..).map(|(_, t)| t).collect();
-            analyse(e, &trajectories, &plan, &bot)
+            analyse(e, &trajectories, plan, bot)
         })
         .collect::<Result<Vec<_>>>()?;
     let analysis_s = analysis_start.elapsed().as_secs_f64();
@@ -377,8 +396,24 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     let rows: Vec<ExponentRow> = curves.iter().map(|c| c.row.clone()).collect();
     ctx.out.write_csv("exponents.csv", &rows)?;
 
-    // The single microbot against its closed form and the paper's numbers.
-    let single = &curves[0];
+    Ok((curves, rows, analysis_s))
+}
+
+/// The single microbot against its closed form: its exponents over the paper's window τ–10τ
+/// (simulated and closed form) and over the whole range, and how far its MSD is from the closed
+/// form (relative, at most and up to τ; in standard errors beyond τ).
+struct SingleCheck {
+    closed: Vec<f64>,
+    window: (f64, f64),
+    exponent_paper_window: f64,
+    closed_exponent_paper_window: f64,
+    max_rel_error: f64,
+    short_rel: f64,
+    long_sigma: f64,
+    whole_range_fit: f64,
+}
+
+fn single_check(single: &Curve, bot: &MicrobotSpec, tau: f64) -> SingleCheck {
     let closed: Vec<f64> =
         single.t.iter().map(|&t| msd_closed_form(t, bot.free_speed_m_s, bot.rot_diffusion_per_s, 0.0) * 1e6).collect();
     let single_window = (tau, 10.0 * tau);
@@ -412,18 +447,23 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     // A power law over the whole lag range, for reference.
     let whole_range_fit = power_law(&single.t, &single_msd).map(|(_, b)| b).unwrap_or(f64::NAN);
 
-    let main40 = &curves[1];
-    let main1000 = &curves[2];
-    let ratio = main40.row.msd_at_max_lag_mm2 / main1000.row.msd_at_max_lag_mm2;
-    let inset: Vec<&Curve> = curves.iter().filter(|c| c.row.role == "inset").collect();
-    let in_range: Vec<&ExponentRow> =
-        inset.iter().map(|c| &c.row).filter(|r| r.force.is_some_and(|f| f > 10.0 && f < 600.0)).collect();
-    let (in_min, in_max) = in_range.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
-        (lo.min(r.exponent), hi.max(r.exponent))
-    });
+    SingleCheck {
+        closed,
+        window: single_window,
+        exponent_paper_window: single_exponent_paper_window,
+        closed_exponent_paper_window,
+        max_rel_error: single_max_rel_error,
+        short_rel: single_short_rel,
+        long_sigma: single_long_sigma,
+        whole_range_fit,
+    }
+}
 
-    // Plot.
-    let sample_s = plan.sample_s();
+/// The three panels: MSD, the inset's exponents, the heading autocorrelation.
+fn plot(ctx: &Ctx, plan: &Plan, curves: &[Curve], check: &SingleCheck, tau: f64) -> Result<()> {
+    let (single, main40, main1000) = (&curves[0], &curves[1], &curves[2]);
+    let inset: Vec<&Curve> = curves.iter().filter(|c| c.row.role == "inset").collect();
+    let closed = &check.closed;
     let (t_lo, t_hi) = (plan.lag_range_s.0 * 0.8, plan.lag_range_s.1 * 1.25);
     let msd_max = curves.iter().flat_map(|c| c.points.iter().map(|p| p.msd)).fold(0.0f64, f64::max) * 3.0;
     let msd_min = curves.iter().flat_map(|c| c.points.iter().map(|p| p.msd)).filter(|v| *v > 0.0).fold(f64::INFINITY, f64::min) / 3.0;
@@ -524,7 +564,21 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     )?;
     ctx.out.write_svg("plot.svg", &svg)?;
 
-    // Comparison with the paper.
+    Ok(())
+}
+
+/// The single microbot against the paper: its reorientation time and its MSD exponent.
+fn single_comparisons(plan: &Plan, single: &Curve, check: &SingleCheck, bot: &MicrobotSpec) -> Vec<Comparison> {
+    let SingleCheck {
+        window: single_window,
+        exponent_paper_window: single_exponent_paper_window,
+        closed_exponent_paper_window,
+        max_rel_error: single_max_rel_error,
+        short_rel: single_short_rel,
+        long_sigma: single_long_sigma,
+        whole_range_fit,
+        ..
+    } = *check;
     let mut comparison = Vec::new();
     comparison.push(Comparison::new(
         "single microbot reorientation time τ, s (fit of ⟨cos Δψ⟩ = e^(−t/τ))",
@@ -561,6 +615,19 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             100.0 * single_max_rel_error
         ),
     ));
+    comparison
+}
+
+/// The comparison with the paper.
+fn comparison(plan: &Plan, curves: &[Curve], check: &SingleCheck, bot: &MicrobotSpec, ratio: f64) -> Vec<Comparison> {
+    let (single, main40, main1000) = (&curves[0], &curves[1], &curves[2]);
+    let mut comparison = single_comparisons(plan, single, check, bot);
+    let inset: Vec<&Curve> = curves.iter().filter(|c| c.row.role == "inset").collect();
+    let in_range: Vec<&ExponentRow> =
+        inset.iter().map(|c| &c.row).filter(|r| r.force.is_some_and(|f| f > 10.0 && f < 600.0)).collect();
+    let (in_min, in_max) = in_range.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
+        (lo.min(r.exponent), hi.max(r.exponent))
+    });
     let r40 = &main40.row;
     comparison.push(Comparison::new(
         format!("bucklebot 𝓕 = {:.1} MSD exponent over {:.1}–{:.0} s (beyond 5τ)", r40.force.unwrap_or(f64::NAN), plan.window_s.0, plan.window_s.1),
@@ -666,6 +733,40 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         ),
     ));
 
+    comparison
+}
+
+fn run(ctx: &Ctx) -> Result<FigureReport> {
+    let bot = paper::microbot();
+    let tau = 1.0 / bot.rot_diffusion_per_s;
+    let plan = Plan::new(ctx.quick, tau);
+    let (ensembles, setup_s) = ensembles(&plan)?;
+    let mut runs = simulate_all(ctx, &ensembles, &plan, &bot)?;
+    let (curves, rows, analysis_s) = analyse_all(ctx, &ensembles, &mut runs, &plan, &bot)?;
+    let (simulation_s, bucklebot_steps) = (runs.simulation_s, runs.bucklebot_steps);
+    let check = single_check(&curves[0], &bot, tau);
+    let main40 = &curves[1];
+    let main1000 = &curves[2];
+    let ratio = main40.row.msd_at_max_lag_mm2 / main1000.row.msd_at_max_lag_mm2;
+    let inset: Vec<&Curve> = curves.iter().filter(|c| c.row.role == "inset").collect();
+    let in_range: Vec<&ExponentRow> =
+        inset.iter().map(|c| &c.row).filter(|r| r.force.is_some_and(|f| f > 10.0 && f < 600.0)).collect();
+    let (in_min, in_max) = in_range.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
+        (lo.min(r.exponent), hi.max(r.exponent))
+    });
+
+    plot(ctx, &plan, &curves, &check, tau)?;
+    let comparison = comparison(&plan, &curves, &check, &bot, ratio);
+    let sample_s = plan.sample_s();
+    let SingleCheck {
+        exponent_paper_window: single_exponent_paper_window,
+        closed_exponent_paper_window,
+        max_rel_error: single_max_rel_error,
+        short_rel: single_short_rel,
+        long_sigma: single_long_sigma,
+        whole_range_fit,
+        ..
+    } = check;
     let beams: Vec<serde_json::Value> = ensembles
         .iter()
         .filter_map(|e| match &e.kind {
