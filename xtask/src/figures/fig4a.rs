@@ -37,6 +37,7 @@ use crate::output::{logspace, Result};
 use crate::paper::PhysicalBeam;
 use crate::plot::{self, Axis, LegendPosition, Panel, Scene, Series, Shape, Style, PALETTE, REFERENCE};
 use bucklebot_contact::geometry::Vec2;
+use bucklebot_contact::World;
 use rayon::prelude::*;
 use serde::Serialize;
 use serde_json::json;
@@ -160,18 +161,11 @@ fn corridor_width(world: &bucklebot_contact::World) -> f64 {
     hi - lo
 }
 
-fn run(ctx: &Ctx) -> Result<FigureReport> {
-    let plan = Plan::new(ctx.quick);
-    let world = arena::shipped_world("dead_end")?;
-    let width = corridor_width(&world);
-    let bounds = world.bounds().ok_or("dead_end has no walls")?;
-    if (bounds.max.x - PATH_LENGTH_MM).abs() > 1e-9 {
-        return Err(format!("dead_end.toml: closed end at x = {} mm, expected {PATH_LENGTH_MM}", bounds.max.x).into());
-    }
-    let setup = Instant::now();
-    // Robots: the single microbot (in the units of the 𝓕 ≈ 160 beam; its physics does not depend
-    // on them) and one bucklebot per 𝓕, all on the thinnest shim.
-    let mut robots: Vec<(String, Robot)> =
+/// The robots sent into the dead end: the single microbot (in the units of the 𝓕 ≈ 160 beam;
+/// its physics does not depend on them) and one bucklebot per 𝓕, all on the thinnest shim; their
+/// steady sizes (mm).
+fn robots(plan: &Plan) -> Result<(Robots, Vec<(f64, f64)>)> {
+    let mut robots: Robots =
         vec![("single microbot".to_string(), Robot { kind: Kind::Single, beam: arena::beam_on_thin_shim(160.0)? })];
     for &f in &plan.forces {
         let beam = arena::beam_on_thin_shim(f)?;
@@ -179,8 +173,24 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     }
     let sizes: Vec<(f64, f64)> =
         robots.par_iter().map(|(_, r)| arena::steady_size_mm(r)).collect::<bucklebot_experiments::Result<Vec<_>>>()?;
-    let setup_s = setup.elapsed().as_secs_f64();
+    Ok((robots, sizes))
+}
 
+/// The robots by label.
+type Robots = Vec<(String, Robot)>;
+
+/// The runs of each robot, in run order, with their trips.
+type ByRobot = Vec<Vec<(usize, arena::RunResult, Trip)>>;
+
+/// Every run of every robot (bucklebots first, the long jobs, highest 𝓕 first), by robot in run
+/// order, and the time they took.
+fn simulate(
+    ctx: &Ctx,
+    plan: &Plan,
+    world: &World,
+    robots: &[(String, Robot)],
+    sizes: &[(f64, f64)],
+) -> Result<(ByRobot, f64)> {
     let mut tasks: Vec<(usize, usize)> = Vec::new();
     for (k, (_, r)) in robots.iter().enumerate() {
         let n = if r.kind == Kind::Single { plan.single_runs } else { plan.bucklebot_runs };
@@ -194,7 +204,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             let cap_s = if robot.kind == Kind::Single { plan.single_cap_s } else { plan.bucklebot_cap_s };
             let start_x = -(0.5 * sizes[k].1 + START_GAP_MM);
             let spec = RunSpec {
-                world_mm: &world,
+                world_mm: world,
                 robot,
                 start_mm: Vec2::new(start_x, 0.0),
                 heading: 0.0,
@@ -212,14 +222,18 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         })?;
     let simulation_s = sim.elapsed().as_secs_f64();
 
-    let mut by_robot: Vec<Vec<(usize, arena::RunResult, Trip)>> = vec![Vec::new(); robots.len()];
+    let mut by_robot: ByRobot = vec![Vec::new(); robots.len()];
     for ((k, i), r, trip) in results {
         by_robot[k].push((i, r, trip));
     }
     for runs in &mut by_robot {
         runs.sort_by_key(|r| r.0);
     }
-    let tally = super::step_report(by_robot.iter().flatten().map(|r| r.1.tally.clone()));
+    Ok((by_robot, simulation_s))
+}
+
+/// The rows of `runs.csv` and `summary.csv`.
+fn tabulate(robots: &[(String, Robot)], sizes: &[(f64, f64)], by_robot: &ByRobot, width: f64) -> (Vec<RunRow>, Vec<SummaryRow>) {
     let round_trip = 2.0 * PATH_LENGTH_MM;
     let mut rows = Vec::new();
     let mut summary = Vec::new();
@@ -298,8 +312,11 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             ideal_ratio: 2.0 * (PATH_LENGTH_MM - 0.5 * depth_mm) / round_trip,
         });
     }
-    ctx.out.write_csv("runs.csv", &rows)?;
-    // Every run's centre path, thinned (one sample in PATH_THINNING of the arena's).
+    (rows, summary)
+}
+
+/// `paths.csv`: every run's centre path, thinned (one sample in PATH_THINNING of the arena's).
+fn write_paths(ctx: &Ctx, robots: &[(String, Robot)], by_robot: &ByRobot) -> Result<()> {
     let mut paths = Vec::new();
     for (k, runs) in by_robot.iter().enumerate() {
         for (i, r, _) in runs {
@@ -309,15 +326,11 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         }
     }
     ctx.out.write_csv("paths.csv", &paths)?;
-    let wall_times: Vec<serde_json::Value> = robots
-        .iter()
-        .zip(&by_robot)
-        .map(|((label, _), runs)| json!({ "robot": label, "sum_s": runs.iter().map(|r| r.1.wall_s).sum::<f64>(),
-            "max_s": runs.iter().map(|r| r.1.wall_s).fold(0.0, f64::max) }))
-        .collect();
-    ctx.out.write_csv("summary.csv", &summary)?;
+    Ok(())
+}
 
-    // Plot: ratio versus 𝓕.
+/// `plot.svg`: the travelled length over the path length versus 𝓕.
+fn plot(ctx: &Ctx, summary: &[SummaryRow], width: f64) -> Result<()> {
     let single = &summary[0];
     let bots: Vec<&SummaryRow> = summary.iter().filter(|s| s.kind == Kind::Bucklebot).collect();
     let (f_lo, f_hi) = (10.0, 1000.0);
@@ -388,12 +401,16 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     )?;
     ctx.out.write_svg("plot.svg", &svg)?;
 
-    // Scene: the path of the first completed (else first) run of the single microbot and of the
-    // highest-𝓕 bucklebot.
+    Ok(())
+}
+
+/// `scene.svg`: the path of the first completed (else first) run of the single microbot and of
+/// the highest-𝓕 bucklebot.
+fn scene(ctx: &Ctx, world: &World, robots: &[(String, Robot)], by_robot: &ByRobot, width: f64) -> Result<()> {
     let pick = |k: usize| {
         by_robot[k].iter().find(|r| r.1.outcome == Outcome::Done && r.2.label() == "back").or_else(|| by_robot[k].first())
     };
-    let mut shapes = arena::wall_shapes(&world);
+    let mut shapes = arena::wall_shapes(world);
     let mut t_max: f64 = 1e-9;
     let chosen: Vec<(usize, &arena::RunResult)> =
         [0, robots.len() - 1].iter().filter_map(|&k| pick(k).map(|r| (k, &r.1))).collect();
@@ -429,7 +446,13 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     )?;
     ctx.out.write_svg("scene.svg", &scene)?;
 
-    // Comparisons.
+    Ok(())
+}
+
+/// The comparison with the paper.
+fn comparison(plan: &Plan, summary: &[SummaryRow]) -> Vec<Comparison> {
+    let single = &summary[0];
+    let bots: Vec<&SummaryRow> = summary.iter().filter(|s| s.kind == Kind::Bucklebot).collect();
     let mut comparison = Vec::new();
     comparison.push(Comparison::new(
         "single microbot: travelled length / path length (mean of completed runs)",
@@ -495,6 +518,35 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             ),
         ));
     }
+    comparison
+}
+
+fn run(ctx: &Ctx) -> Result<FigureReport> {
+    let plan = Plan::new(ctx.quick);
+    let world = arena::shipped_world("dead_end")?;
+    let width = corridor_width(&world);
+    let bounds = world.bounds().ok_or("dead_end has no walls")?;
+    if (bounds.max.x - PATH_LENGTH_MM).abs() > 1e-9 {
+        return Err(format!("dead_end.toml: closed end at x = {} mm, expected {PATH_LENGTH_MM}", bounds.max.x).into());
+    }
+    let setup = Instant::now();
+    let (robots, sizes) = robots(&plan)?;
+    let setup_s = setup.elapsed().as_secs_f64();
+    let (by_robot, simulation_s) = simulate(ctx, &plan, &world, &robots, &sizes)?;
+    let tally = super::step_report(by_robot.iter().flatten().map(|r| r.1.tally.clone()));
+    let (rows, summary) = tabulate(&robots, &sizes, &by_robot, width);
+    ctx.out.write_csv("runs.csv", &rows)?;
+    write_paths(ctx, &robots, &by_robot)?;
+    let wall_times: Vec<serde_json::Value> = robots
+        .iter()
+        .zip(&by_robot)
+        .map(|((label, _), runs)| json!({ "robot": label, "sum_s": runs.iter().map(|r| r.1.wall_s).sum::<f64>(),
+            "max_s": runs.iter().map(|r| r.1.wall_s).fold(0.0, f64::max) }))
+        .collect();
+    ctx.out.write_csv("summary.csv", &summary)?;
+    plot(ctx, &summary, width)?;
+    scene(ctx, &world, &robots, &by_robot, width)?;
+    let comparison = comparison(&plan, &summary);
     Ok(FigureReport {
         parameters: json!({
             "plan": plan,
