@@ -24,9 +24,11 @@
 use super::arena::{self, Kind, Outcome, Robot, RunSpec};
 use super::{Comparison, Ctx, Figure, FigureReport};
 use crate::output::Result;
+use crate::paper::PhysicalBeam;
 use crate::plot::{self, Axis, LegendPosition, Panel, Scene, Series, Shape, Style, PALETTE, REFERENCE};
 use bucklebot_contact::file::WorldFile;
 use bucklebot_contact::geometry::Vec2;
+use bucklebot_contact::World;
 use bucklebot_contact::maze::Maze;
 use serde::Serialize;
 use serde_json::json;
@@ -109,12 +111,34 @@ struct Summary {
     cap_s: f64,
 }
 
-fn run(ctx: &Ctx) -> Result<FigureReport> {
-    let plan = if ctx.quick {
-        Plan { bucklebot_runs: 1, single_runs: 1, bucklebot_cap_s: 1.0, single_cap_s: 2.0 }
-    } else {
-        Plan { bucklebot_runs: 8, single_runs: 8, bucklebot_cap_s: 90.0, single_cap_s: 180.0 }
-    };
+/// The runs of each robot (bucklebot, single microbot), in run order: the run, its result, its
+/// exit label and the number of maze cells it visited.
+type ByRobot = Vec<Vec<(usize, arena::RunResult, &'static str, usize)>>;
+
+/// The maze, the robots and the checks that the bucklebot fits.
+struct Setup {
+    world: World,
+    maze: Maze,
+    /// Cell size (the corridor of a maze of zero-thickness walls), mm.
+    cell: f64,
+    /// The maze's lower-left corner, mm.
+    origin: Vec2,
+    maze_w: f64,
+    maze_h: f64,
+    /// Cells of the solution path from the entrance to the exit.
+    solution_cells: usize,
+    beam: PhysicalBeam,
+    bucklebot: Robot,
+    /// The bucklebot's steady width and depth, mm.
+    width_mm: f64,
+    /// The corridor of the shipped worlds/maze.toml, mm.
+    shipped_cell: f64,
+    maze_check: serde_json::Value,
+    /// (name, robot, runs, time cap s).
+    robots: [(&'static str, Robot, usize, f64); 2],
+}
+
+fn setup(plan: &Plan) -> Result<Setup> {
     let world = arena::shipped_world("maze_bucklebot")?;
     let (maze, cell, origin) = maze_of("maze_bucklebot")?;
     let (maze_w, maze_h) = (maze.cols as f64 * cell, maze.rows as f64 * cell);
@@ -148,13 +172,34 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         ("bucklebot", bucklebot, plan.bucklebot_runs, plan.bucklebot_cap_s),
         ("single microbot", single, plan.single_runs, plan.single_cap_s),
     ];
+    Ok(Setup {
+        world,
+        maze,
+        cell,
+        origin,
+        maze_w,
+        maze_h,
+        solution_cells: solution.len(),
+        beam,
+        bucklebot,
+        width_mm,
+        shipped_cell,
+        maze_check,
+        robots,
+    })
+}
+
+/// Every run of both robots, and the time they took.
+fn simulate(ctx: &Ctx, setup: &Setup) -> Result<(ByRobot, f64)> {
+    let Setup { world, robots, .. } = setup;
+    let (cell, origin, maze_w, maze_h) = (setup.cell, setup.origin, setup.maze_w, setup.maze_h);
     let tasks: Vec<(usize, usize)> = (0..2).flat_map(|k| (0..robots[k].2).map(move |r| (k, r))).collect();
     let sim = Instant::now();
     let start = origin + Vec2::new(0.5 * cell, 0.5 * cell); // centre of the start cell
     let results = ctx.runs("fig1 runs", &tasks, |&(k, r), progress| -> Result<MazeRun> {
             let (_, robot, _, cap_s) = robots[k];
             let spec = RunSpec {
-                world_mm: &world,
+                world_mm: world,
                 robot,
                 start_mm: start,
                 heading: 0.0,
@@ -183,16 +228,21 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             Ok(((k, r), result, label.to_string(), cells))
         })?;
     let simulation_s = sim.elapsed().as_secs_f64();
-    let mut by_robot: Vec<Vec<(usize, arena::RunResult, &'static str, usize)>> = vec![Vec::new(), Vec::new()];
+    let mut by_robot: ByRobot = vec![Vec::new(), Vec::new()];
     for ((k, r), res, label, cells) in results {
         let label = ["exited", "escaped_elsewhere"].into_iter().find(|l| *l == label).unwrap_or("");
         by_robot[k].push((r, res, label, cells.len()));
     }
-    let tally = super::step_report(by_robot.iter().flatten().map(|r| r.1.tally.clone()));
     for runs in &mut by_robot {
         runs.sort_by_key(|r| r.0);
     }
 
+    Ok((by_robot, simulation_s))
+}
+
+/// The rows of `exits.csv` and the per-robot summaries.
+fn tabulate(setup: &Setup, by_robot: &ByRobot) -> (Vec<ExitRow>, Vec<Summary>) {
+    let robots = &setup.robots;
     let mut rows = Vec::new();
     let mut summaries = Vec::new();
     for (k, (name, _, _, cap_s)) in robots.iter().enumerate() {
@@ -250,15 +300,13 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             cap_s: *cap_s,
         });
     }
-    ctx.out.write_csv("exits.csv", &rows)?;
-    let wall_times: Vec<serde_json::Value> = robots
-        .iter()
-        .zip(&by_robot)
-        .map(|(r, runs)| json!({ "robot": r.0, "sum_s": runs.iter().map(|x| x.1.wall_s).sum::<f64>(),
-            "max_s": runs.iter().map(|x| x.1.wall_s).fold(0.0, f64::max) }))
-        .collect();
+    (rows, summaries)
+}
 
-    // The maze scene: bucklebot (left) and single microbot (right, shifted), run 0 of each.
+/// `plot.svg`: the maze scene, bucklebot (left) and single microbot (right, shifted).
+fn scene(ctx: &Ctx, setup: &Setup, by_robot: &ByRobot, summaries: &[Summary]) -> Result<()> {
+    let Setup { world, beam, .. } = setup;
+    let (cell, maze_w) = (setup.cell, setup.maze_w);
     let shift = Vec2::new(maze_w + 2.5 * cell, 0.0);
     let mut shapes = Vec::new();
     let (l_mm, w_mm) = {
@@ -305,7 +353,12 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     )?;
     ctx.out.write_svg("plot.svg", &scene)?;
 
-    // Exit times per run; runs that did not exit are drawn at their cap.
+    Ok(())
+}
+
+/// `times.svg`: the exit time of every run; runs that did not exit are drawn at their cap.
+fn times_plot(ctx: &Ctx, setup: &Setup, rows: &[ExitRow], summaries: &[Summary]) -> Result<()> {
+    let robots = &setup.robots;
     let mut series = Vec::new();
     for (k, s) in summaries.iter().enumerate() {
         let exited: Vec<(f64, f64)> = rows.iter().filter(|r| r.robot == s.robot).filter_map(|r| r.exit_time_s.map(|t| (r.run as f64, t))).collect();
@@ -329,7 +382,14 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     )?;
     ctx.out.write_svg("times.svg", &times)?;
 
+    Ok(())
+}
+
+/// The comparison with the paper.
+fn comparison(setup: &Setup, rows: &[ExitRow], summaries: &[Summary]) -> Result<Vec<Comparison>> {
     let (b, m) = (&summaries[0], &summaries[1]);
+    let Setup { maze, beam, .. } = setup;
+    let (cell, width_mm, shipped_cell) = (setup.cell, setup.width_mm, setup.shipped_cell);
     // Median exit time over all runs, a run that did not exit counting as later than any exit
     // (infinite when half or more did not exit: "trapped").
     let censored_median = |robot: &str| {
@@ -357,8 +417,8 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
                  walls and in the dead-end pocket",
                 b.exited, b.runs, beam.groups.force, beam.length_m * 1e3, width_mm, b.exit_min_s, b.exit_max_s,
                 b.exit_mean_s, b.exit_sd_s, b.time_cap, b.cap_s, b.tangled, b.solver_failed,
-                solution.len() as f64 * cell / 1e3,
-                solution.len() as f64 * cell / (crate::paper::microbot().free_speed_m_s * 1e3 * steady_v(&beam)?),
+                setup.solution_cells as f64 * cell / 1e3,
+                setup.solution_cells as f64 * cell / (crate::paper::microbot().free_speed_m_s * 1e3 * steady_v(beam)?),
             ),
         ),
         Comparison::new(
@@ -410,6 +470,33 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             b.cap_s
         ),
     ));
+    Ok(comparison)
+}
+
+fn run(ctx: &Ctx) -> Result<FigureReport> {
+    let plan = if ctx.quick {
+        Plan { bucklebot_runs: 1, single_runs: 1, bucklebot_cap_s: 1.0, single_cap_s: 2.0 }
+    } else {
+        Plan { bucklebot_runs: 8, single_runs: 8, bucklebot_cap_s: 90.0, single_cap_s: 180.0 }
+    };
+    let setup = setup(&plan)?;
+    let (by_robot, simulation_s) = simulate(ctx, &setup)?;
+    let tally = super::step_report(by_robot.iter().flatten().map(|r| r.1.tally.clone()));
+    let (rows, summaries) = tabulate(&setup, &by_robot);
+    ctx.out.write_csv("exits.csv", &rows)?;
+    let robots = &setup.robots;
+    let wall_times: Vec<serde_json::Value> = robots
+        .iter()
+        .zip(&by_robot)
+        .map(|(r, runs)| json!({ "robot": r.0, "sum_s": runs.iter().map(|x| x.1.wall_s).sum::<f64>(),
+            "max_s": runs.iter().map(|x| x.1.wall_s).fold(0.0, f64::max) }))
+        .collect();
+
+    scene(ctx, &setup, &by_robot, &summaries)?;
+    times_plot(ctx, &setup, &rows, &summaries)?;
+    let comparison = comparison(&setup, &rows, &summaries)?;
+    let Setup { world, maze, cell, origin, beam, bucklebot, maze_check, .. } = &setup;
+    let (cell, origin) = (*cell, *origin);
     Ok(FigureReport {
         parameters: json!({
             "plan": plan,
@@ -444,7 +531,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
 }
 
 /// Steady V/V_f of the bucklebot on `beam` (elastica's first mode).
-fn steady_v(beam: &crate::paper::PhysicalBeam) -> Result<f64> {
+fn steady_v(beam: &PhysicalBeam) -> Result<f64> {
     let s = bucklebot_elastica::solve_steady(
         &bucklebot_elastica::SteadyProblem::new(beam.groups.force, beam.groups.lambda),
         &bucklebot_elastica::SteadyConfig::default(),
