@@ -145,10 +145,17 @@ fn width_of(beam: &PhysicalBeam) -> Result<f64> {
     Ok(steady.width)
 }
 
-fn run(ctx: &Ctx) -> Result<FigureReport> {
-    let plan = Plan::new(ctx.quick);
-    let config = EncounterConfig { max_contact: MAX_CONTACT, dt: DT, ..EncounterConfig::default() };
+/// The beams, their launchers and widths, `curves.csv` (w/ℓ and δ_min/ℓ on a finer grid of 𝓕),
+/// and the setup time.
+struct Setup {
+    beams: Vec<PhysicalBeam>,
+    launchers: Vec<Launcher>,
+    widths: Vec<f64>,
+    curves: Vec<CurveRow>,
+    setup_s: f64,
+}
 
+fn setup(ctx: &Ctx, plan: &Plan, config: EncounterConfig) -> Result<Setup> {
     let setup_start = Instant::now();
     let beams: Vec<PhysicalBeam> =
         plan.forces.iter().map(|&f| paper::beam_for_force(f)).collect::<bucklebot_experiments::Result<_>>()?;
@@ -177,7 +184,20 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     ctx.out.write_csv("curves.csv", &curves)?;
     let setup_s = setup_start.elapsed().as_secs_f64();
 
-    // Every launch, one parallel job; run numbers follow the grid order.
+    Ok(Setup { beams, launchers, widths, curves, setup_s })
+}
+
+/// Every launch, one parallel job (run numbers follow the grid order), and `launches.csv`:
+/// the tasks (beam, gap, run), their encounters and rows, and the time they took.
+struct Launches {
+    tasks: Vec<(usize, usize, u64)>,
+    results: Vec<SlitEncounter>,
+    rows: Vec<LaunchRow>,
+    simulation_s: f64,
+}
+
+fn launch(ctx: &Ctx, plan: &Plan, setup: &Setup) -> Result<Launches> {
+    let Setup { beams, launchers, .. } = setup;
     let mut tasks: Vec<(usize, usize, u64)> = Vec::new();
     for k in 0..beams.len() {
         for g in 0..plan.gaps.len() {
@@ -217,13 +237,20 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         .collect();
     ctx.out.write_csv("launches.csv", &rows)?;
 
+    Ok(Launches { tasks, results, rows, simulation_s })
+}
+
+/// One cell of `passage.csv` per (𝓕, δ).
+fn cells(plan: &Plan, setup: &Setup, launches: &Launches) -> Result<Vec<Cell>> {
+    let Setup { beams, widths, .. } = setup;
+    let Launches { tasks, rows, .. } = launches;
     let mut cells = Vec::new();
     for (k, beam) in beams.iter().enumerate() {
         let delta_min = min_slit_width(beam.groups.force)?;
         for (g, &gap) in plan.gaps.iter().enumerate() {
             let mine: Vec<&LaunchRow> = tasks
                 .iter()
-                .zip(&rows)
+                .zip(rows)
                 .filter(|((kk, gg, _), _)| *kk == k && *gg == g)
                 .map(|(_, r)| r)
                 .collect();
@@ -258,8 +285,23 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             });
         }
     }
-    ctx.out.write_csv("passage.csv", &cells)?;
 
+    Ok(cells)
+}
+
+/// Passage rates over the regions of the (δ, 𝓕) plane, the boundary per force and its median
+/// ratio to π/√𝓕, and the outcome totals.
+struct Regions {
+    /// (rate, valid launches, cells) for δ > w/ℓ, π/√𝓕 ≤ δ ≤ w/ℓ, δ < π/√𝓕.
+    above_w: (f64, usize, usize),
+    between: (f64, usize, usize),
+    below_min: (f64, usize, usize),
+    boundaries: Vec<serde_json::Value>,
+    ratio_median: f64,
+    totals: serde_json::Value,
+}
+
+fn regions(beams: &[PhysicalBeam], cells: &[Cell], rows: &[LaunchRow]) -> Regions {
     // Region statistics.
     let rate = |pred: &dyn Fn(&Cell) -> bool| -> (f64, usize, usize) {
         let (mut p, mut v, mut n) = (0usize, 0usize, 0usize);
@@ -304,7 +346,12 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         "failed": rows.iter().filter(|r| r.outcome == SlitOutcome::Failed).count(),
     });
 
-    // Heat maps over (δ/ℓ, 𝓕) with both curves.
+    Regions { above_w, between, below_min, boundaries, ratio_median, totals }
+}
+
+/// `plot.svg`: heat maps over (δ/ℓ, 𝓕) of success, stuck and failed fractions, with both curves.
+fn plot(ctx: &Ctx, plan: &Plan, setup: &Setup, cells: &[Cell]) -> Result<()> {
+    let Setup { beams, curves, .. } = setup;
     let forces: Vec<f64> = beams.iter().map(|b| b.groups.force).collect();
     let (f_lo, f_hi) = if forces.len() > 1 {
         let r = (forces[1] / forces[0]).sqrt();
@@ -374,6 +421,13 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     )?;
     ctx.out.write_svg("plot.svg", &svg)?;
 
+    Ok(())
+}
+
+/// The comparison with the paper.
+fn comparison(regions: &Regions) -> Vec<Comparison> {
+    let Regions { above_w, between, below_min, boundaries, ratio_median, .. } = regions;
+    let ratio_median = *ratio_median;
     let mut comparison = Vec::new();
     comparison.push(Comparison::new(
         "passage success in the cells with δ > w/ℓ",
@@ -428,6 +482,22 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         ),
     ));
 
+    comparison
+}
+
+fn run(ctx: &Ctx) -> Result<FigureReport> {
+    let plan = Plan::new(ctx.quick);
+    let config = EncounterConfig { max_contact: MAX_CONTACT, dt: DT, ..EncounterConfig::default() };
+    let setup = setup(ctx, &plan, config)?;
+    let launches = launch(ctx, &plan, &setup)?;
+    let cells = cells(&plan, &setup, &launches)?;
+    ctx.out.write_csv("passage.csv", &cells)?;
+    let regions = regions(&setup.beams, &cells, &launches.rows);
+    plot(ctx, &plan, &setup, &cells)?;
+    let comparison = comparison(&regions);
+    let Setup { beams, widths, setup_s, .. } = &setup;
+    let Launches { results, rows, simulation_s, .. } = &launches;
+    let Regions { above_w, between, below_min, boundaries, ratio_median, totals } = &regions;
     Ok(FigureReport {
         parameters: json!({
             "plan": plan,
