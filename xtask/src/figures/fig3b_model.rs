@@ -150,31 +150,22 @@ fn fit(rows: &[&TimeRow], unit: fn(&TimeRow) -> Option<f64>) -> (usize, f64, f64
     }
 }
 
-fn run(ctx: &Ctx) -> Result<FigureReport> {
-    let bot = paper::microbot();
-    let lambda = paper::experimental_lambda();
-    let grid_length_m = paper::EXPERIMENTAL_BEAM_LENGTH_M;
-    let grid_travel_s = grid_length_m / bot.free_speed_m_s;
-    let n_forces = if ctx.quick { 5 } else { 16 };
-    let forces = logspace(FORCE_RANGE.0, FORCE_RANGE.1, n_forces);
-    let opts = options(ctx.quick);
+/// The two series of the figure: the λ = 0.3 grid on the 150 mm beam, and one shim with ℓ
+/// varied; and the onset they are compared with.
+struct TailSeries {
+    forces: Vec<f64>,
+    lambda: f64,
+    grid_length_m: f64,
+    grid_travel_s: f64,
+    f_c: f64,
+    physical: Vec<paper::PhysicalBeam>,
+    physical_oscillating: Vec<bool>,
+}
 
-    // Onset of self-oscillation at λ = 0.3.
-    let onset_start = std::time::Instant::now();
-    let f_c = tail::critical_force(lambda, &opts)?;
-    let onset = bucklebot_sim::stability::tail_onset(lambda, opts.stepper, BeamModel::QuasiStatic)?;
-    let onset_drag = bucklebot_sim::stability::tail_onset(lambda, opts.stepper, BeamModel::Drag)?;
-    let onset_time_s = onset_start.elapsed().as_secs_f64();
-
-    // The physical series: one shim, ℓ = √(𝓕B/F), λ = L/ℓ.
-    let physical = forces
-        .iter()
-        .map(|&f| paper::beam_of(PHYSICAL_THICKNESS_M, paper::length_for_force(f, PHYSICAL_THICKNESS_M)?))
-        .collect::<bucklebot_experiments::Result<Vec<_>>>()?;
-    let physical_oscillating: Vec<bool> =
-        physical.par_iter().map(|b| oscillates(b.groups.force, b.groups.lambda, &opts)).collect::<Result<_>>()?;
-
-    // Time from α to π, every (series, α, 𝓕) in parallel.
+/// Time from α to π, every (series, α, 𝓕) in parallel, and `time_to_pi.csv`.
+fn tail_times(ctx: &Ctx, sets: &TailSeries, opts: &TailOptions) -> Result<Vec<TimeRow>> {
+    let TailSeries { forces, lambda, grid_length_m, grid_travel_s, f_c, physical, physical_oscillating } = sets;
+    let (lambda, grid_length_m, grid_travel_s, f_c) = (*lambda, *grid_length_m, *grid_travel_s, *f_c);
     struct Task {
         series: &'static str,
         alpha: (f64, &'static str),
@@ -186,7 +177,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     }
     let mut tasks = Vec::new();
     for &alpha in &ALPHAS {
-        for &force in &forces {
+        for &force in forces {
             tasks.push(Task {
                 series: GRID,
                 alpha,
@@ -197,7 +188,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
                 oscillating: force > f_c,
             });
         }
-        for (beam, &osc) in physical.iter().zip(&physical_oscillating) {
+        for (beam, &osc) in physical.iter().zip(physical_oscillating) {
             tasks.push(Task {
                 series: PHYSICAL,
                 alpha,
@@ -213,7 +204,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     let rows: Vec<TimeRow> = tasks
         .par_iter()
         .map(|task| -> Result<TimeRow> {
-            let t = time_to_pi(task.force, task.lambda, task.alpha.0, TOLERANCE, &opts)
+            let t = time_to_pi(task.force, task.lambda, task.alpha.0, TOLERANCE, opts)
                 .map_err(|e| format!("{} α = {} 𝓕 = {}: {e}", task.series, task.alpha.1, task.force))?;
             progress.inc(1);
             Ok(TimeRow {
@@ -232,13 +223,11 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         .collect::<Result<Vec<_>>>()?;
     progress.finish();
     ctx.out.write_csv("time_to_pi.csv", &rows)?;
-    let missing: Vec<String> = rows
-        .iter()
-        .filter(|r| r.time_t_o.is_none())
-        .map(|r| format!("{} α = {} 𝓕 = {:.1}", r.series, r.alpha_label, r.force))
-        .collect();
+    Ok(rows)
+}
 
-    // Fits τ = a 𝓕^b.
+/// The fits τ = a 𝓕^b per α, series and unit, over the oscillating points and over all.
+fn fits(rows: &[TimeRow]) -> Vec<FitRow> {
     let mut fits = Vec::new();
     type Unit = (&'static str, fn(&TimeRow) -> Option<f64>);
     let grid_units: [Unit; 2] = [("T_o", |r| r.time_t_o), ("l/V_f", |r| r.time_l_over_vf)];
@@ -256,14 +245,19 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             }
         }
     }
-    ctx.out.write_csv("fits.csv", &fits)?;
-    let exponent_of = |series: &str, label: &str, unit: &str| {
-        fits.iter()
-            .find(|f| f.series == series && f.alpha_label == label && f.unit == unit && f.points == "oscillating")
-            .map_or(f64::NAN, |f| f.exponent)
-    };
+    fits
+}
 
-    // τ_r grows as α falls: at how many forces is τ(π/6) > τ(π/3) > τ(4π/9)?
+/// b of the fit over the oscillating points of `series` at α `label` in `unit` (NaN without it).
+fn exponent_of(fits: &[FitRow], series: &str, label: &str, unit: &str) -> f64 {
+    fits.iter()
+        .find(|f| f.series == series && f.alpha_label == label && f.unit == unit && f.points == "oscillating")
+        .map_or(f64::NAN, |f| f.exponent)
+}
+
+/// τ_r grows as α falls: at how many forces (both series) is τ(π/6) > τ(π/3) > τ(4π/9), of those
+/// with all three times.
+fn ordering(rows: &[TimeRow]) -> (usize, usize) {
     let mut ordered = 0usize;
     let mut compared = 0usize;
     for series in [GRID, PHYSICAL] {
@@ -285,14 +279,16 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         }
     }
 
-    // Stability at multiples of the onset.
-    let multiples: &[f64] =
-        if ctx.quick { &[0.8, 1.5, 3.0] } else { &[0.5, 0.9, 1.05, 1.25, 1.5, 2.0, 3.0, 5.0, 10.0, 30.0, 60.0] };
+    (ordered, compared)
+}
+
+/// The tail's stability at multiples of the onset.
+fn stability_rows(multiples: &[f64], f_c: f64, lambda: f64, grid_travel_s: f64, opts: &TailOptions) -> Result<Vec<StabilityRow>> {
     let stability_rows: Vec<StabilityRow> = multiples
         .par_iter()
         .map(|&m| -> Result<StabilityRow> {
             let force = m * f_c;
-            let s = stability(force, lambda, EPSILON, &opts)?;
+            let s = stability(force, lambda, EPSILON, opts)?;
             Ok(StabilityRow {
                 force,
                 force_over_onset: m,
@@ -306,9 +302,12 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             })
         })
         .collect::<Result<Vec<_>>>()?;
-    ctx.out.write_csv("stability.csv", &stability_rows)?;
 
-    // Plots.
+    Ok(stability_rows)
+}
+
+/// `plot.svg`: the time from α to π in ℓ/V_f, in seconds (one shim) and in T_o.
+fn plot_times(ctx: &Ctx, rows: &[TimeRow], f_c: f64, lambda: f64) -> Result<()> {
     let series_points = |series: &str, label: &str, unit: fn(&TimeRow) -> Option<f64>| -> Vec<(f64, f64)> {
         rows.iter()
             .filter(|r| r.series == series && r.alpha_label == label)
@@ -363,6 +362,11 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         (1650, 520),
     )?;
     ctx.out.write_svg("plot.svg", &svg)?;
+    Ok(())
+}
+
+/// `stability.svg`: the period and the amplitude of the self-oscillation.
+fn plot_stability(ctx: &Ctx, stability_rows: &[StabilityRow], multiples: &[f64], f_c: f64, lambda: f64) -> Result<()> {
     let osc: Vec<&StabilityRow> = stability_rows.iter().filter(|r| r.period_l_over_vf.is_some() && r.oscillating).collect();
     let stab_axis = || Axis::log("𝓕 = Fℓ²/B", f_c * 0.4, f_c * multiples.last().copied().unwrap_or(10.0) * 1.5);
     let period_max = osc.iter().filter_map(|r| r.period_l_over_vf).fold(1.0f64, f64::max) * 1.5;
@@ -403,19 +407,26 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     )?;
     ctx.out.write_svg("stability.svg", &stab_svg)?;
 
-    // Comparison.
+    Ok(())
+}
+
+/// The comparison with the paper.
+fn comparison(sets: &TailSeries, fits: &[FitRow], stability_rows: &[StabilityRow], (ordered, compared): (usize, usize)) -> Vec<Comparison> {
+    let TailSeries { lambda, f_c, physical, physical_oscillating, .. } = sets;
+    let (lambda, f_c) = (*lambda, *f_c);
+    let osc: Vec<&StabilityRow> = stability_rows.iter().filter(|r| r.period_l_over_vf.is_some() && r.oscillating).collect();
     let mut comparison = Vec::new();
     let physical_lambdas: Vec<f64> =
-        physical.iter().zip(&physical_oscillating).filter(|(_, &o)| o).map(|(b, _)| b.groups.lambda).collect();
+        physical.iter().zip(physical_oscillating).filter(|(_, &o)| o).map(|(b, _)| b.groups.lambda).collect();
     let lambda_span = (
         physical_lambdas.iter().copied().fold(f64::INFINITY, f64::min),
         physical_lambdas.iter().copied().fold(f64::NEG_INFINITY, f64::max),
     );
     for &(_, label) in &ALPHAS {
-        let b_s = exponent_of(PHYSICAL, label, "s");
-        let b_p = exponent_of(PHYSICAL, label, "l/V_f");
-        let b_u = exponent_of(GRID, label, "l/V_f");
-        let b_o = exponent_of(GRID, label, "T_o");
+        let b_s = exponent_of(fits, PHYSICAL, label, "s");
+        let b_p = exponent_of(fits, PHYSICAL, label, "l/V_f");
+        let b_u = exponent_of(fits, GRID, label, "l/V_f");
+        let b_o = exponent_of(fits, GRID, label, "T_o");
         comparison.push(Comparison::new(
             format!("τ_r ∝ 𝓕^b at α = {label}: b for τ_r in seconds, one shim, ℓ varied (oscillating points)"),
             "τ_r ∝ √𝓕",
@@ -467,6 +478,52 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         ),
     ));
 
+    comparison
+}
+
+fn run(ctx: &Ctx) -> Result<FigureReport> {
+    let bot = paper::microbot();
+    let lambda = paper::experimental_lambda();
+    let grid_length_m = paper::EXPERIMENTAL_BEAM_LENGTH_M;
+    let grid_travel_s = grid_length_m / bot.free_speed_m_s;
+    let n_forces = if ctx.quick { 5 } else { 16 };
+    let forces = logspace(FORCE_RANGE.0, FORCE_RANGE.1, n_forces);
+    let opts = options(ctx.quick);
+
+    // Onset of self-oscillation at λ = 0.3.
+    let onset_start = std::time::Instant::now();
+    let f_c = tail::critical_force(lambda, &opts)?;
+    let onset = bucklebot_sim::stability::tail_onset(lambda, opts.stepper, BeamModel::QuasiStatic)?;
+    let onset_drag = bucklebot_sim::stability::tail_onset(lambda, opts.stepper, BeamModel::Drag)?;
+    let onset_time_s = onset_start.elapsed().as_secs_f64();
+
+    // The physical series: one shim, ℓ = √(𝓕B/F), λ = L/ℓ.
+    let physical = forces
+        .iter()
+        .map(|&f| paper::beam_of(PHYSICAL_THICKNESS_M, paper::length_for_force(f, PHYSICAL_THICKNESS_M)?))
+        .collect::<bucklebot_experiments::Result<Vec<_>>>()?;
+    let physical_oscillating: Vec<bool> =
+        physical.par_iter().map(|b| oscillates(b.groups.force, b.groups.lambda, &opts)).collect::<Result<_>>()?;
+
+    let sets = TailSeries { forces, lambda, grid_length_m, grid_travel_s, f_c, physical, physical_oscillating };
+    let rows = tail_times(ctx, &sets, &opts)?;
+    let missing: Vec<String> = rows
+        .iter()
+        .filter(|r| r.time_t_o.is_none())
+        .map(|r| format!("{} α = {} 𝓕 = {:.1}", r.series, r.alpha_label, r.force))
+        .collect();
+
+    let fits = fits(&rows);
+    ctx.out.write_csv("fits.csv", &fits)?;
+    let (ordered, compared) = ordering(&rows);
+    let multiples: &[f64] =
+        if ctx.quick { &[0.8, 1.5, 3.0] } else { &[0.5, 0.9, 1.05, 1.25, 1.5, 2.0, 3.0, 5.0, 10.0, 30.0, 60.0] };
+    let stability_rows = stability_rows(multiples, f_c, lambda, grid_travel_s, &opts)?;
+    ctx.out.write_csv("stability.csv", &stability_rows)?;
+    plot_times(ctx, &rows, f_c, lambda)?;
+    plot_stability(ctx, &stability_rows, multiples, f_c, lambda)?;
+    let comparison = comparison(&sets, &fits, &stability_rows, (ordered, compared));
+    let TailSeries { physical, physical_oscillating, .. } = &sets;
     Ok(FigureReport {
         parameters: json!({
             "lambda": lambda,
@@ -503,13 +560,13 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             "onset_time_s": onset_time_s,
             "exponents": ALPHAS.iter().map(|&(_, l)| json!({
                 "alpha": l,
-                "lambda_0_3_t_o": exponent_of(GRID, l, "T_o"),
-                "lambda_0_3_l_over_vf": exponent_of(GRID, l, "l/V_f"),
-                "lambda_0_3_seconds_fixed_length": exponent_of(GRID, l, "l/V_f"),
-                "lambda_0_3_seconds_fixed_stiffness_if_lambda_held": exponent_of(GRID, l, "l/V_f") + 0.5,
-                "physical_seconds": exponent_of(PHYSICAL, l, "s"),
-                "physical_l_over_vf": exponent_of(PHYSICAL, l, "l/V_f"),
-                "physical_t_o": exponent_of(PHYSICAL, l, "T_o"),
+                "lambda_0_3_t_o": exponent_of(&fits, GRID, l, "T_o"),
+                "lambda_0_3_l_over_vf": exponent_of(&fits, GRID, l, "l/V_f"),
+                "lambda_0_3_seconds_fixed_length": exponent_of(&fits, GRID, l, "l/V_f"),
+                "lambda_0_3_seconds_fixed_stiffness_if_lambda_held": exponent_of(&fits, GRID, l, "l/V_f") + 0.5,
+                "physical_seconds": exponent_of(&fits, PHYSICAL, l, "s"),
+                "physical_l_over_vf": exponent_of(&fits, PHYSICAL, l, "l/V_f"),
+                "physical_t_o": exponent_of(&fits, PHYSICAL, l, "T_o"),
             })).collect::<Vec<_>>(),
             "fits": fits,
             "missing_points": missing,
