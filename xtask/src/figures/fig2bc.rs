@@ -22,6 +22,7 @@ use crate::plot::{self, Axis, LegendPosition, Panel, Series, Style, PALETTE, REF
 use bucklebot_analytic::{onset, pinned};
 use bucklebot_elastica::{beam, onset_force, solve_steady, BeamSpec, Continuation};
 use bucklebot_elastica::{SteadyConfig, SteadyProblem, SteadyState};
+use bucklebot_microbot::MicrobotSpec;
 use serde::Serialize;
 use serde_json::json;
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -158,18 +159,19 @@ fn onset_length_m(thickness_m: f64) -> Result<f64> {
     Ok(0.5 * (lo + hi))
 }
 
-fn run(ctx: &Ctx) -> Result<FigureReport> {
-    let config = SteadyConfig::default();
-    let (n_forces, n_lengths) = if ctx.quick { (60, 30) } else { (400, 200) };
-    let bot = paper::microbot();
-    let lambdas = [0.0, paper::experimental_lambda()];
-    let forces = logspace(FORCE_RANGE.0, FORCE_RANGE.1, n_forces);
+/// The λ = 0 sweep's largest errors against the exact elliptic solution: |Δψ| and |Δw| from
+/// [`ERROR_FROM_FORCE`] on, and |Δψ| over all forces.
+struct ExactErrors {
+    psi: f64,
+    width: f64,
+    psi_all: f64,
+}
 
-    // Main panels: continuation in 𝓕 for each λ.
-    let sweeps = lambdas.iter().map(|&l| sweep(l, &forces, &config)).collect::<Result<Vec<_>>>()?;
+/// The rows of `main.csv`, one list per sweep, with the exact solution beside the λ = 0 sweep.
+fn main_rows(sweeps: &[Sweep], n_forces: usize) -> Result<(Vec<Vec<MainRow>>, ExactErrors)> {
     let mut rows_by_sweep: Vec<Vec<MainRow>> = Vec::with_capacity(sweeps.len());
     let (mut max_psi_error, mut max_width_error, mut max_psi_error_all) = (0.0f64, 0.0f64, 0.0f64);
-    for sweep in &sweeps {
+    for sweep in sweeps {
         let mut rows = Vec::with_capacity(n_forces);
         for state in &sweep.states {
             let exact = if sweep.lambda == 0.0 { Some(pinned::steady(state.force, 1)?) } else { None };
@@ -196,15 +198,17 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         }
         rows_by_sweep.push(rows);
     }
-    let rows: Vec<MainRow> = rows_by_sweep.concat();
-    ctx.out.write_csv("main.csv", &rows)?;
+    Ok((rows_by_sweep, ExactErrors { psi: max_psi_error, width: max_width_error, psi_all: max_psi_error_all }))
+}
 
-    // Onset forces, and where each sweep actually left the straight beam.
+/// Onset forces (analytic and of the discrete solver), and where each sweep actually left the
+/// straight beam.
+fn onsets(sweeps: &[Sweep], config: &SteadyConfig) -> Result<(Vec<OnsetRow>, Vec<serde_json::Value>)> {
     let mut onset_rows = Vec::new();
     let mut sweep_onsets = Vec::new();
-    for sweep in &sweeps {
+    for sweep in sweeps {
         let analytic = onset::critical_force(sweep.lambda)?;
-        let discrete = onset_force(sweep.lambda, 1, &config)?;
+        let discrete = onset_force(sweep.lambda, 1, config)?;
         onset_rows.push(OnsetRow {
             lambda: sweep.lambda,
             critical_force_analytic: analytic,
@@ -226,16 +230,18 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             "cold_starts": sweep.cold_starts,
         }));
     }
-    ctx.out.write_csv("onset.csv", &onset_rows)?;
+    Ok((onset_rows, sweep_onsets))
+}
 
-    // The paper's landmarks, solved exactly at those forces.
-    let at = |force: f64, lambda: f64| solve_steady(&SteadyProblem::new(force, lambda), &config);
-    let plateau: Vec<SteadyState> =
-        lambdas.iter().map(|&l| at(PLATEAU_FORCE, l)).collect::<std::result::Result<_, _>>()?;
-    let top: Vec<SteadyState> =
-        lambdas.iter().map(|&l| at(FORCE_RANGE.1, l)).collect::<std::result::Result<_, _>>()?;
+/// The inset: V and ψ versus ℓ for the three thicknesses, with its cross-checks.
+struct Inset {
+    rows: Vec<InsetRow>,
+    cross_check_max_dpsi: f64,
+    cross_checks: usize,
+    onset_lengths: Vec<serde_json::Value>,
+}
 
-    // Inset: V and ψ versus ℓ for the three thicknesses.
+fn inset(bot: &MicrobotSpec, n_lengths: usize, config: &SteadyConfig) -> Result<Inset> {
     let lengths = linspace(LENGTH_RANGE_M.0, LENGTH_RANGE_M.1, n_lengths);
     let mut inset = Vec::with_capacity(3 * n_lengths);
     let mut cross_check_max_dpsi = 0.0f64;
@@ -246,10 +252,10 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             let spec = BeamSpec::polyester(thickness, length)?;
             let force = spec.elasto_active_number(bot.active_force_n);
             let lambda = bot.length_m / length;
-            let (state, method) = inset_point(force, lambda, &config)
+            let (state, method) = inset_point(force, lambda, config)
                 .map_err(|e| format!("inset t = {thickness} m, ℓ = {length} m: {e}"))?;
             if i % CROSS_CHECK_EVERY == 0 {
-                let check = by_continuation(force, lambda, &config)?;
+                let check = by_continuation(force, lambda, config)?;
                 cross_check_max_dpsi = cross_check_max_dpsi.max((check.psi - state.psi).abs());
                 cross_checks += 1;
             }
@@ -273,10 +279,11 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             "bending_stiffness_n_m2": BeamSpec::polyester(thickness, 1.0)?.bending_stiffness(),
         }));
     }
-    ctx.out.write_csv("inset.csv", &inset)?;
-    let continuation_fallbacks = inset.iter().filter(|r| r.method == "continuation").count();
+    Ok(Inset { rows: inset, cross_check_max_dpsi, cross_checks, onset_lengths })
+}
 
-    // Plots.
+/// `plot.svg`: speed and tilt versus 𝓕 for each λ, the exact λ = 0 points and the paper's marks.
+fn plot_main(ctx: &Ctx, lambdas: &[f64], rows_by_sweep: &[Vec<MainRow>]) -> Result<()> {
     // (`rows_by_sweep[0]` is λ = 0, the one with the exact solution.)
     let by_lambda = |index: usize, value: fn(&MainRow) -> f64| -> Vec<(f64, f64)> {
         rows_by_sweep[index].iter().map(|r| (r.force, value(r))).collect()
@@ -339,6 +346,11 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     )?;
     ctx.out.write_svg("plot.svg", &main_svg)?;
 
+    Ok(())
+}
+
+/// `inset.svg`: speed and tilt versus the beam length for the three shims.
+fn plot_inset(ctx: &Ctx, bot: &MicrobotSpec, inset: &[InsetRow]) -> Result<()> {
     let length_axis = || Axis::linear("ℓ (mm)", LENGTH_RANGE_M.0 * 1e3, LENGTH_RANGE_M.1 * 1e3);
     let inset_series = |value: fn(&InsetRow) -> f64| -> Vec<Series> {
         beam::PAPER_THICKNESSES_M
@@ -383,10 +395,14 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     )?;
     ctx.out.write_svg("inset.svg", &inset_svg)?;
 
-    // Our numbers beside the paper's.
+    Ok(())
+}
+
+/// The comparison with the paper.
+fn comparison(onset_rows: &[OnsetRow], plateau: &[SteadyState], top: &[SteadyState]) -> Vec<Comparison> {
     let pi2 = PI * PI;
     let mut comparison = Vec::new();
-    for row in &onset_rows {
+    for row in onset_rows {
         let ours = row.critical_force_discrete;
         let note = if row.lambda == 0.0 {
             format!("agrees: relative difference to π² {:.1e}", (ours - pi2).abs() / pi2)
@@ -408,7 +424,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             note,
         ));
     }
-    for state in &plateau {
+    for state in plateau {
         comparison.push(Comparison::new(
             format!("V/V_f at 𝓕 = {PLATEAU_FORCE}, λ = {}", state.lambda),
             "plateau from 𝓕 ≈ 50",
@@ -421,7 +437,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             ),
         ));
     }
-    for state in &top {
+    for state in top {
         comparison.push(Comparison::new(
             format!("ψ at 𝓕 = {}, λ = {}", FORCE_RANGE.1, state.lambda),
             "ψ → π/2",
@@ -437,6 +453,38 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         ));
     }
 
+    comparison
+}
+
+fn run(ctx: &Ctx) -> Result<FigureReport> {
+    let config = SteadyConfig::default();
+    let (n_forces, n_lengths) = if ctx.quick { (60, 30) } else { (400, 200) };
+    let bot = paper::microbot();
+    let lambdas = [0.0, paper::experimental_lambda()];
+    let forces = logspace(FORCE_RANGE.0, FORCE_RANGE.1, n_forces);
+
+    // Main panels: continuation in 𝓕 for each λ.
+    let sweeps = lambdas.iter().map(|&l| sweep(l, &forces, &config)).collect::<Result<Vec<_>>>()?;
+    let (rows_by_sweep, errors) = main_rows(&sweeps, n_forces)?;
+    let ExactErrors { psi: max_psi_error, width: max_width_error, psi_all: max_psi_error_all } = errors;
+    let rows: Vec<MainRow> = rows_by_sweep.concat();
+    ctx.out.write_csv("main.csv", &rows)?;
+    let (onset_rows, sweep_onsets) = onsets(&sweeps, &config)?;
+    ctx.out.write_csv("onset.csv", &onset_rows)?;
+
+    // The paper's landmarks, solved exactly at those forces.
+    let at = |force: f64, lambda: f64| solve_steady(&SteadyProblem::new(force, lambda), &config);
+    let plateau: Vec<SteadyState> =
+        lambdas.iter().map(|&l| at(PLATEAU_FORCE, l)).collect::<std::result::Result<_, _>>()?;
+    let top: Vec<SteadyState> =
+        lambdas.iter().map(|&l| at(FORCE_RANGE.1, l)).collect::<std::result::Result<_, _>>()?;
+
+    let Inset { rows: inset, cross_check_max_dpsi, cross_checks, onset_lengths } = inset(&bot, n_lengths, &config)?;
+    ctx.out.write_csv("inset.csv", &inset)?;
+    let continuation_fallbacks = inset.iter().filter(|r| r.method == "continuation").count();
+    plot_main(ctx, &lambdas, &rows_by_sweep)?;
+    plot_inset(ctx, &bot, &inset)?;
+    let comparison = comparison(&onset_rows, &plateau, &top);
     Ok(FigureReport {
         parameters: json!({
             "forces": { "min": FORCE_RANGE.0, "max": FORCE_RANGE.1, "count": n_forces, "spacing": "log" },
