@@ -21,9 +21,10 @@
 use super::arena::{self, Kind, Outcome, Robot, RunSpec, Trip};
 use super::{Comparison, Ctx, Figure, FigureReport};
 use crate::output::Result;
-use crate::paper;
+use crate::paper::{self, PhysicalBeam};
 use crate::plot::{self, Axis, LegendPosition, Panel, Scene, Series, Style, PALETTE, REFERENCE};
 use bucklebot_contact::geometry::Vec2;
+use bucklebot_contact::World;
 use serde::Serialize;
 use serde_json::json;
 use std::time::Instant;
@@ -133,8 +134,23 @@ struct SummaryRow {
     paper_s: f64,
 }
 
-fn run(ctx: &Ctx) -> Result<FigureReport> {
-    let plan = if ctx.quick { Plan { runs: 1, cap_s: 0.5 } } else { Plan { runs: 16, cap_s: 60.0 } };
+/// The runs on each path (short, long), in run order, with their trips.
+type ByPath = Vec<Vec<(usize, arena::RunResult, Trip)>>;
+
+/// The world, its two paths and the bucklebot sent into them.
+struct Setup {
+    world: World,
+    paths: [Path; 2],
+    beam: PhysicalBeam,
+    robot: Robot,
+    /// The bucklebot's steady width and depth, mm.
+    width_mm: f64,
+    depth_mm: f64,
+    /// Its steady speed V_f sin ψ, mm/s.
+    speed_mm_s: f64,
+}
+
+fn setup() -> Result<Setup> {
     let world = arena::shipped_world("closed_paths")?;
     let paths = paths(&world)?;
     let beam = paper::beam_for_force(FORCE)?;
@@ -146,13 +162,20 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     )?;
     let speed_mm_s = paper::microbot().free_speed_m_s * 1e3 * steady.v_over_vf;
 
+    Ok(Setup { world, paths, beam, robot, width_mm, depth_mm, speed_mm_s })
+}
+
+/// Every run on both paths (the long path first), and the time they took.
+fn simulate(ctx: &Ctx, plan: &Plan, setup: &Setup) -> Result<(ByPath, f64)> {
+    let Setup { world, paths, robot, depth_mm, .. } = setup;
+    let (robot, depth_mm) = (*robot, *depth_mm);
     let tasks: Vec<(usize, usize)> = (0..2).flat_map(|p| (0..plan.runs).map(move |r| (p, r))).rev().collect();
     let sim = Instant::now();
     let results = ctx.runs("fig4b runs", &tasks, |&(p, r), progress| -> Result<((usize, usize), arena::RunResult, Trip)> {
             let path = &paths[p];
             let start_x = -(0.5 * depth_mm + START_GAP_MM);
             let spec = RunSpec {
-                world_mm: &world,
+                world_mm: world,
                 robot,
                 start_mm: path.entrance() + Vec2::new(start_x, 0.0),
                 heading: 0.0,
@@ -170,15 +193,20 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             Ok(((p, r), result, trip))
         })?;
     let simulation_s = sim.elapsed().as_secs_f64();
-    let mut by_path: Vec<Vec<(usize, arena::RunResult, Trip)>> = vec![Vec::new(), Vec::new()];
+    let mut by_path: ByPath = vec![Vec::new(), Vec::new()];
     for ((p, r), res, trip) in results {
         by_path[p].push((r, res, trip));
     }
     for runs in &mut by_path {
         runs.sort_by_key(|r| r.0);
     }
-    let tally = super::step_report(by_path.iter().flatten().map(|r| r.1.tally.clone()));
+    Ok((by_path, simulation_s))
+}
 
+/// The rows of `runs.csv` and `summary.csv`.
+fn tabulate(setup: &Setup, by_path: &ByPath) -> (Vec<RunRow>, Vec<SummaryRow>) {
+    let Setup { paths, depth_mm, speed_mm_s, .. } = setup;
+    let (depth_mm, speed_mm_s) = (*depth_mm, *speed_mm_s);
     let mut rows = Vec::new();
     let mut summary = Vec::new();
     for (p, path) in paths.iter().enumerate() {
@@ -237,16 +265,11 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             paper_s: PAPER_S[p],
         });
     }
-    ctx.out.write_csv("runs.csv", &rows)?;
-    let wall_times: Vec<serde_json::Value> = paths
-        .iter()
-        .zip(&by_path)
-        .map(|(p, runs)| json!({ "path": p.name, "sum_s": runs.iter().map(|r| r.1.wall_s).sum::<f64>(),
-            "max_s": runs.iter().map(|r| r.1.wall_s).fold(0.0, f64::max) }))
-        .collect();
-    ctx.out.write_csv("summary.csv", &summary)?;
+    (rows, summary)
+}
 
-    // Plot: return times per path (each run a point), means, the paper's and the ideal times.
+/// `plot.svg`: return times per path (each run a point), the paper's and the ideal times.
+fn plot(ctx: &Ctx, beam: &PhysicalBeam, rows: &[RunRow], summary: &[SummaryRow]) -> Result<()> {
     let mut series = Vec::new();
     for (p, s) in summary.iter().enumerate() {
         let x = s.path_length_mm;
@@ -278,12 +301,17 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     )?;
     ctx.out.write_svg("plot.svg", &svg)?;
 
-    // Scene: on each path the first run that came back (else run 0), centre path and frames.
+    Ok(())
+}
+
+/// `scene.svg`: on each path the first run that came back (else run 0), centre path and frames.
+fn scene(ctx: &Ctx, setup: &Setup, by_path: &ByPath) -> Result<()> {
+    let Setup { world, paths, .. } = setup;
     let shown: Vec<&(usize, arena::RunResult, Trip)> = by_path
         .iter()
         .filter_map(|runs| runs.iter().find(|r| r.2.label() == "back" && r.1.outcome == Outcome::Done).or(runs.first()))
         .collect();
-    let mut shapes = arena::wall_shapes(&world);
+    let mut shapes = arena::wall_shapes(world);
     let t_scene = shown.iter().map(|r| r.1.time_s).fold(1e-9, f64::max);
     let (l_mm, w_mm) = {
         let m = paper::microbot();
@@ -297,7 +325,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     }
     let caption: Vec<String> = shown
         .iter()
-        .zip(&paths)
+        .zip(paths)
         .map(|((r, res, trip), p)| {
             let label = if res.outcome == Outcome::Done { trip.label() } else { res.outcome.label() }.replace('_', " ");
             format!("{} path run {r} ({label})", p.name)
@@ -314,8 +342,15 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     )?;
     ctx.out.write_svg("scene.svg", &scene)?;
 
+    Ok(())
+}
+
+/// The comparison with the paper.
+fn comparison(plan: &Plan, setup: &Setup, summary: &[SummaryRow]) -> Vec<Comparison> {
+    let Setup { world, width_mm, speed_mm_s, .. } = setup;
+    let (width_mm, speed_mm_s) = (*width_mm, *speed_mm_s);
     let mut comparison = Vec::new();
-    for s in &summary {
+    for s in summary {
         comparison.push(Comparison::new(
             format!("return time, {} path ({:.0} mm), s", s.path, s.path_length_mm),
             format!("the bucklebot reappears at the start after {:.0} s", s.paper_s),
@@ -339,7 +374,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
                 s.ideal_return_s,
                 if s.path == "long" { " and at the corner" } else { "" },
                 width_mm,
-                arena_path_width(&world)
+                arena_path_width(world)
             ),
         ));
     }
@@ -355,7 +390,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             ),
         ));
     }
-    for s in &summary {
+    for s in summary {
         comparison.push(Comparison::new(
             format!("return time over the shortest round trip at the steady speed, {} path", s.path),
             "(the paper gives no path lengths: ours are a stated choice, so its return times are not cited as agreement)",
@@ -378,6 +413,27 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             ),
         ));
     }
+    comparison
+}
+
+fn run(ctx: &Ctx) -> Result<FigureReport> {
+    let plan = if ctx.quick { Plan { runs: 1, cap_s: 0.5 } } else { Plan { runs: 16, cap_s: 60.0 } };
+    let setup = setup()?;
+    let (by_path, simulation_s) = simulate(ctx, &plan, &setup)?;
+    let tally = super::step_report(by_path.iter().flatten().map(|r| r.1.tally.clone()));
+    let (rows, summary) = tabulate(&setup, &by_path);
+    ctx.out.write_csv("runs.csv", &rows)?;
+    let Setup { paths, beam, width_mm, depth_mm, speed_mm_s, .. } = &setup;
+    let wall_times: Vec<serde_json::Value> = paths
+        .iter()
+        .zip(&by_path)
+        .map(|(p, runs)| json!({ "path": p.name, "sum_s": runs.iter().map(|r| r.1.wall_s).sum::<f64>(),
+            "max_s": runs.iter().map(|r| r.1.wall_s).fold(0.0, f64::max) }))
+        .collect();
+    ctx.out.write_csv("summary.csv", &summary)?;
+    plot(ctx, beam, &rows, &summary)?;
+    scene(ctx, &setup, &by_path)?;
+    let comparison = comparison(&plan, &setup, &summary);
     Ok(FigureReport {
         parameters: json!({
             "plan": plan,
