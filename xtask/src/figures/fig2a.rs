@@ -26,7 +26,7 @@
 
 use super::{Comparison, Ctx, Figure, FigureReport};
 use crate::output::Result;
-use crate::paper;
+use crate::paper::{self, PhysicalBeam};
 use crate::plot::{self, Axis, LegendPosition, Panel, Scene, Series, Shape, Style, PALETTE, REFERENCE};
 use bucklebot_sim::release::{release, ReleaseOptions, ReleaseRun, Sample};
 use bucklebot_sim::StepperConfig;
@@ -143,27 +143,28 @@ fn run_release(force: f64, lambda: f64, tilt: f64, dt: f64, duration: f64, frame
     Ok(release(force, lambda, &options)?)
 }
 
-fn run(ctx: &Ctx) -> Result<FigureReport> {
-    let bot = paper::microbot();
-    let beam = paper::beam_for_force(TARGET_FORCE)?;
-    let g = beam.groups;
-    let (t_o, unit) = (g.t_overdamped_s, beam.travel_time_s);
-    let l_mm = beam.length_m * 1e3;
-    let half_length = 0.5 * g.lambda; // microbot half-length in ℓ
-    let half_width = 0.5 * bot.width_m / beam.length_m;
-    let n_frames = (FRAME_SPAN_S / FRAME_INTERVAL_S).round() as usize + 1;
-    let frame_times: Vec<f64> = (0..n_frames).map(|k| k as f64 * FRAME_INTERVAL_S / t_o).collect();
-    let duration = RUN_S / unit;
+/// The beam of the release and the scales that turn the run into millimetres and seconds.
+struct Scales {
+    beam: PhysicalBeam,
+    /// T_o, s.
+    t_o: f64,
+    /// ℓ, mm.
+    l_mm: f64,
+    /// Microbot half-length and half-width, ℓ.
+    half_length: f64,
+    half_width: f64,
+}
 
-    let run = run_release(g.force, g.lambda, TILT_RAD, DT, duration, frame_times)?;
-    let to_s = |t: f64| t * t_o;
-    let settle: Vec<Option<f64>> =
-        SETTLE.iter().map(|&tol| settling_time(&run.samples, run.psi_steady, TILT_RAD, tol)).collect();
-    let speed_90 = speed_time(&run.samples, run.v_over_vf_steady, 0.9);
-    let tts = run.time_to_steady.ok_or("the release did not settle to 1 % within the run")?;
-    let tts_s = to_s(tts);
+impl Scales {
+    fn to_s(&self, t: f64) -> f64 {
+        t * self.t_o
+    }
+}
 
-    // Data.
+/// `release.csv`, `frames_microbots.csv` and `frames_beam.csv`; the release rows.
+fn write_data(ctx: &Ctx, sc: &Scales, run: &ReleaseRun) -> Result<Vec<ReleaseRow>> {
+    let (g, l_mm, half_length) = (sc.beam.groups, sc.l_mm, sc.half_length);
+    let to_s = |t: f64| sc.to_s(t);
     let rows: Vec<ReleaseRow> = run
         .samples
         .iter()
@@ -212,8 +213,14 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     ctx.out.write_csv("frames_microbots.csv", &microbots)?;
     ctx.out.write_csv("frames_beam.csv", &beam_rows)?;
 
-    // Sensitivity to the tilt and to the step (cheap; skipped in quick mode but the first tilt).
-    let tilts: &[f64] = if ctx.quick { &[TILT_RAD] } else { &TILTS };
+    Ok(rows)
+}
+
+/// Sensitivity to the tilt and to the step (cheap; skipped in quick mode but the first tilt):
+/// `tilt_sensitivity.csv`, and the time to steady state at half the step.
+fn sensitivity(ctx: &Ctx, sc: &Scales, tilts: &[f64], duration: f64) -> Result<(Vec<TiltRow>, Option<f64>)> {
+    let g = sc.beam.groups;
+    let to_s = |t: f64| sc.to_s(t);
     let mut tilt_rows = Vec::new();
     for &tilt in tilts {
         let r = run_release(g.force, g.lambda, tilt, DT, duration, Vec::new())?;
@@ -234,7 +241,13 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         r.time_to_steady.map(to_s)
     };
 
-    // The time-lapse: simulation (x, y) → drawing (y, −x), so that travel is to the right.
+    Ok((tilt_rows, half_step))
+}
+
+/// `timelapse.svg`: the frames, simulation (x, y) drawn as (y, −x) so that travel is to the right.
+fn timelapse(ctx: &Ctx, sc: &Scales, run: &ReleaseRun) -> Result<()> {
+    let (beam, g, l_mm, half_length, half_width) = (&sc.beam, sc.beam.groups, sc.l_mm, sc.half_length, sc.half_width);
+    let to_s = |t: f64| sc.to_s(t);
     let draw = |x: f64, y: f64| (y * l_mm, -x * l_mm);
     let last_frame_s = run.frames.last().map_or(FRAME_SPAN_S, |f| to_s(f.time));
     let mut shapes = Vec::new();
@@ -273,7 +286,12 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     )?;
     ctx.out.write_svg("timelapse.svg", &timelapse)?;
 
-    // ψ(t) and V/V_f(t).
+    Ok(())
+}
+
+/// `plot.svg`: ψ(t) and V/V_f(t) with the steady values and the time to steady state.
+fn plot(ctx: &Ctx, sc: &Scales, run: &ReleaseRun, rows: &[ReleaseRow], tts_s: f64) -> Result<()> {
+    let g = sc.beam.groups;
     let span = PLOT_SPAN_S.min(RUN_S);
     let shown: Vec<&ReleaseRow> = rows.iter().filter(|r| r.time_s <= span).collect();
     let marker = |y_max: f64| {
@@ -323,6 +341,35 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     )?;
     ctx.out.write_svg("plot.svg", &svg)?;
 
+    Ok(())
+}
+
+fn run(ctx: &Ctx) -> Result<FigureReport> {
+    let bot = paper::microbot();
+    let beam = paper::beam_for_force(TARGET_FORCE)?;
+    let g = beam.groups;
+    let (t_o, unit) = (g.t_overdamped_s, beam.travel_time_s);
+    let l_mm = beam.length_m * 1e3;
+    let half_length = 0.5 * g.lambda; // microbot half-length in ℓ
+    let half_width = 0.5 * bot.width_m / beam.length_m;
+    let n_frames = (FRAME_SPAN_S / FRAME_INTERVAL_S).round() as usize + 1;
+    let frame_times: Vec<f64> = (0..n_frames).map(|k| k as f64 * FRAME_INTERVAL_S / t_o).collect();
+    let duration = RUN_S / unit;
+
+    let run = run_release(g.force, g.lambda, TILT_RAD, DT, duration, frame_times)?;
+    let to_s = |t: f64| t * t_o;
+    let settle: Vec<Option<f64>> =
+        SETTLE.iter().map(|&tol| settling_time(&run.samples, run.psi_steady, TILT_RAD, tol)).collect();
+    let speed_90 = speed_time(&run.samples, run.v_over_vf_steady, 0.9);
+    let tts = run.time_to_steady.ok_or("the release did not settle to 1 % within the run")?;
+    let tts_s = to_s(tts);
+
+    let sc = Scales { beam, t_o, l_mm, half_length, half_width };
+    let rows = write_data(ctx, &sc, &run)?;
+    let tilts: &[f64] = if ctx.quick { &[TILT_RAD] } else { &TILTS };
+    let (tilt_rows, half_step) = sensitivity(ctx, &sc, tilts, duration)?;
+    timelapse(ctx, &sc, &run)?;
+    plot(ctx, &sc, &run, &rows, tts_s)?;
     let settle_s: Vec<Option<f64>> = settle.iter().map(|t| t.map(to_s)).collect();
     let tilt_times: Vec<f64> = tilt_rows.iter().filter_map(|r| r.time_to_steady_1pct_s).collect();
     let tilt_note = if tilt_times.len() > 1 {
