@@ -554,33 +554,13 @@ fn scene_shapes(setup: &Setup, stepper_system: &System, record: &Record, offset_
     Ok(shapes)
 }
 
-fn run(ctx: &Ctx) -> Result<FigureReport> {
-    let plan = Plan::new(ctx.quick);
-    let setup = load_setup()?;
-    let g = setup.beam.groups;
-    let kinds = [Kind::Bucklebot, Kind::TwoMicrobots];
-    let tasks: Vec<(Kind, usize)> = kinds.iter().flat_map(|&k| (0..plan.runs).map(move |r| (k, r))).collect();
-    let start = Instant::now();
-    let results: Vec<Record> = ctx.runs("fig4cd runs", &tasks, |&(k, r), progress| {
-        let record = simulate(&setup, k, r, &plan)?;
-        progress.done(if record.failure.is_some() { "failed" } else { "done" });
-        Ok(record)
-    })?;
-    let simulation_s = start.elapsed().as_secs_f64();
-    let records: Vec<(Kind, Record)> = tasks.iter().map(|&(k, _)| k).zip(results).collect();
-    let of = |kind: Kind| -> Vec<&Record> { records.iter().filter(|(k, _)| *k == kind).map(|(_, r)| r).collect() };
-    let mut curves = Vec::new();
-    for kind in kinds {
-        curves.push(analyse(kind, &of(kind), &plan)?);
-    }
-    let samples: Vec<&Sample> = records.iter().flat_map(|(_, r)| r.samples.iter()).collect();
-    ctx.out.write_csv("n_t.csv", &samples)?;
-    let mean_rows: Vec<&MeanRow> = curves.iter().flat_map(|c| c.rows.iter()).collect();
-    ctx.out.write_csv("mean.csv", &mean_rows)?;
-    let fit_rows: Vec<&FitRow> = curves.iter().flat_map(|c| std::iter::once(&c.mean).chain(c.per_run.iter())).collect();
-    ctx.out.write_csv("fits.csv", &fit_rows)?;
+/// The records of one kind of robot, in run order.
+fn of_kind(records: &[(Kind, Record)], kind: Kind) -> Vec<&Record> {
+    records.iter().filter(|(k, _)| *k == kind).map(|(_, r)| r).collect()
+}
 
-    // N(t): ensemble mean ± sd and the fits.
+/// `plot.svg`: N(t), the ensemble mean ± sd, our fits and the paper's.
+fn plot_n(ctx: &Ctx, plan: &Plan, curves: &[Curve]) -> Result<()> {
     let mut series = Vec::new();
     for (i, c) in curves.iter().enumerate() {
         let color = PALETTE[i];
@@ -643,12 +623,17 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     )?;
     ctx.out.write_svg("plot.svg", &svg)?;
 
-    // The scene: end of the first run of each curve, side by side.
+    Ok(())
+}
+
+/// `scene.svg`: the end of the first run of each curve, side by side.
+fn scene(ctx: &Ctx, setup: &Setup, plan: &Plan, records: &[(Kind, Record)]) -> Result<()> {
+    let g = setup.beam.groups;
     let first = |kind: Kind| records.iter().find(|(k, _)| *k == kind).map(|(_, r)| r);
     let mut shapes = Vec::new();
     let room_w = setup.room_mm.1.x - setup.room_mm.0.x;
     if let Some(r) = first(Kind::Bucklebot) {
-        shapes.extend(scene_shapes(&setup, &System::bucklebot(setup.body), r, 0.0)?);
+        shapes.extend(scene_shapes(setup, &System::bucklebot(setup.body), r, 0.0)?);
         let bstepper = Stepper::new(System::bucklebot(setup.body), stepper_config(), None)?;
         let beam: Vec<(f64, f64)> = beam_shape(&bstepper, &r.final_state, 0, 41)
             .iter()
@@ -658,7 +643,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     }
     if let Some(r) = first(Kind::TwoMicrobots) {
         let system = System { bodies: vec![setup.body; 2], beams: Vec::new() };
-        shapes.extend(scene_shapes(&setup, &system, r, 1.15 * room_w)?);
+        shapes.extend(scene_shapes(setup, &system, r, 1.15 * room_w)?);
     }
     let scene = plot::scene(
         &Scene {
@@ -674,13 +659,38 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     )?;
     ctx.out.write_svg("scene.svg", &scene)?;
 
-    // Comparison with the paper.
+    Ok(())
+}
+
+/// The spacing of the bucklebot's assemblies at the end of its runs, against its steady width.
+struct Spacing {
+    /// Runs with two or more clusters of ≥ 2 discs.
+    runs: usize,
+    /// Mean edge-to-edge gap and centroid distance to the nearest other cluster, mm.
+    gap_mm: f64,
+    centre_mm: f64,
+    /// The noise-free steady width, mm.
+    steady_width_mm: f64,
+}
+
+fn spacing(setup: &Setup, records: &[(Kind, Record)]) -> Result<Spacing> {
+    let spacings: Vec<(f64, f64)> = of_kind(records, Kind::Bucklebot).iter().filter_map(|r| cluster_spacing_mm(setup, r)).collect();
+    let steady_width_mm = super::arena::steady_size_mm(&super::arena::Robot { kind: super::arena::Kind::Bucklebot, beam: setup.beam })?.0;
+    let gap_mm = spacings.iter().map(|s| s.0).sum::<f64>() / spacings.len().max(1) as f64;
+    let centre_mm = spacings.iter().map(|s| s.1).sum::<f64>() / spacings.len().max(1) as f64;
+    Ok(Spacing { runs: spacings.len(), gap_mm, centre_mm, steady_width_mm })
+}
+
+/// The comparison with the paper.
+fn comparison(quick: bool, plan: &Plan, setup: &Setup, curves: &[Curve], records: &[(Kind, Record)], sp: &Spacing) -> Vec<Comparison> {
+    let of = |kind: Kind| of_kind(records, kind);
+    let Spacing { gap_mm: spacing_gap_mm, centre_mm: spacing_centre_mm, steady_width_mm, .. } = *sp;
     let (bb, mb) = (&curves[0], &curves[1]);
     let failed: usize = records.iter().filter(|(_, r)| r.failure.is_some()).count();
     let quick_note = format!(
         "{}{}",
         if failed > 0 { format!("; {failed} run(s) stopped early on a failed step, their samples kept up to then (results.*.failed_runs)") } else { String::new() },
-        if ctx.quick { " (quick mode: a few seconds, one run — not comparable)" } else { "" }
+        if quick { " (quick mode: a few seconds, one run — not comparable)" } else { "" }
     );
     let motion = |kind: Kind| {
         let recs = of(kind);
@@ -733,11 +743,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             ),
         ),
     ];
-    let spacings: Vec<(f64, f64)> = of(Kind::Bucklebot).iter().filter_map(|r| cluster_spacing_mm(&setup, r)).collect();
-    let steady_width_mm = super::arena::steady_size_mm(&super::arena::Robot { kind: super::arena::Kind::Bucklebot, beam: setup.beam })?.0;
-    let spacing_gap_mm = spacings.iter().map(|s| s.0).sum::<f64>() / spacings.len().max(1) as f64;
-    let spacing_centre_mm = spacings.iter().map(|s| s.1).sum::<f64>() / spacings.len().max(1) as f64;
-    if !spacings.is_empty() {
+    if sp.runs > 0 {
         comparison.push(Comparison::new(
             "distance between the bucklebot's assemblies over its steady width w",
             "the distance between these assemblies is about w, the bucklebot width",
@@ -747,7 +753,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
                 "at the end of {} of {} bucklebot runs with two or more clusters of ≥ 2 discs: gap (edge to edge) to the nearest \
                  other cluster {:.0} mm on average, centroid distance {:.0} mm ({:.2} w), w = {:.0} mm (the noise-free steady \
                  width, microbots included); the paper does not say which distance it means{quick_note}",
-                spacings.len(),
+                sp.runs,
                 plan.runs,
                 spacing_gap_mm,
                 spacing_centre_mm,
@@ -757,6 +763,40 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         ));
     }
 
+    comparison
+}
+
+fn run(ctx: &Ctx) -> Result<FigureReport> {
+    let plan = Plan::new(ctx.quick);
+    let setup = load_setup()?;
+    let g = setup.beam.groups;
+    let kinds = [Kind::Bucklebot, Kind::TwoMicrobots];
+    let tasks: Vec<(Kind, usize)> = kinds.iter().flat_map(|&k| (0..plan.runs).map(move |r| (k, r))).collect();
+    let start = Instant::now();
+    let results: Vec<Record> = ctx.runs("fig4cd runs", &tasks, |&(k, r), progress| {
+        let record = simulate(&setup, k, r, &plan)?;
+        progress.done(if record.failure.is_some() { "failed" } else { "done" });
+        Ok(record)
+    })?;
+    let simulation_s = start.elapsed().as_secs_f64();
+    let records: Vec<(Kind, Record)> = tasks.iter().map(|&(k, _)| k).zip(results).collect();
+    let of = |kind: Kind| of_kind(&records, kind);
+    let mut curves = Vec::new();
+    for kind in kinds {
+        curves.push(analyse(kind, &of(kind), &plan)?);
+    }
+    let samples: Vec<&Sample> = records.iter().flat_map(|(_, r)| r.samples.iter()).collect();
+    ctx.out.write_csv("n_t.csv", &samples)?;
+    let mean_rows: Vec<&MeanRow> = curves.iter().flat_map(|c| c.rows.iter()).collect();
+    ctx.out.write_csv("mean.csv", &mean_rows)?;
+    let fit_rows: Vec<&FitRow> = curves.iter().flat_map(|c| std::iter::once(&c.mean).chain(c.per_run.iter())).collect();
+    ctx.out.write_csv("fits.csv", &fit_rows)?;
+
+    plot_n(ctx, &plan, &curves)?;
+    scene(ctx, &setup, &plan, &records)?;
+    let sp = spacing(&setup, &records)?;
+    let comparison = comparison(ctx.quick, &plan, &setup, &curves, &records, &sp);
+    let Spacing { gap_mm: spacing_gap_mm, centre_mm: spacing_centre_mm, steady_width_mm, .. } = sp;
     let all: Vec<&Record> = records.iter().map(|(_, r)| r).collect();
     let per_curve = |kind: Kind| {
         let recs = of(kind);
@@ -808,7 +848,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         results: json!({
             "fits": fit_rows,
             "cluster_spacing": {
-                "bucklebot_runs_with_two_clusters": spacings.len(),
+                "bucklebot_runs_with_two_clusters": sp.runs,
                 "nearest_gap_mm": spacing_gap_mm,
                 "nearest_centroid_distance_mm": spacing_centre_mm,
                 "steady_width_mm": steady_width_mm,
