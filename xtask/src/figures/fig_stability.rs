@@ -140,14 +140,11 @@ fn point(
     })
 }
 
-fn run(ctx: &Ctx) -> Result<FigureReport> {
-    let config = StepperConfig::default();
-    let (n_forces, n_lambdas) = if ctx.quick { (10, 4) } else { (48, 18) };
-    let forces = logspace(FORCE_RANGE.0, FORCE_RANGE.1, n_forces);
-    let lambdas = linspace(LAMBDA_RANGE.0, LAMBDA_RANGE.1, n_lambdas);
-
-    let progress = Progress::new("figS-stability (λ rows)", n_lambdas);
-    let start = Instant::now();
+/// The spectrum of modes 1 and 2 over the (𝓕, λ) grid, one continuation per λ row (rows in
+/// parallel): the points (row by row, then by force, then mode), the failed points and the first
+/// failure's message.
+fn grid(forces: &[f64], lambdas: &[f64], config: StepperConfig) -> Result<(Vec<Point>, usize, Option<String>)> {
+    let progress = Progress::new("figS-stability (λ rows)", lambdas.len());
     let rows: Vec<(Vec<Point>, usize, Option<String>)> = lambdas
         .par_iter()
         .map(|&lambda| -> Result<(Vec<Point>, usize, Option<String>)> {
@@ -156,7 +153,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             let mut failures = 0;
             let mut first = None;
             let mut last: [Option<Found>; 2] = [None, None];
-            for &force in &forces {
+            for &force in forces {
                 for mode in [1, 2] {
                     if mode == 2 && force <= mode2_onset * (1.0 + 1e-6) {
                         let none = f64::NAN;
@@ -179,29 +176,15 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         })
         .collect::<Result<Vec<_>>>()?;
     progress.finish();
-    let grid_time_s = start.elapsed().as_secs_f64();
     let points: Vec<Point> = rows.iter().flat_map(|r| r.0.iter().copied()).collect();
     let failures: usize = rows.iter().map(|r| r.1).sum();
     let first_failure = rows.iter().find_map(|r| r.2.clone());
-    ctx.out.write_csv("stability.csv", &points)?;
+    Ok((points, failures, first_failure))
+}
 
-    // Counts: mode 1 stable everywhere (straight below onset, arch above)? Mode 2 anywhere?
-    let count = |mode: usize, buckled: Option<bool>, stable: bool| {
-        points
-            .iter()
-            .filter(|p| p.mode == mode && p.stable == Some(stable))
-            .filter(|p| match buckled {
-                None => true,
-                Some(b) => onset::critical_force(p.lambda).map(|fc| (p.force > fc) == b).unwrap_or(false),
-            })
-            .count()
-    };
-    let mode1_straight = (count(1, Some(false), true), count(1, Some(false), false));
-    let mode1_arch = (count(1, Some(true), true), count(1, Some(true), false));
-    let mode2 = (count(2, None, true), count(2, None, false));
-
-    // The tail's Hopf line, against the closed form.
-    let hopf_lambdas = linspace(LAMBDA_RANGE.0, LAMBDA_RANGE.1, if ctx.quick { 4 } else { 18 });
+/// The tail's Hopf line (quasi-static and with the beam drag) against the closed form.
+fn hopf_line(quick: bool, config: StepperConfig) -> Result<Vec<HopfRow>> {
+    let hopf_lambdas = linspace(LAMBDA_RANGE.0, LAMBDA_RANGE.1, if quick { 4 } else { 18 });
     let hopf: Vec<HopfRow> = hopf_lambdas
         .par_iter()
         .map(|&lambda| -> Result<HopfRow> {
@@ -219,14 +202,14 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             })
         })
         .collect::<Result<Vec<_>>>()?;
-    ctx.out.write_csv("tail_hopf.csv", &hopf)?;
-    let max_hopf_difference = hopf.iter().map(|r| r.relative_difference).fold(0.0f64, f64::max);
+    Ok(hopf)
+}
 
-    // Unequal microbots along 𝓕 at λ = 0.3.
-    let unequal_forces = logspace(20.0, 1000.0, if ctx.quick { 3 } else { 12 });
+/// The steady rigid rotation of unequal microbots along `forces` at λ = 0.3, and its stability.
+fn unequal_rows(forces: &[f64], config: StepperConfig) -> Result<Vec<UnequalRow>> {
     let unequal: Vec<UnequalRow> = RATIOS
         .par_iter()
-        .flat_map(|&ratio| unequal_forces.par_iter().map(move |&force| (ratio, force)))
+        .flat_map(|&ratio| forces.par_iter().map(move |&force| (ratio, force)))
         .map(|(ratio, force)| -> Result<UnequalRow> {
             let (stepper, state, motion) = bucklebot_steady(force, UNEQUAL_LAMBDA, 1, ratio, config)?;
             let s = spectrum(&stepper, &state, motion, BeamModel::QuasiStatic)?;
@@ -245,9 +228,13 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             })
         })
         .collect::<Result<Vec<_>>>()?;
-    ctx.out.write_csv("unequal.csv", &unequal)?;
+    Ok(unequal)
+}
 
-    // Plot: the leading growth rate in units of V_f/ℓ (Re σ / 𝓕 in T_o units) for each mode.
+/// `plot.svg`: the leading growth rate in units of V_f/ℓ (Re σ / 𝓕 in T_o units) for each mode,
+/// with the onset curves and the tail's Hopf line.
+fn plot(ctx: &Ctx, forces: &[f64], lambdas: &[f64], points: &[Point], hopf: &[HopfRow]) -> Result<()> {
+    let (n_forces, n_lambdas) = (forces.len(), lambdas.len());
     let onset_curve = |mode: usize| -> Result<Vec<(f64, f64)>> {
         linspace(LAMBDA_RANGE.0, LAMBDA_RANGE.1, 120)
             .into_iter()
@@ -260,13 +247,13 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         Series::new("onset of mode 2", onset_curve(2)?, Style::Dashed, RGBColor(240, 70, 40)),
         Series::new("tail's Hopf point (beating)", hopf_line, Style::Line, RGBColor(0, 200, 255)),
     ];
-    let points_ref = &points;
+    let points_ref = points;
     let map = |mode: usize, title: &str| HeatMap {
         title: title.to_string(),
         x: Axis::log("𝓕 = Fℓ²/B", FORCE_RANGE.0, FORCE_RANGE.1),
         y: Axis::linear("λ = L/ℓ", LAMBDA_RANGE.0, LAMBDA_RANGE.1),
-        x_centers: forces.clone(),
-        y_centers: lambdas.clone(),
+        x_centers: forces.to_vec(),
+        y_centers: lambdas.to_vec(),
         // Points are stored row by row (λ), then by force, then mode 1 and 2.
         values: (0..n_lambdas)
             .flat_map(|i| {
@@ -290,6 +277,40 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     )?;
     ctx.out.write_svg("plot.svg", &svg)?;
 
+    Ok(())
+}
+
+fn run(ctx: &Ctx) -> Result<FigureReport> {
+    let config = StepperConfig::default();
+    let (n_forces, n_lambdas) = if ctx.quick { (10, 4) } else { (48, 18) };
+    let forces = logspace(FORCE_RANGE.0, FORCE_RANGE.1, n_forces);
+    let lambdas = linspace(LAMBDA_RANGE.0, LAMBDA_RANGE.1, n_lambdas);
+    let start = Instant::now();
+    let (points, failures, first_failure) = grid(&forces, &lambdas, config)?;
+    let grid_time_s = start.elapsed().as_secs_f64();
+    ctx.out.write_csv("stability.csv", &points)?;
+    // Counts: mode 1 stable everywhere (straight below onset, arch above)? Mode 2 anywhere?
+    let count = |mode: usize, buckled: Option<bool>, stable: bool| {
+        points
+            .iter()
+            .filter(|p| p.mode == mode && p.stable == Some(stable))
+            .filter(|p| match buckled {
+                None => true,
+                Some(b) => onset::critical_force(p.lambda).map(|fc| (p.force > fc) == b).unwrap_or(false),
+            })
+            .count()
+    };
+    let mode1_straight = (count(1, Some(false), true), count(1, Some(false), false));
+    let mode1_arch = (count(1, Some(true), true), count(1, Some(true), false));
+    let mode2 = (count(2, None, true), count(2, None, false));
+
+    let hopf = hopf_line(ctx.quick, config)?;
+    ctx.out.write_csv("tail_hopf.csv", &hopf)?;
+    let unequal_forces = logspace(20.0, 1000.0, if ctx.quick { 3 } else { 12 });
+    let unequal = unequal_rows(&unequal_forces, config)?;
+    ctx.out.write_csv("unequal.csv", &unequal)?;
+    plot(ctx, &forces, &lambdas, &points, &hopf)?;
+    let max_hopf_difference = hopf.iter().map(|r| r.relative_difference).fold(0.0f64, f64::max);
     let radius_at = |ratio: f64, pick: fn(&[UnequalRow]) -> Option<&UnequalRow>| {
         let rows: Vec<UnequalRow> =
             unequal.iter().copied().filter(|r| r.force_ratio.to_bits() == ratio.to_bits()).collect();
