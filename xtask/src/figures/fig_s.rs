@@ -108,6 +108,88 @@ fn solve_row(lambda: f64, forces: &[f64], config: &SteadyConfig) -> Result<Row> 
     Ok(row)
 }
 
+/// `plot.svg`: ψ and V/V_f over the (𝓕, λ) grid, with the onset curve (analytic and of the
+/// discrete solver) and the paper's large-λ law.
+fn plot(ctx: &Ctx, forces: &[f64], lambdas: &[f64], grid: &[GridRow], onset_rows: &[OnsetRow]) -> Result<()> {
+    let onset_curve: Vec<(f64, f64)> = linspace(LAMBDA_RANGE.0, LAMBDA_RANGE.1, 200)
+        .into_iter()
+        .map(|l| onset::critical_force(l).map(|f| (f, l)))
+        .collect::<std::result::Result<_, _>>()?;
+    let stride = (onset_rows.len() / 12).max(1);
+    let discrete_points: Vec<(f64, f64)> =
+        onset_rows.iter().step_by(stride).map(|r| (r.critical_force_discrete, r.lambda)).collect();
+    let overlay = vec![
+        Series::new("paper: onset 𝓕 = f_c(λ) (SI, corrected)", onset_curve, Style::Line, RGBColor(240, 70, 40)),
+        Series::new("onset, discrete solver", discrete_points, Style::Points, RGBColor(0, 200, 255)),
+        // The paper's large-λ law (its leading term only: the comparison in meta.json says how far).
+        Series::new(
+            "paper: f_c ≈ 4/λ (large λ)",
+            linspace(0.5, LAMBDA_RANGE.1, 60).into_iter().map(|l| (4.0 / l, l)).collect(),
+            Style::Dashed,
+            RGBColor(0, 0, 0),
+        ),
+    ];
+    let map = |title: &str, label: &str, range: (f64, f64), value: fn(&GridRow) -> f64| HeatMap {
+        title: title.to_string(),
+        x: Axis::log("𝓕 = Fℓ²/B", FORCE_RANGE.0, FORCE_RANGE.1),
+        y: Axis::linear("λ = L/ℓ", LAMBDA_RANGE.0, LAMBDA_RANGE.1),
+        x_centers: forces.to_vec(),
+        y_centers: lambdas.to_vec(),
+        values: grid.iter().map(value).collect(),
+        value_label: label.to_string(),
+        value_range: range,
+        overlay: overlay.clone(),
+        legend: LegendPosition::LowerRight,
+    };
+    let svg = plot::heat_maps(
+        &[
+            map("tilt ψ of the steady bucklebot", "ψ (rad)", (0.0, FRAC_PI_2), |r| r.psi),
+            map("speed V/V_f = sin ψ", "V/V_f", (0.0, 1.0), |r| r.v_over_vf),
+        ],
+        (1300, 540),
+    )?;
+    ctx.out.write_svg("plot.svg", &svg)?;
+
+    Ok(())
+}
+
+/// The comparison with the paper (SI Section E; MODEL.md section 5 check values).
+fn comparison(config: &SteadyConfig) -> Result<Vec<Comparison>> {
+    let mut comparison = Vec::new();
+    for (lambda, paper_fc) in ONSET_CHECKS {
+        let ours = onset_force(lambda, 1, config)?;
+        let rel = (ours - paper_fc).abs() / paper_fc;
+        comparison.push(Comparison::new(
+            format!("onset force f_c at λ = {lambda} (discrete solver)"),
+            "λ = 2 cot(√f_c/2)/√f_c (SI Section E, with the misprint cot √(f_c/2) corrected)",
+            Some(paper_fc),
+            ours,
+            if rel < 1e-4 {
+                format!("agrees (relative difference {rel:.1e}, within the check value's 5 digits)")
+            } else {
+                format!("differs by {:.2} %", 100.0 * rel)
+            },
+        ));
+    }
+    let lambda_max = LAMBDA_RANGE.1;
+    let fc_max = onset_force(lambda_max, 1, config)?;
+    comparison.push(Comparison::new(
+        format!("onset force f_c at λ = {lambda_max} (discrete solver)"),
+        "f_c ≈ 4/λ for large λ",
+        Some(4.0 / lambda_max),
+        fc_max,
+        format!(
+            "4/λ is only the leading term: at λ = {lambda_max} it is {:.1} % off, while 4/(λ + 1/3) = {:.4} \
+             is within {:.2} %",
+            100.0 * (fc_max - 4.0 / lambda_max).abs() / fc_max,
+            4.0 / (lambda_max + 1.0 / 3.0),
+            100.0 * (fc_max - 4.0 / (lambda_max + 1.0 / 3.0)).abs() / fc_max
+        ),
+    ));
+
+    Ok(comparison)
+}
+
 fn run(ctx: &Ctx) -> Result<FigureReport> {
     let config = SteadyConfig::default();
     let (n_forces, n_lambdas) = if ctx.quick { (40, 10) } else { (200, 100) };
@@ -167,78 +249,8 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         }
     }
 
-    // Plot: two heat maps with the onset curve.
-    let onset_curve: Vec<(f64, f64)> = linspace(LAMBDA_RANGE.0, LAMBDA_RANGE.1, 200)
-        .into_iter()
-        .map(|l| onset::critical_force(l).map(|f| (f, l)))
-        .collect::<std::result::Result<_, _>>()?;
-    let stride = (onset_rows.len() / 12).max(1);
-    let discrete_points: Vec<(f64, f64)> =
-        onset_rows.iter().step_by(stride).map(|r| (r.critical_force_discrete, r.lambda)).collect();
-    let overlay = vec![
-        Series::new("paper: onset 𝓕 = f_c(λ) (SI, corrected)", onset_curve, Style::Line, RGBColor(240, 70, 40)),
-        Series::new("onset, discrete solver", discrete_points, Style::Points, RGBColor(0, 200, 255)),
-        // The paper's large-λ law (its leading term only: the comparison in meta.json says how far).
-        Series::new(
-            "paper: f_c ≈ 4/λ (large λ)",
-            linspace(0.5, LAMBDA_RANGE.1, 60).into_iter().map(|l| (4.0 / l, l)).collect(),
-            Style::Dashed,
-            RGBColor(0, 0, 0),
-        ),
-    ];
-    let map = |title: &str, label: &str, range: (f64, f64), value: fn(&GridRow) -> f64| HeatMap {
-        title: title.to_string(),
-        x: Axis::log("𝓕 = Fℓ²/B", FORCE_RANGE.0, FORCE_RANGE.1),
-        y: Axis::linear("λ = L/ℓ", LAMBDA_RANGE.0, LAMBDA_RANGE.1),
-        x_centers: forces.clone(),
-        y_centers: lambdas.clone(),
-        values: grid.iter().map(value).collect(),
-        value_label: label.to_string(),
-        value_range: range,
-        overlay: overlay.clone(),
-        legend: LegendPosition::LowerRight,
-    };
-    let svg = plot::heat_maps(
-        &[
-            map("tilt ψ of the steady bucklebot", "ψ (rad)", (0.0, FRAC_PI_2), |r| r.psi),
-            map("speed V/V_f = sin ψ", "V/V_f", (0.0, 1.0), |r| r.v_over_vf),
-        ],
-        (1300, 540),
-    )?;
-    ctx.out.write_svg("plot.svg", &svg)?;
-
-    // Our numbers beside the paper's (SI Section E; MODEL.md section 5 check values).
-    let mut comparison = Vec::new();
-    for (lambda, paper_fc) in ONSET_CHECKS {
-        let ours = onset_force(lambda, 1, &config)?;
-        let rel = (ours - paper_fc).abs() / paper_fc;
-        comparison.push(Comparison::new(
-            format!("onset force f_c at λ = {lambda} (discrete solver)"),
-            "λ = 2 cot(√f_c/2)/√f_c (SI Section E, with the misprint cot √(f_c/2) corrected)",
-            Some(paper_fc),
-            ours,
-            if rel < 1e-4 {
-                format!("agrees (relative difference {rel:.1e}, within the check value's 5 digits)")
-            } else {
-                format!("differs by {:.2} %", 100.0 * rel)
-            },
-        ));
-    }
-    let lambda_max = LAMBDA_RANGE.1;
-    let fc_max = onset_force(lambda_max, 1, &config)?;
-    comparison.push(Comparison::new(
-        format!("onset force f_c at λ = {lambda_max} (discrete solver)"),
-        "f_c ≈ 4/λ for large λ",
-        Some(4.0 / lambda_max),
-        fc_max,
-        format!(
-            "4/λ is only the leading term: at λ = {lambda_max} it is {:.1} % off, while 4/(λ + 1/3) = {:.4} \
-             is within {:.2} %",
-            100.0 * (fc_max - 4.0 / lambda_max).abs() / fc_max,
-            4.0 / (lambda_max + 1.0 / 3.0),
-            100.0 * (fc_max - 4.0 / (lambda_max + 1.0 / 3.0)).abs() / fc_max
-        ),
-    ));
+    plot(ctx, &forces, &lambdas, &grid, &onset_rows)?;
+    let comparison = comparison(&config)?;
 
     Ok(FigureReport {
         parameters: json!({
