@@ -569,16 +569,6 @@ fn plot(ctx: &Ctx, plan: &Plan, curves: &[Curve], check: &SingleCheck, tau: f64)
 
 /// The single microbot against the paper: its reorientation time and its MSD exponent.
 fn single_comparisons(plan: &Plan, single: &Curve, check: &SingleCheck, bot: &MicrobotSpec) -> Vec<Comparison> {
-    let SingleCheck {
-        window: single_window,
-        exponent_paper_window: single_exponent_paper_window,
-        closed_exponent_paper_window,
-        max_rel_error: single_max_rel_error,
-        short_rel: single_short_rel,
-        long_sigma: single_long_sigma,
-        whole_range_fit,
-        ..
-    } = *check;
     let mut comparison = Vec::new();
     comparison.push(Comparison::new(
         "single microbot reorientation time τ, s (fit of ⟨cos Δψ⟩ = e^(−t/τ))",
@@ -592,10 +582,10 @@ fn single_comparisons(plan: &Plan, single: &Curve, check: &SingleCheck, bot: &Mi
         ),
     ));
     comparison.push(Comparison::new(
-        format!("single microbot MSD exponent over τ–10τ ({:.1}–{:.0} s)", single_window.0, single_window.1),
+        format!("single microbot MSD exponent over τ–10τ ({:.1}–{:.0} s)", check.window.0, check.window.1),
         "long-term MSD ∝ t^1.4",
         Some(1.4),
-        single_exponent_paper_window,
+        check.exponent_paper_window,
         format!(
             "an active Brownian particle has no single exponent: its local exponent falls from 2 \
              (t ≪ τ) to 1 (t ≫ τ). Over τ–10τ the slope is {:.2} (closed form {:.2}), close to \
@@ -603,16 +593,16 @@ fn single_comparisons(plan: &Plan, single: &Curve, check: &SingleCheck, bot: &Mi
              range {:.2}. The simulated MSD matches the closed form: within {:.2} % up to τ (the \
              scheme's known weak bias, D_r Δt/3 = {:.2} % at long lags, plus statistics) and \
              within {:.1} standard errors beyond (at most {:.0} % at the longest lags, where few independent displacements remain)",
-            single_exponent_paper_window,
-            closed_exponent_paper_window,
+            check.exponent_paper_window,
+            check.closed_exponent_paper_window,
             plan.window_s.0,
             plan.window_s.1,
             single.row.exponent,
-            whole_range_fit,
-            100.0 * single_short_rel,
+            check.whole_range_fit,
+            100.0 * check.short_rel,
             100.0 / 3.0 * bot.rot_diffusion_per_s * plan.dt_s,
-            single_long_sigma,
-            100.0 * single_max_rel_error
+            check.long_sigma,
+            100.0 * check.max_rel_error
         ),
     ));
     comparison
@@ -758,15 +748,6 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     plot(ctx, &plan, &curves, &check, tau)?;
     let comparison = comparison(&plan, &curves, &check, &bot, ratio);
     let sample_s = plan.sample_s();
-    let SingleCheck {
-        exponent_paper_window: single_exponent_paper_window,
-        closed_exponent_paper_window,
-        max_rel_error: single_max_rel_error,
-        short_rel: single_short_rel,
-        long_sigma: single_long_sigma,
-        whole_range_fit,
-        ..
-    } = check;
     let beams: Vec<serde_json::Value> = ensembles
         .iter()
         .filter_map(|e| match &e.kind {
@@ -814,12 +795,12 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
         }),
         results: json!({
             "curves": rows,
-            "single_exponent_tau_to_10tau": single_exponent_paper_window,
-            "single_exponent_tau_to_10tau_closed_form": closed_exponent_paper_window,
-            "single_exponent_whole_range": whole_range_fit,
-            "single_max_relative_error_vs_closed_form": single_max_rel_error,
-            "single_max_relative_error_up_to_tau": single_short_rel,
-            "single_max_deviation_in_stderr_beyond_tau": single_long_sigma,
+            "single_exponent_tau_to_10tau": check.exponent_paper_window,
+            "single_exponent_tau_to_10tau_closed_form": check.closed_exponent_paper_window,
+            "single_exponent_whole_range": check.whole_range_fit,
+            "single_max_relative_error_vs_closed_form": check.max_rel_error,
+            "single_max_relative_error_up_to_tau": check.short_rel,
+            "single_max_deviation_in_stderr_beyond_tau": check.long_sigma,
             "msd_ratio_40_over_1000_at_max_lag": ratio,
             "mean_abs_turn_rate_rad_s": { "f40": main40.row.mean_abs_turn_rate_rad_s, "f1000": main1000.row.mean_abs_turn_rate_rad_s },
             "inset_exponent_range_10_to_600": [in_min, in_max],
