@@ -2,7 +2,7 @@
 
 Usage (through release_vs_pyelastica.sh, which builds our side and passes its JSON):
 
-    python release_vs_pyelastica.py OURS.json [--elements N ...] [--json-out FILE]
+    python release_vs_pyelastica.py OURS.json [--elements N ...] [--dt DT] [--filter ORDER] [--json-out FILE]
 
 The same physical system as `bucklebot_sim::release` at (𝓕, λ) = (40, 0.3), in SI units with the
 paper's microbot (Materials and Methods): F = 20 mN, V_f = 154 mm/s (γ = F/V_f), M = 7.5 g,
@@ -13,7 +13,7 @@ PyElastica formulation (one Cosserat rod, the standard way to put rigid parts in
 * The rod is [microbot 0 | beam | microbot 1]: each microbot is a straight rod segment of length
   L, clamped to the beam by continuity of the rod (the model's collar: the beam leaves the
   microbot's front along its axis, MODEL.md §4). Its bending stiffness is 10⁴ B (its radius is
-  10 times the beam's), so it stays straight to ≈ 1e-5 rad under the collar moment; the bend
+  10 times the beam's), so it bends by a few 1e-5 rad under the collar moment; the bend
   stiffness of the Voronoi point at each collar is the series (harmonic) value of the half
   elements on both sides, the exact compliance of that joint.
 * Each microbot carries its propulsive force F along its own axis, towards the beam, and the
@@ -22,14 +22,15 @@ PyElastica formulation (one Cosserat rod, the standard way to put rigid parts in
 * The beam: E I = B; its mass is that of the polyester shim (ρ = 1390 kg/m³, 0.191 mm × 10 mm
   cross-section; 0.4 g, 𝓜 ≈ 0.05); no drag (the model's beam is quasi-static and feels no drag in
   the steady state). Its axial and shear stiffness follow from a circular cross-section of
-  radius r_b (E π r_b⁴/4 = B): r_b = 0.3 mm gives an axial strain F/(E A) ≈ 4e-5, below the
-  accuracy compared. PyElastica's LaplaceDissipationFilter (order 4) damps the beam's
-  high-frequency vibrations; it does not act on a rigid translation, so the steady state is
-  untouched. Inertia and the filter change the transient only: the settled shape is that of the
-  model (MODEL.md §5), which the steady solver gives to round-off.
+  radius r_b = 1 mm (E π r_b⁴/4 = B): the settled beam's shear and axial strains (printed, a few
+  1e-4) are what sets PyElastica's error in w. The beam has no damping of its own (its vibrations
+  decay through the microbots' drag): PyElastica's LaplaceDissipationFilter makes this rod blow
+  up (try --filter 4 --dt 1e-6), as it mixes the velocities of the heavy microbot nodes and the
+  light beam nodes. Inertia changes the transient only: the settled shape is that of the model
+  (MODEL.md §5), which the steady solver gives to round-off.
 * Start: the model's release state (`release_state`): microbots tilted by ±0.02 rad, the beam's
-  θ linear from 0.02 to −0.02, at rest. Position Verlet, the largest stable step found by
-  halving (given per resolution below).
+  θ linear from 0.02 to −0.02, at rest. Position Verlet at the largest stable step of
+  4e-5 s · 2^(−j/2) (a 0.5 s trial that stays finite and stretches no element by 1 %).
 
 What is compared: ψ (the angle between microbot 0's axis and the chord from collar 0 to collar
 1, the model's bending angle of the symmetric steady state) and the width w (the chord over ℓ)
@@ -112,7 +113,7 @@ class Release(ea.BaseSystemCollection, ea.Forcing, ea.Damping):
     pass
 
 
-def build(force_number: float, lam: float, n_beam: int, k: int, dt: float):
+def build(force_number: float, lam: float, n_beam: int, k: int):
     length = MICROBOT_LENGTH / lam
     bending = FORCE * length**2 / force_number
     youngs = bending / (math.pi * BEAM_RADIUS**4 / 4.0)
@@ -181,7 +182,7 @@ def observables(rod, k: int, length: float):
 def run(force_number, lam, n_beam, k, dt, duration_s, settle, psi_ss, unit_s):
     """One timed release; ψ and w are also sampled over the last ℓ/V_f (their mean and spread
     show what vibration is left), and the largest shear and axial strain of the beam at the end."""
-    sim, rod, length = build(force_number, lam, n_beam, k, dt)
+    sim, rod, length = build(force_number, lam, n_beam, k)
     stepper = ea.PositionVerlet()
     steps = int(math.ceil(duration_s / dt))
     dt = duration_s / steps
@@ -227,9 +228,9 @@ def run(force_number, lam, n_beam, k, dt, duration_s, settle, psi_ss, unit_s):
     }
 
 
-def stable(force_number, lam, n_beam, k, dt, psi_ss) -> bool:
+def stable(force_number, lam, n_beam, k, dt) -> bool:
     """A short run (0.5 s) stays finite and its elements stretch less than 1 %."""
-    sim, rod, length = build(force_number, lam, n_beam, k, dt)
+    sim, rod, length = build(force_number, lam, n_beam, k)
     stepper = ea.PositionVerlet()
     t = np.float64(0.0)
     for _ in range(int(math.ceil(0.5 / dt))):
@@ -241,10 +242,10 @@ def stable(force_number, lam, n_beam, k, dt, psi_ss) -> bool:
     return bool(np.max(np.abs(strain)) < 1e-2)
 
 
-def largest_stable_dt(force_number, lam, n_beam, k, psi_ss, start) -> float:
+def largest_stable_dt(force_number, lam, n_beam, k, start) -> float:
     """The largest step of start·2^(−j/2), j = 0, 1, …, that passes `stable`."""
     dt = start
-    while not stable(force_number, lam, n_beam, k, dt, psi_ss):
+    while not stable(force_number, lam, n_beam, k, dt):
         dt /= math.sqrt(2.0)
         if dt < 1e-9:
             raise RuntimeError(f"no stable step found for {n_beam} elements")
@@ -275,7 +276,7 @@ def main(argv=None) -> int:
     for n_beam in args.elements:
         k = max(4, n_beam // 5)
         if args.dt is None:
-            dt = largest_stable_dt(force_number, lam, n_beam, k, psi_ss, 4e-5)
+            dt = largest_stable_dt(force_number, lam, n_beam, k, 4e-5)
         else:
             dt = args.dt
         while True:
