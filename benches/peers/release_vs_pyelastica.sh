@@ -17,18 +17,13 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
 venv="$here/.venv-elastica"
 
-if ! "$venv/bin/python" -c "import elastica, numba, numpy" >/dev/null 2>&1; then
-    echo "release_vs_pyelastica: creating virtualenv $venv (pyelastica)" >&2
-    python3 -m venv "$venv"
-    "$venv/bin/python" -m pip install --quiet --disable-pip-version-check "pyelastica==1.0.0"
-fi
+. "$here/common.sh"
+peer_venv release_vs_pyelastica "$venv" "elastica, numba, numpy" "pyelastica==1.0.0"
 
 ours="$(mktemp "${TMPDIR:-/tmp}/bucklebot-release-XXXXXX.json")"
 trap 'rm -f "$ours"' EXIT
 
-echo "release_vs_pyelastica: building and running release_timing (release)" >&2
-(cd "$root" && cargo build --release --quiet -p bucklebot-benches --bin release_timing)
-(cd "$root" && cargo run --release --quiet -p bucklebot-benches --bin release_timing) >"$ours"
+peer_ours release_vs_pyelastica "$root" release_timing "$ours"
 
 echo "release_vs_pyelastica: running PyElastica on the same release" >&2
 "$venv/bin/python" "$here/release_vs_pyelastica.py" "$ours" "$@"

@@ -14,18 +14,13 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
 venv="$here/.venv"
 
-if ! "$venv/bin/python" -c "import numpy, scipy" >/dev/null 2>&1; then
-    echo "steady_vs_scipy: creating virtualenv $venv (numpy, scipy)" >&2
-    python3 -m venv "$venv"
-    "$venv/bin/python" -m pip install --quiet --disable-pip-version-check numpy scipy
-fi
+. "$here/common.sh"
+peer_venv steady_vs_scipy "$venv" "numpy, scipy" numpy scipy
 
 ours="$(mktemp "${TMPDIR:-/tmp}/bucklebot-peer-XXXXXX.json")"
 trap 'rm -f "$ours"' EXIT
 
-echo "steady_vs_scipy: building and running peer_timing (release)" >&2
-(cd "$root" && cargo build --release --quiet -p bucklebot-benches --bin peer_timing)
-(cd "$root" && cargo run --release --quiet -p bucklebot-benches --bin peer_timing) >"$ours"
+peer_ours steady_vs_scipy "$root" peer_timing "$ours"
 
 echo "steady_vs_scipy: running scipy on the same cases" >&2
 "$venv/bin/python" "$here/steady_vs_scipy.py" "$ours" "$@"
