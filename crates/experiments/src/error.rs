@@ -31,6 +31,9 @@ pub enum ExperimentError {
         /// The steady solver's ψ.
         psi_steady: f64,
     },
+    /// A world file that should bound a room has no walls.
+    #[error("{0} has no walls")]
+    NoWalls(String),
     /// A setting of the experiment is outside its domain.
     #[error("invalid setting `{name}` = {value}: {reason}")]
     InvalidSetting {

@@ -7,6 +7,7 @@
 //! | [`paper`] | the paper's hardware (the Hexbug Nano microbot, the polyester shims) and our rule that turns a target 𝓕 into a physical beam ([`paper::beam_for_force`]) |
 //! | [`arena`] | one noisy microbot or bucklebot sent into a world of walls and stepped until its outcome is decided ([`arena::run`]); the probing protocol of Fig. 4's paths ([`arena::Trip`]) |
 //! | [`ensembles`] | free-space ensembles of noisy runs, a single microbot or a bucklebot from its steady arch ([`ensembles::simulate`]), and their observables beyond the MSD (Fig. 2d) |
+//! | [`rooms`] | a bucklebot or two microbots among the movable discs of a walled room, the discs' clusters sampled ([`rooms::simulate`], Fig. 4c–d) |
 //! | [`stats`] | mean and sample standard deviation, median |
 //! | [`error`] | [`ExperimentError`]: the layer below's error with its source, or a bad setting |
 //!
@@ -45,6 +46,7 @@ pub mod arena;
 pub mod ensembles;
 pub mod error;
 pub mod paper;
+pub mod rooms;
 pub mod stats;
 
 pub use error::{ExperimentError, Result};

@@ -46,21 +46,15 @@
 
 use super::{Comparison, Ctx, Figure, FigureReport};
 use crate::output::{workspace_root, Result};
-use crate::paper::{self, PhysicalBeam};
 use crate::plot::{self, Axis, LegendPosition, Panel, Scene, Series, Shape, Style, PALETTE, REFERENCE};
-use bucklebot_contact::rng::SplitMix64;
-use bucklebot_contact::World;
-use bucklebot_microbot::Pose;
-use bucklebot_sim::clusters::{clusters, disc_overlaps, fit_coagulation, fit_saturating, Clusters};
-use bucklebot_sim::driver::{self, drive, Outcome, Schedule, StepMode};
-use bucklebot_sim::launch::settled_bucklebot;
-use bucklebot_sim::observables::{beam_shape, center_of_mass};
-use bucklebot_sim::{BodyParams, Environment, State, StepTally, Stepper, StepperConfig, System};
+use bucklebot_experiments::rooms::{cluster_spacing_mm, load_setup, simulate, Kind, Record, RoomPlan, Sample, Setup};
+use bucklebot_sim::clusters::{fit_coagulation, fit_saturating};
+use bucklebot_sim::observables::beam_shape;
+use bucklebot_sim::{Stepper, System};
 use nalgebra::Vector2;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use serde_json::json;
 use std::f64::consts::PI;
-use std::ops::ControlFlow;
 use std::time::Instant;
 
 /// The figure's registry entry.
@@ -117,256 +111,15 @@ impl Plan {
         self.dt_s * self.sample_every as f64
     }
 
-    fn samples(&self) -> usize {
-        (self.duration_s / self.sample_s()).round() as usize
-    }
-}
-
-/// The two curves.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-enum Kind {
-    Bucklebot,
-    TwoMicrobots,
-}
-
-impl Kind {
-    fn label(self) -> &'static str {
-        match self {
-            Kind::Bucklebot => "bucklebot",
-            Kind::TwoMicrobots => "two microbots",
+    fn room(&self) -> RoomPlan {
+        RoomPlan {
+            dt_s: self.dt_s,
+            duration_s: self.duration_s,
+            sample_every: self.sample_every,
+            seed: SEED,
+            microbot_offset_mm: MICROBOT_OFFSET_MM,
         }
     }
-
-    fn index(self) -> u64 {
-        match self {
-            Kind::Bucklebot => 0,
-            Kind::TwoMicrobots => 1,
-        }
-    }
-}
-
-/// What every run shares.
-struct Setup {
-    beam: PhysicalBeam,
-    body: BodyParams,
-    env: Environment,
-    room_mm: (Vector2<f64>, Vector2<f64>),
-    gap: f64,
-    l_mm: f64,
-}
-
-/// One sample of a run.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-struct Sample {
-    curve: String,
-    run: usize,
-    t_s: f64,
-    n: usize,
-    largest: usize,
-    clustered: usize,
-    /// Deepest overlap of a disc with anything, mm.
-    max_overlap_mm: f64,
-    /// Whether a microbot touches a wall.
-    at_wall: bool,
-    /// Mean of the microbot centres, mm.
-    x_mm: f64,
-    /// Mean of the microbot centres, mm.
-    y_mm: f64,
-}
-
-/// One run (serde: the record of the sharded stage, `Ctx::runs`).
-#[derive(Serialize, Deserialize)]
-struct Record {
-    samples: Vec<Sample>,
-    final_state: State,
-    clusters: Clusters,
-    /// Deepest overlap over the samples (as the contact model sees the shapes), mm.
-    max_overlap_mm: f64,
-    /// Deepest overlap of a disc with the beam's chord between nodes over the samples, mm.
-    max_chord_mm: f64,
-    /// Largest distance of a disc's edge beyond the room's walls over the samples, mm (≤ 0: inside).
-    max_outside_mm: f64,
-    steps: usize,
-    bridged: usize,
-    rejections: usize,
-    wall_s: f64,
-    /// Physical time simulated, s (less than the plan's if the run failed).
-    simulated_s: f64,
-    /// Why the run stopped early: a step failed even split down to Δt·2⁻²⁰ (the samples up to
-    /// then are kept).
-    failure: Option<String>,
-    /// The stepper's work.
-    tally: StepTally,
-}
-
-fn load_setup() -> Result<Setup> {
-    let beam = paper::beam_for_force(TARGET_FORCE)?;
-    let g = &beam.groups;
-    let l_mm = beam.length_m * 1e3;
-    let file = World::from_file(workspace_root().join("worlds/room_50_discs.toml"))?;
-    let room_mm = file
-        .bounds()
-        .map(|b| (b.min, b.max))
-        .ok_or("worlds/room_50_discs.toml has no walls")?;
-    let mut world = file.in_beam_lengths(l_mm)?;
-    for d in &mut world.discs {
-        d.drag = DISC_DRAG;
-        d.mass = DISC_MASS;
-    }
-    let env = Environment::for_lambda(world, g.lambda)?;
-    Ok(Setup { beam, body: BodyParams::from_groups(g), env, room_mm, gap: CLUSTER_GAP_MM / l_mm, l_mm })
-}
-
-/// The stepper settings of every run: the default with the contact degree of 𝓕 ≈ 380
-/// (`bucklebot_sim::contact_degree`).
-fn stepper_config() -> StepperConfig {
-    StepperConfig::for_contact(TARGET_FORCE)
-}
-
-/// Disc clusters of a state.
-fn state_clusters(setup: &Setup, state: &State) -> Result<Clusters> {
-    Ok(clusters(&setup.env.discs(state), setup.gap)?)
-}
-
-/// Largest distance of a disc's edge beyond the room, mm (negative: all inside).
-fn outside_mm(setup: &Setup, state: &State) -> f64 {
-    let (lo, hi) = setup.room_mm;
-    setup
-        .env
-        .discs(state)
-        .iter()
-        .map(|d| {
-            let (c, r) = (d.center * setup.l_mm, d.radius * setup.l_mm);
-            [lo.x - (c.x - r), (c.x + r) - hi.x, lo.y - (c.y - r), (c.y + r) - hi.y].into_iter().fold(f64::MIN, f64::max)
-        })
-        .fold(f64::MIN, f64::max)
-}
-
-/// Distance between the assemblies at the end of a run (the paper: "about w, the bucklebot
-/// width"): over the clusters of two or more discs, the mean of each one's gap (edge to edge,
-/// closest discs) to the nearest other such cluster, and the mean distance between their
-/// centroids, mm; `None` with fewer than two such clusters.
-fn cluster_spacing_mm(setup: &Setup, rec: &Record) -> Option<(f64, f64)> {
-    let discs = setup.env.discs(&rec.final_state);
-    let big: Vec<usize> = (0..rec.clusters.count()).filter(|&c| rec.clusters.sizes[c] >= 2).collect();
-    if big.len() < 2 {
-        return None;
-    }
-    let members = |c: usize| discs.iter().zip(&rec.clusters.labels).filter(move |(_, &l)| l == c).map(|(d, _)| d);
-    let centroids: Vec<Vector2<f64>> = big
-        .iter()
-        .map(|&c| {
-            let (sum, n) = members(c).fold((Vector2::zeros(), 0.0), |(s, n), d| (s + d.center, n + 1.0));
-            sum / n
-        })
-        .collect();
-    let (mut gaps, mut centres) = (0.0, 0.0);
-    for (i, &a) in big.iter().enumerate() {
-        let (mut gap, mut centre) = (f64::INFINITY, f64::INFINITY);
-        for (j, &b) in big.iter().enumerate().filter(|&(j, _)| j != i) {
-            for da in members(a) {
-                for db in members(b) {
-                    gap = gap.min((da.center - db.center).norm() - da.radius - db.radius);
-                }
-            }
-            centre = centre.min((centroids[i] - centroids[j]).norm());
-        }
-        gaps += gap;
-        centres += centre;
-    }
-    let n = big.len() as f64;
-    Some((gaps / n * setup.l_mm, centres / n * setup.l_mm))
-}
-
-fn simulate(setup: &Setup, kind: Kind, run: usize, plan: &Plan) -> Result<Record> {
-    let g = &setup.beam.groups;
-    let config = stepper_config();
-    let center_mm = 0.5 * (setup.room_mm.0 + setup.room_mm.1);
-    let center = center_mm / setup.l_mm;
-    let mut rng = SplitMix64::new(SEED + 64 * kind.index() + run as u64);
-    let noise = Some((SEED + kind.index(), run as u64));
-    let (mut stepper, mut state) = match kind {
-        Kind::Bucklebot => {
-            let heading = rng.uniform(-PI, PI);
-            let settled = settled_bucklebot(setup.body, config, 30.0, center, heading)?;
-            let stepper = Stepper::new(System::bucklebot(setup.body), config, noise)?.with_environment(setup.env.clone());
-            let state = stepper.adopt(settled);
-            (stepper, state)
-        }
-        Kind::TwoMicrobots => {
-            let system = System { bodies: vec![setup.body; 2], beams: Vec::new() };
-            let mut stepper = Stepper::new(system, config, noise)?.with_environment(setup.env.clone());
-            let axis = rng.uniform(-PI, PI);
-            let offset = MICROBOT_OFFSET_MM / setup.l_mm * Vector2::new(axis.cos(), axis.sin());
-            let poses = vec![
-                Pose { position: center + offset, angle: rng.uniform(-PI, PI) },
-                Pose { position: center - offset, angle: rng.uniform(-PI, PI) },
-            ];
-            let state = stepper.initial_state(poses)?;
-            (stepper, state)
-        }
-    };
-    let dt = plan.dt_s / g.t_overdamped_s;
-    let start = Instant::now();
-    let mut samples = Vec::with_capacity(plan.samples() + 1);
-    let (mut max_overlap_mm, mut max_outside_mm, mut max_chord_mm) = (0.0f64, f64::MIN, 0.0f64);
-    let mut record = |state: &State, stepper: &Stepper, k: usize| -> Result<()> {
-        let c = state_clusters(setup, state)?;
-        let o = disc_overlaps(stepper, state);
-        let overlap = o.max() * setup.l_mm;
-        max_overlap_mm = max_overlap_mm.max(overlap);
-        max_chord_mm = max_chord_mm.max(o.disc_beam_chord * setup.l_mm);
-        max_outside_mm = max_outside_mm.max(outside_mm(setup, state));
-        let system = stepper.system();
-        let at_wall = system.bodies.iter().zip(&state.poses).any(|(b, p)| setup.env.touches_wall(b, p));
-        let com = center_of_mass(state) * setup.l_mm;
-        samples.push(Sample {
-            curve: kind.label().to_string(),
-            run,
-            t_s: k as f64 * plan.sample_s(),
-            n: c.count(),
-            largest: c.largest(),
-            clustered: c.clustered(),
-            max_overlap_mm: overlap,
-            at_wall,
-            x_mm: com.x,
-            y_mm: com.y,
-        });
-        Ok(())
-    };
-    let mut sampler = |seen: &driver::Sample<'_>| match seen.step % plan.sample_every {
-        0 => match record(seen.state, seen.stepper, seen.step / plan.sample_every) {
-            Ok(()) => ControlFlow::Continue(()),
-            Err(e) => ControlFlow::Break(e),
-        },
-        _ => ControlFlow::Continue(()),
-    };
-    let steps = plan.samples() * plan.sample_every;
-    let schedule = Schedule::Steps { dt, mode: StepMode::Fixed, max_steps: Some(steps), until: None };
-    let driven = drive(&mut stepper, &mut state, &schedule, &mut [&mut sampler])?;
-    let failure = match driven.outcome {
-        Outcome::Stopped(e) => return Err(e),
-        Outcome::Finished => None,
-        Outcome::Failed(e) => Some(format!("failed at t = {:.3} s: {e}", state.time * g.t_overdamped_s)),
-    };
-    let wall_s = start.elapsed().as_secs_f64();
-    let simulated_s = state.time * g.t_overdamped_s;
-    let clusters = state_clusters(setup, &state)?;
-    Ok(Record {
-        samples,
-        clusters,
-        max_overlap_mm,
-        max_chord_mm,
-        max_outside_mm,
-        steps: stepper.steps,
-        bridged: stepper.bridged_steps(),
-        rejections: stepper.contact_rejections(),
-        wall_s,
-        simulated_s,
-        tally: driven.tally,
-        failure,
-        final_state: state,
-    })
 }
 
 /// One row of `mean.csv`.
@@ -443,7 +196,7 @@ fn sd(v: &[f64]) -> f64 {
 
 fn analyse(kind: Kind, records: &[&Record], plan: &Plan) -> Result<Curve> {
     // Sample k of every run that reached it (a failed run stops early).
-    let m = plan.samples() + 1;
+    let m = plan.room().samples() + 1;
     let mut t = Vec::with_capacity(m);
     let mut mean = Vec::with_capacity(m);
     let mut spread = Vec::with_capacity(m);
@@ -634,7 +387,7 @@ fn scene(ctx: &Ctx, setup: &Setup, plan: &Plan, records: &[(Kind, Record)]) -> R
     let room_w = setup.room_mm.1.x - setup.room_mm.0.x;
     if let Some(r) = first(Kind::Bucklebot) {
         shapes.extend(scene_shapes(setup, &System::bucklebot(setup.body), r, 0.0)?);
-        let bstepper = Stepper::new(System::bucklebot(setup.body), stepper_config(), None)?;
+        let bstepper = Stepper::new(System::bucklebot(setup.body), setup.stepper_config(), None)?;
         let beam: Vec<(f64, f64)> = beam_shape(&bstepper, &r.final_state, 0, 41)
             .iter()
             .map(|p| (p.x * setup.l_mm, p.y * setup.l_mm))
@@ -768,13 +521,19 @@ fn comparison(quick: bool, plan: &Plan, setup: &Setup, curves: &[Curve], records
 
 fn run(ctx: &Ctx) -> Result<FigureReport> {
     let plan = Plan::new(ctx.quick);
-    let setup = load_setup()?;
+    let setup = load_setup(
+        &workspace_root().join("worlds/room_50_discs.toml"),
+        TARGET_FORCE,
+        DISC_DRAG,
+        DISC_MASS,
+        CLUSTER_GAP_MM,
+    )?;
     let g = setup.beam.groups;
     let kinds = [Kind::Bucklebot, Kind::TwoMicrobots];
     let tasks: Vec<(Kind, usize)> = kinds.iter().flat_map(|&k| (0..plan.runs).map(move |r| (k, r))).collect();
     let start = Instant::now();
     let results: Vec<Record> = ctx.runs("fig4cd runs", &tasks, |&(k, r), progress| {
-        let record = simulate(&setup, k, r, &plan)?;
+        let record = simulate(&setup, k, r, &plan.room())?;
         progress.done(if record.failure.is_some() { "failed" } else { "done" });
         Ok(record)
     })?;
@@ -837,7 +596,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             "contact": setup.env.world().params,
         }),
         solver: json!({
-            "stepper_config": stepper_config(),
+            "stepper_config": setup.stepper_config(),
             "step_report": super::step_report(records.iter().map(|(_, r)| r.tally.clone())),
             "method": "Stepper::step (backward Euler, monolithic Newton for the bots, then the discs' implicit solve) at a fixed physical step; failed steps split by the Brownian bridge",
             "dt_s": plan.dt_s,
@@ -886,7 +645,7 @@ mod tests {
     fn plan_samples_cover_the_run() {
         for quick in [true, false] {
             let p = Plan::new(quick);
-            assert!((p.samples() as f64 * p.sample_s() - p.duration_s).abs() < 1e-9);
+            assert!((p.room().samples() as f64 * p.sample_s() - p.duration_s).abs() < 1e-9);
         }
     }
 }
