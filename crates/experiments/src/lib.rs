@@ -1,7 +1,7 @@
 //! The paper's experiments as library functions, below the figures that `cargo xtask reproduce`
 //! draws from them: a crate user can run the same experiments (mazes and paths, free-space noisy
-//! ensembles, rooms of movable discs) with configs of
-//! their own, and `xtask` only chooses the configs, writes the files and draws the plots.
+//! ensembles, rooms of movable discs) with configs of their own, and `xtask` only chooses the
+//! configs, writes the files and draws the plots.
 //!
 //! | module | what |
 //! |---|---|
