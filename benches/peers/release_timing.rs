@@ -14,6 +14,7 @@ use bucklebot_elastica::{solve_steady, SteadyConfig, SteadyProblem};
 use bucklebot_sim::control::StepControl;
 use bucklebot_sim::release::{release, ReleaseOptions, ReleaseRun};
 use bucklebot_sim::stepper::StepperConfig;
+use bucklebot_sim::{BodyParams, System};
 use serde::Serialize;
 use std::process::ExitCode;
 
@@ -84,11 +85,8 @@ fn parse() -> Result<Args, String> {
 
 /// The width of the structure at the end of a run: the chord between the collars (ℓ).
 fn width(run: &ReleaseRun, lambda: f64) -> f64 {
-    let collar = |i: usize| {
-        let p = &run.state.poses[i];
-        p.position + 0.5 * lambda * nalgebra::Vector2::new(p.angle.cos(), p.angle.sin())
-    };
-    (collar(1) - collar(0)).norm()
+    let system = System::bucklebot(BodyParams::new(run.force, lambda));
+    (system.collar(1, &run.state.poses[1]) - system.collar(0, &run.state.poses[0])).norm()
 }
 
 fn main() -> ExitCode {
