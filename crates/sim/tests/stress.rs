@@ -14,7 +14,7 @@ use bucklebot_contact::World;
 use bucklebot_elastica::BeamSpec;
 use bucklebot_microbot::MicrobotSpec;
 use bucklebot_sim::launch::settled_bucklebot;
-use bucklebot_sim::{BodyParams, Environment, State, Stepper, StepperConfig, System};
+use bucklebot_sim::{BodyParams, Environment, State, StepTally, Stepper, StepperConfig, System};
 
 /// The paper's microbot on the 0.102 mm shim cut for `force`: (body with the paper's noise, λ).
 fn bucklebot_body(force: f64) -> BodyParams {
@@ -165,14 +165,13 @@ fn crush(width: f64, force: f64, seeds: std::ops::Range<u64>, start_x: f64, min_
             stepper.step(&mut state, dt).unwrap_or_else(|e| {
                 // How hard the steps before this one were: the splits (each a failed attempt
                 // redone as two halves) and the iterations of the accepted solves.
-                let counts = stepper.iteration_counts();
-                let solves: u64 = counts.iter().sum();
-                let iterations: u64 = counts.iter().enumerate().map(|(i, c)| i as u64 * c).sum();
+                let report = StepTally::of(&stepper).report();
                 panic!(
-                    "{case}, step {k}: {e} (before it: {} splits over {k} steps, {solves} accepted solves, \
+                    "{case}, step {k}: {e} (before it: {} splits over {k} steps, {} accepted solves, \
                      {:.1} Newton iterations per solve)",
-                    stepper.bridged_steps(),
-                    iterations as f64 / solves.max(1) as f64
+                    report.split_steps,
+                    report.newton_iteration_counts.iter().sum::<u64>(),
+                    report.mean_newton_iterations.unwrap_or(f64::NAN)
                 )
             });
             check(&stepper, &state, &walls).unwrap_or_else(|e| panic!("{case}, step {k}: {e}"));
