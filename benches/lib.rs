@@ -88,7 +88,7 @@ pub fn exact(force: f64, lambda: f64) -> Option<PinnedSteady> {
 pub fn median_seconds<T>(batches: usize, per_batch: usize, mut f: impl FnMut() -> T) -> f64 {
     let per_batch = per_batch.max(1);
     std::hint::black_box(f());
-    let mut times: Vec<f64> = (0..batches.max(1))
+    let times: Vec<f64> = (0..batches.max(1))
         .map(|_| {
             let start = Instant::now();
             for _ in 0..per_batch {
@@ -97,13 +97,7 @@ pub fn median_seconds<T>(batches: usize, per_batch: usize, mut f: impl FnMut() -
             start.elapsed().as_secs_f64() / per_batch as f64
         })
         .collect();
-    times.sort_by(f64::total_cmp);
-    let n = times.len();
-    if n % 2 == 1 {
-        times[n / 2]
-    } else {
-        0.5 * (times[n / 2 - 1] + times[n / 2])
-    }
+    bucklebot_experiments::stats::median(&times)
 }
 
 /// The paper's microbots (`MicrobotSpec::paper()`, D_r = 1/1.3 s) on a polyester beam of the
