@@ -3,7 +3,7 @@
 //! 12.5 mm); the number N(t) of single discs plus clusters, its coagulation fit
 //! N(t) = N₀/(1 + t/τ_c) and the stored fraction 1 − N∞/N₀.
 //!
-//! **Runs.** The bucklebot is `System::bucklebot` on the beam [`paper::beam_for_force`] picks for
+//! **Runs.** The bucklebot is `System::bucklebot` on the beam [`crate::paper::beam_for_force`] picks for
 //! 𝓕 ≈ 380 (the 0.102 mm shim, ℓ = 183 mm, λ = 0.246), settled on its noise-free arch
 //! (`launch::settled_bucklebot`) and placed at the room's centre (inside the discs' 80 mm
 //! keep-out circle) with a heading drawn from the run's seed. The two microbots are the same
