@@ -121,7 +121,7 @@ fn a_generated_maze_is_solved_by_most_bucklebots_and_nothing_crosses_a_wall() {
     assert!(exits * 5 >= 16 * 4, "{exits} of 16 bucklebots exited within 60 s (at least 80 % expected)");
     // Over the whole 60 s of every run: in the maze and, for the runs that left it, outside.
     // Over the steps in the maze alone (`[run] stop_outside` at the maze's bounds) the median
-    // is 6, above issue 8's target of 3–5 (docs/CONTACT.md).
+    // is 5, within issue 8's target of 3–5 (docs/CONTACT.md, "Measured").
     assert!(median <= 5.0, "median Newton iterations {median}");
     assert!((split as f64) < 0.01 * steps as f64, "{split} split steps of {steps}");
     let _ = std::fs::remove_dir_all(dir);

@@ -73,6 +73,13 @@ pub struct NewtonOptions {
     /// long as it contracts; without, only the first update uses it (a predictor from the last
     /// solve's linearization) and every later iterate is factorized.
     pub use_existing_factorization: bool,
+    /// Stop on the estimated distance to the solution instead of the size of the last update:
+    /// after two full (undamped, freshly factorized) updates whose sizes shrink by ρ < ½, the
+    /// iterate is within about ρ/(1 − ρ) times the last update of the root (Hairer & Wanner's
+    /// rule), and Newton stops once that is below `tol`. A quadratically converging Newton then
+    /// saves the last, confirming iteration; the rule is already the one used with a kept
+    /// Jacobian. The contact stepper turns it on; the steady solver and free-space steps do not.
+    pub estimate_error: bool,
 }
 
 /// Newton from `x` (updated in place) until the max-norm of the update is below `tol`.
@@ -90,7 +97,14 @@ pub fn newton<S: NewtonSystem>(
     newton_with(
         system,
         x,
-        &NewtonOptions { tol, max_iter, trust, reuse_jacobian: false, use_existing_factorization: false },
+        &NewtonOptions {
+            tol,
+            max_iter,
+            trust,
+            reuse_jacobian: false,
+            use_existing_factorization: false,
+            estimate_error: false,
+        },
         scratch,
     )
 }
@@ -110,6 +124,8 @@ pub fn newton_with<S: NewtonSystem>(
     let mut refactor = !options.use_existing_factorization;
     let mut last_step = f64::INFINITY;
     let mut last_norm = f64::INFINITY;
+    // Whether the last update was a full Newton update (α = 1, fresh Jacobian).
+    let mut last_full = false;
     for iteration in 0..options.max_iter {
         let norm = if refactor {
             stats.factorizations += 1;
@@ -165,7 +181,9 @@ pub fn newton_with<S: NewtonSystem>(
         // With a kept Jacobian convergence is linear with rate ρ = step / last step; the distance
         // to the solution is then about ρ/(1 − ρ) · step (Hairer & Wanner's stopping rule).
         let rho = step / last_step;
-        let converged = if !refactor && last_step.is_finite() && rho < 0.5 {
+        let full = refactor && alpha >= 1.0;
+        let estimated = !refactor || (options.estimate_error && full && last_full);
+        let converged = if estimated && last_step.is_finite() && rho < 0.5 {
             rho / (1.0 - rho) * step < options.tol
         } else {
             step < options.tol
@@ -178,7 +196,80 @@ pub fn newton_with<S: NewtonSystem>(
         // A stale Jacobian is kept while it contracts the update by at least 4.
         refactor = !options.reuse_jacobian || step > 0.25 * last_step || alpha < 1.0;
         last_step = step;
+        last_full = full;
     }
     system.residual(x, &mut scratch.r);
     Err(ElasticaError::NewtonDiverged { iterations: options.max_iter, residual: max_norm(&scratch.r) })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// x_i² = c_i, i = 1, 2, coupled weakly: r(x) = (x₀² + 0.1 x₁ − c₀, x₁² + 0.1 x₀ − c₁).
+    struct Squares {
+        c: [f64; 2],
+        jac: [[f64; 2]; 2],
+    }
+
+    impl NewtonSystem for Squares {
+        fn size(&self) -> usize {
+            2
+        }
+        fn residual(&mut self, x: &[f64], r: &mut [f64]) {
+            r[0] = x[0] * x[0] + 0.1 * x[1] - self.c[0];
+            r[1] = x[1] * x[1] + 0.1 * x[0] - self.c[1];
+        }
+        fn residual_and_factor(&mut self, x: &[f64], r: &mut [f64]) -> bool {
+            self.residual(x, r);
+            self.jac = [[2.0 * x[0], 0.1], [0.1, 2.0 * x[1]]];
+            true
+        }
+        fn solve(&mut self, rhs: &mut [f64]) -> bool {
+            let [[a, b], [c, d]] = self.jac;
+            let det = a * d - b * c;
+            let (r0, r1) = (rhs[0], rhs[1]);
+            rhs[0] = (d * r0 - b * r1) / det;
+            rhs[1] = (a * r1 - c * r0) / det;
+            det.is_finite() && det != 0.0
+        }
+    }
+
+    fn solve(estimate_error: bool, start: [f64; 2]) -> ([f64; 2], SolverStats) {
+        // The root is x = (2, 3): c = (4 + 0.3, 9 + 0.2).
+        let mut system = Squares { c: [4.3, 9.2], jac: [[0.0; 2]; 2] };
+        let options = NewtonOptions {
+            tol: 1e-8,
+            max_iter: 50,
+            trust: f64::INFINITY,
+            reuse_jacobian: false,
+            use_existing_factorization: false,
+            estimate_error,
+        };
+        let mut x = start;
+        let stats = newton_with(&mut system, &mut x, &options, &mut NewtonScratch::default()).unwrap();
+        (x, stats)
+    }
+
+    /// The error estimate never takes more iterations than the plain rule, saves the confirming
+    /// iteration of the quadratic tail where the last update but one was already small (not
+    /// from every start: from (3, 4) the estimate after the fourth update is 1.4 tol), and the
+    /// root it stops at is still within the tolerance (here far within: the estimate is
+    /// conservative for quadratic convergence).
+    #[test]
+    fn estimated_error_saves_the_confirming_iteration() {
+        let (mut plain_total, mut estimated_total) = (0, 0);
+        for start in [[1.5, 2.5], [3.0, 4.0], [10.0, 0.5], [2.1, 2.9], [0.5, 8.0]] {
+            let (plain, plain_stats) = solve(false, start);
+            let (estimated, estimated_stats) = solve(true, start);
+            assert!(estimated_stats.iterations <= plain_stats.iterations, "from {start:?}");
+            assert!(estimated_stats.iterations + 1 >= plain_stats.iterations, "from {start:?}");
+            plain_total += plain_stats.iterations;
+            estimated_total += estimated_stats.iterations;
+            for x in [plain, estimated] {
+                assert!((x[0] - 2.0).abs() < 1e-10 && (x[1] - 3.0).abs() < 1e-10, "{x:?} from {start:?}");
+            }
+        }
+        assert!(estimated_total + 3 <= plain_total, "{estimated_total} against {plain_total} iterations");
+    }
 }

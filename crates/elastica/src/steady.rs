@@ -631,6 +631,7 @@ impl SteadySolver {
             trust: 1e-2,
             reuse_jacobian: reuse,
             use_existing_factorization: reuse,
+            estimate_error: false,
         };
         newton_with(&mut system, &mut self.x, &options, &mut self.scratch)
     }

@@ -50,7 +50,7 @@ pub mod tail;
 pub use contact::Environment;
 pub use error::SimError;
 pub use stepper::{
-    contact_degree, median_of_counts, Dynamics, Kick, StepReport, StepTally, Stepper, StepperCheckpoint,
-    StepperConfig,
+    contact_degree, median_of_counts, Dynamics, Kick, NewtonLimits, StepReport, StepTally, Stepper,
+    StepperCheckpoint, StepperConfig,
 };
 pub use system::{Anchor, BeamLink, BeamState, BodyParams, State, System};

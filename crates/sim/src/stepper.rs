@@ -48,11 +48,11 @@ use std::f64::consts::PI;
 pub const MIN_SLIP_FRACTION: f64 = 0.01;
 
 /// Newton iteration limit per step for runs in a world ([`StepperConfig::for_contact`]): a
-/// beam pinched in a slit or a corner, with friction on many points whose slip reverses within
-/// the step, can need far more updates than free motion, because Newton's stick-zone filter lets
-/// each update carry a sliding contact only up to its zero crossing (at 30 iterations, noisy
-/// bucklebots folded into a slit 0.3–0.4 ℓ wide failed steps in `crates/sim/tests/stress.rs`; at
-/// 100 none did). The median step is unaffected (3–5 iterations).
+/// beam pinched in a slit or a corner can need far more updates than free motion, because
+/// Newton's trust radius, depth filter and stick zone shorten most of its updates (each about
+/// as often: [`Stepper::newton_limits`]; at 30 iterations, noisy bucklebots folded into a slit
+/// 0.3–0.4 ℓ wide failed steps in `crates/sim/tests/stress.rs`; at 100 those did not). The
+/// median step is unaffected (4–5 iterations).
 pub const CONTACT_MAX_ITER: usize = 100;
 
 /// Tuning knobs of the stepper.
@@ -509,6 +509,12 @@ impl Stepper {
         self.bridged
     }
 
+    /// What shortened the Newton updates of the contact steps so far, failed attempts included
+    /// (see [`NewtonLimits`]; all zero without an environment).
+    pub fn newton_limits(&self) -> NewtonLimits {
+        self.guard_scratch.borrow().limits
+    }
+
     fn step_bridged(
         &mut self,
         state: &mut State,
@@ -774,6 +780,10 @@ impl Stepper {
             // In contact the Jacobian changes too much within a step for a kept one to pay.
             reuse_jacobian: self.config.reuse_jacobian && self.env.is_none(),
             use_existing_factorization: warm,
+            // In a world, stop on the estimated error: saves the confirming iteration of the
+            // quadratic tail (about one in six iterations of the contact figures). Free-space
+            // steps keep stopping on the update's size, so their figures are unchanged.
+            estimate_error: self.env.is_some(),
         };
         self.load_guess(state, dt, !warm);
         if self.env.is_some() && !warm {
@@ -1269,6 +1279,46 @@ impl StepFailure {
     }
 }
 
+/// What shortened the Newton updates of a stepper's contact steps ([`Stepper::newton_limits`]),
+/// over every attempt, failed ones and retries included: how often each of Newton's contact
+/// rules ([`crate::contact`]'s guard and filters) set the fraction α of an update, and how often
+/// a move was refused (an update then halved, or a predicted guess sent back to the start of the
+/// step). A diagnostic for the steps that take many
+/// iterations (a beam pinched in a slit): it says which rule to look at.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct NewtonLimits {
+    /// Newton updates in contact steps.
+    pub updates: u64,
+    /// Updates shortened by the trust radius (no point moving more than `guard::TRUST_RADII`
+    /// contact radii).
+    pub trust: u64,
+    /// Updates shortened so that no contact opens past its allowed depth.
+    pub depth: u64,
+    /// Updates shortened so that no sliding contact is thrown across the stick zone.
+    pub slip: u64,
+    /// Moves refused because they crossed something (the tunnelling guard).
+    pub crossings: u64,
+    /// Moves refused because they broke a filter (a contact too deep, a slip reversed).
+    pub filters: u64,
+}
+
+impl std::fmt::Display for NewtonLimits {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let share = |k: u64| 100.0 * k as f64 / self.updates.max(1) as f64;
+        write!(
+            f,
+            "{} Newton updates, shortened by the trust radius {:.0} %, the depth filter {:.0} %, the stick \
+             zone {:.0} %; moves refused {} times for a crossing, {} for a filter",
+            self.updates,
+            share(self.trust),
+            share(self.depth),
+            share(self.slip),
+            self.crossings,
+            self.filters
+        )
+    }
+}
+
 /// A stepper's work over one or more runs, to merge across runs and report (each contact
 /// figure's `meta.json`; `simulate`'s `summary.json` writes the same counts per run under its
 /// own names): accepted steps, Brownian-bridge splits,
@@ -1471,6 +1521,8 @@ struct GuardScratch {
     /// Whether `to` and `prims` hold the move from `from_x` to `to_x` in this step attempt (a
     /// full Newton update is first limited, then checked: the same move twice).
     moved: bool,
+    /// What shortened Newton's updates so far.
+    limits: NewtonLimits,
 }
 
 impl GuardScratch {
@@ -1547,7 +1599,22 @@ impl<'a> StepContext<'a> {
         let mut guard_buffers = scratch.borrow_mut();
         guard_buffers.fill_move(self.system, frame, from, to);
         let GuardScratch { from: a, to: b, prims, .. } = &*guard_buffers;
-        guard::filter_limit(scene, a, b, prims).min(guard::trust_limit(scene, a, b))
+        let (depth, slip) = guard::filter_limit(scene, a, b, prims);
+        let trust = guard::trust_limit(scene, a, b);
+        let alpha = depth.min(slip).min(trust);
+        let limits = &mut guard_buffers.limits;
+        limits.updates += 1;
+        if alpha < 1.0 {
+            // The smallest of the three set α (ties to the trust radius, then the depth).
+            if trust <= depth.min(slip) {
+                limits.trust += 1;
+            } else if depth <= slip {
+                limits.depth += 1;
+            } else {
+                limits.slip += 1;
+            }
+        }
+        alpha
     }
 
     /// Whether moving the unknowns from `from` to `to` passes the contact guard: the tunnelling
@@ -1558,11 +1625,19 @@ impl<'a> StepContext<'a> {
         let mut guard_buffers = scratch.borrow_mut();
         guard_buffers.fill_move(self.system, frame, from, to);
         let GuardScratch { from: a, to: b, prims, .. } = &*guard_buffers;
-        let verdict =
-            guard::check_crossings(scene, a, b).and_then(|()| guard::check_filters(scene, a, b, prims));
+        let verdict = match guard::check_crossings(scene, a, b) {
+            Ok(()) => guard::check_filters(scene, a, b, prims).map_err(|reason| (reason, false)),
+            Err(reason) => Err((reason, true)),
+        };
         match verdict {
             Ok(()) => true,
-            Err(reason) => {
+            Err((reason, crossing)) => {
+                let limits = &mut guard_buffers.limits;
+                if crossing {
+                    limits.crossings += 1;
+                } else {
+                    limits.filters += 1;
+                }
                 guard_buffers.refused = Some(reason);
                 false
             }

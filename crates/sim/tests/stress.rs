@@ -119,20 +119,29 @@ fn crushed_hard_in_a_wider_dead_end_nothing_crosses() {
     crush(0.4, 1000.0, 0..2, -0.8, 1);
 }
 
-/// Bucklebots of free force `force` started on their arch with their centre at x = `start_x`
-/// before the slit of `width`, one per noise seed: see [`crushed_in_a_narrow_dead_end_nothing_crosses`];
-/// at least `min_pressed` of them press on the slit's wall or get in.
-/// A known failure (run with `--ignored`): the 𝓕 ≈ 1000 bucklebot started closer to the slit
-/// (centre at x = −0.5 ℓ), noise seed 0, folds into the 0.3 ℓ slit and at step 423 a step fails at
-/// every split: the full step is refused by the tunnelling guard (the two microbots move too far
-/// relative to each other) and the splits fail down to Δt·2⁻²⁰, where the Jacobian is singular to
-/// the pivot test. Open in issue 8's note.
+/// A known failure (run with `--ignored`): 𝓕 ≈ 1000 bucklebots started closer to the slit
+/// (centre at x = −0.5 ℓ), noise seeds 0–7, in the 0.3 ℓ and the 0.4 ℓ slit: a few of the 16
+/// fold into the slit until a step fails at every split (the full step refused by the tunnelling
+/// guard, the two microbots moving too far relative to each other; the splits failing down to
+/// Δt·2⁻²⁰, where the Jacobian is singular to the pivot test). The test runs all 16 and names
+/// the ones that failed. Open in issue 8's note.
 #[test]
 #[ignore = "known failure: steps fail for a bucklebot folded in a slit at 𝓕 = 1000 (issue 8)"]
 fn known_failure_folded_in_a_slit_at_high_force() {
-    crush(0.3, 1000.0, 0..1, -0.5, 0);
+    let mut failed = Vec::new();
+    for width in [0.3, 0.4] {
+        for seed in 0..8 {
+            if std::panic::catch_unwind(|| crush(width, 1000.0, seed..seed + 1, -0.5, 0)).is_err() {
+                failed.push(format!("width {width}, seed {seed}"));
+            }
+        }
+    }
+    assert!(failed.is_empty(), "{} of 16 failed: {}", failed.len(), failed.join("; "));
 }
 
+/// Bucklebots of free force `force` started on their arch with their centre at x = `start_x`
+/// before the slit of `width`, one per noise seed: see [`crushed_in_a_narrow_dead_end_nothing_crosses`];
+/// at least `min_pressed` of them press on the slit's wall or get in.
 fn crush(width: f64, force: f64, seeds: std::ops::Range<u64>, start_x: f64, min_pressed: usize) {
     let quiet = bucklebot_body(force);
     let noisy = BodyParams { rot_diffusion: 10.0 * quiet.rot_diffusion, ..quiet };
@@ -168,10 +177,11 @@ fn crush(width: f64, force: f64, seeds: std::ops::Range<u64>, start_x: f64, min_
                 let report = StepTally::of(&stepper).report();
                 panic!(
                     "{case}, step {k}: {e} (before it: {} splits over {k} steps, {} accepted solves, \
-                     {:.1} Newton iterations per solve)",
+                     {:.1} Newton iterations per solve; {})",
                     report.split_steps,
                     report.newton_iteration_counts.iter().sum::<u64>(),
-                    report.mean_newton_iterations.unwrap_or(f64::NAN)
+                    report.mean_newton_iterations.unwrap_or(f64::NAN),
+                    stepper.newton_limits()
                 )
             });
             check(&stepper, &state, &walls).unwrap_or_else(|e| panic!("{case}, step {k}: {e}"));
@@ -212,6 +222,9 @@ fn noisy_maze_run_meets_the_step_targets() {
     let dt = 0.005 / body.force;
     let steps = (10.0 / t_o / dt).round() as usize;
     let (mut counts, mut split, mut total) = (Vec::<u64>::new(), 0usize, 0usize);
+    // Newton updates, and those shortened by the trust radius, the depth filter, the stick zone;
+    // moves refused for a crossing, for a filter (`NewtonLimits`).
+    let mut limits = [0u64; 6];
     for seed in 0..4u64 {
         let mut stepper = Stepper::new(System::bucklebot(body), config, Some((seed, 0)))
             .unwrap()
@@ -228,11 +241,32 @@ fn noisy_maze_run_meets_the_step_targets() {
             counts[n] += c;
         }
         split += stepper.bridged_steps();
+        let l = stepper.newton_limits();
+        for (t, v) in limits.iter_mut().zip([l.updates, l.trust, l.depth, l.slip, l.crossings, l.filters]) {
+            *t += v;
+        }
         total += stepper.steps;
     }
     let median = bucklebot_sim::median_of_counts(&counts);
     let fraction = split as f64 / total as f64;
-    println!("{total} solves, median {median} Newton iterations, {split} splits ({:.2} %)", 100.0 * fraction);
+    let mean =
+        bucklebot_sim::StepTally { iteration_counts: counts.clone(), ..Default::default() }.mean_iterations();
+    println!(
+        "{total} solves, median {median} Newton iterations (mean {mean:.2}), {split} splits ({:.2} %); \
+         {} Newton updates: {} shortened by the trust radius, {} by the depth filter, {} by the stick \
+         zone; moves refused {} times for a crossing, {} for a filter",
+        100.0 * fraction,
+        limits[0],
+        limits[1],
+        limits[2],
+        limits[3],
+        limits[4],
+        limits[5]
+    );
     assert!(median <= 5.0, "median Newton iterations {median}");
     assert!(fraction < 0.01, "split fraction {fraction}");
+    // Every accepted solve took at least one update; an update is shortened by one rule at most.
+    let solves: u64 = counts.iter().sum();
+    assert!(limits[0] >= solves, "{} updates for {solves} solves", limits[0]);
+    assert!(limits[1] + limits[2] + limits[3] <= limits[0], "{limits:?}");
 }

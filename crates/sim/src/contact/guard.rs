@@ -303,9 +303,12 @@ fn allowed_depth(law: &NormalLaw, design_depth: f64, depth_from: f64) -> (f64, f
 /// deepen to twice its depth), depths measured along the normal at `from` (so that a part thrown
 /// through a wall or through the beam counts as deep, not as out on the other side), and a
 /// contact sliding faster than v_ε is stopped where its slip would cross zero.
-pub(crate) fn filter_limit(scene: &Scene, from: &Snapshot, to: &Snapshot, prims: &[Prim]) -> f64 {
+///
+/// Returns the two limits apart, `(depth, slip)`, so that the stepper can count which one
+/// shortened an update ([`crate::NewtonLimits`]).
+pub(crate) fn filter_limit(scene: &Scene, from: &Snapshot, to: &Snapshot, prims: &[Prim]) -> (f64, f64) {
     let slip_velocity = scene.env.world.params.slip_velocity;
-    let mut alpha = 1.0_f64;
+    let (mut alpha, mut alpha_slip) = (1.0_f64, 1.0_f64);
     for prim in prims {
         let (depth_from, slip_from, normal) = scene.kinematics(prim, from);
         let depth_to = scene.signed_depth(prim, to, normal);
@@ -323,11 +326,11 @@ pub(crate) fn filter_limit(scene: &Scene, from: &Snapshot, to: &Snapshot, prims:
             let (_, slip_to, _) = scene.kinematics(prim, to);
             let (uf, ut) = (slip_from / slip_velocity, slip_to / slip_velocity);
             if uf.abs() > 1.0 && ut.abs() > 1.0 && uf * ut < 0.0 {
-                alpha = alpha.min(uf / (uf - ut));
+                alpha_slip = alpha_slip.min(uf / (uf - ut));
             }
         }
     }
-    alpha
+    (alpha, alpha_slip)
 }
 
 /// Newton's trust region in space: the fraction of the update from `from` to `to` that moves no
