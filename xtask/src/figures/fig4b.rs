@@ -5,7 +5,7 @@
 //! one straight along y = 0 to x = 1000 mm, the long one L-shaped from y = 300 mm: 900 mm along
 //! +x, then 900 mm up (+y), 1800 mm along its centreline; both closed at the far end.
 //!
-//! **Runs.** The bucklebot of `paper::beam_for_force(560)` (0.102 mm shim, ℓ = 222 mm) starts on
+//! **Runs.** The bucklebot of `paper::beam_for_force(560)` (0.102 mm shim, ℓ = 223 mm) starts on
 //! its noise-free steady arch outside the path, on its axis, its front [`START_GAP_MM`] short of
 //! the entrance, heading in (+x), with the microbots' noise (D_r = 1/τ, τ = 1.3 s, see
 //! [`super::arena`]). The protocol is [`arena::Trip`]: the *return time* runs from the centre

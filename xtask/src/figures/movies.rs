@@ -13,7 +13,7 @@
 //! | `movie-s1` | release and steady motion at several 𝓕 | noise-free releases at 𝓕 = 20, 60, 200 (λ = 0.3) |
 //! | `movie-s2` | a bucklebot at a wall and through a slit | the 𝓕 ≈ 113 bucklebot of `scenarios/bucklebot-noisy.toml` launched at the wall of `worlds/slit.toml` at α = π/3 from 300 mm left of its gap, and straight at its 60 mm gap |
 //! | `movie-s3` | the maze: bucklebot against a single microbot | both from the start cell of `worlds/maze_bucklebot.toml` (the bucklebot of Fig. 1, ℓ = 119 mm) |
-//! | `movie-s4` | closed paths, disc gathering | the bucklebot of Fig. 4b (ℓ = 222 mm) into the short path of `worlds/closed_paths.toml`, and `scenarios/bucklebot-discs.toml`'s room |
+//! | `movie-s4` | closed paths, disc gathering | the bucklebot of Fig. 4b (ℓ = 223 mm) into the short path of `worlds/closed_paths.toml`, and `scenarios/bucklebot-discs.toml`'s room |
 //!
 //! `--quick` runs each case for a few percent of its duration (tests, CI). The runs are noisy
 //! where the paper's are (fixed seeds), so a movie shows one realisation, not a statistic: the
