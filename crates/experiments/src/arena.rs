@@ -376,9 +376,10 @@ pub fn steady_size_mm(robot: &Robot) -> Result<(f64, f64)> {
 }
 
 /// The probing protocol of Fig. 4 for a path whose entrance is the line x = 0 (inside: x > 0): a
-/// robot started outside enters (its centre crosses x = 0), comes within `reach` of the closed
-/// end, and is back when its centre is at x ≤ 0 again. A robot that never enters and has moved
-/// [`Trip::AWAY_MM`] farther out than its start gives up.
+/// robot started outside enters (its centre crosses x = 0, within the path's mouth if one is set
+/// by [`Trip::with_mouth`]), comes within `reach` of the closed end, and is back when its centre
+/// is at x ≤ 0 again. A robot that never enters and has moved [`Trip::AWAY_MM`] farther out than
+/// its start gives up.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Trip {
     /// The closed end's centre point, mm.
@@ -386,6 +387,12 @@ pub struct Trip {
     /// Distance from `end` that counts as having reached it, mm.
     pub reach: f64,
     start_x: f64,
+    /// The mouth's extent in y, mm: only a crossing there counts as entering.
+    #[serde(default)]
+    mouth: Option<(f64, f64)>,
+    /// The centre's x at the last probe, mm (a crossing of the mouth goes from x ≤ 0 to x > 0).
+    #[serde(default)]
+    last_x: Option<f64>,
     /// (time s, travelled mm) when the centre first crossed x = 0 inward.
     pub entered: Option<(f64, f64)>,
     /// Whether the centre came within `reach` of the end.
@@ -410,6 +417,8 @@ impl Trip {
             end,
             reach,
             start_x,
+            mouth: None,
+            last_x: None,
             entered: None,
             reached: false,
             back: None,
@@ -419,13 +428,24 @@ impl Trip {
         }
     }
 
+    /// Only a centre crossing x = 0 inward (from x ≤ 0 at the last probe to x > 0) with its y in
+    /// `[y_min, y_max]` (mm), the path's mouth, enters: a robot that turns aside at the entrance
+    /// and roams beside or behind the path (x > 0, outside its walls) has not entered it.
+    /// (Without a mouth any centre at x > 0 counts, the rule before this one.)
+    pub fn with_mouth(mut self, y_min: f64, y_max: f64) -> Self {
+        self.mouth = Some((y_min, y_max));
+        self
+    }
+
     /// Updates with a probe; `true` when the trip is over (back, or gave up).
     pub fn update(&mut self, p: &Probe) -> bool {
-        let x = p.center_mm.x;
+        let (x, y) = (p.center_mm.x, p.center_mm.y);
         let since = p.time_s - self.last_time_s.unwrap_or(p.time_s);
         self.last_time_s = Some(p.time_s);
+        let last_x = self.last_x.replace(x).unwrap_or(self.start_x);
+        let in_mouth = self.mouth.is_none_or(|(lo, hi)| last_x <= 0.0 && (lo..=hi).contains(&y));
         match self.entered {
-            None if x > 0.0 => self.entered = Some((p.time_s, p.travelled_mm)),
+            None if x > 0.0 && in_mouth => self.entered = Some((p.time_s, p.travelled_mm)),
             None => {
                 self.gave_up = x < self.start_x - Self::AWAY_MM;
                 return self.gave_up;
@@ -457,6 +477,17 @@ impl Trip {
         }
     }
 
+    /// The run's label for a run that ended with `outcome`: the trip's own ([`Trip::label`]) when
+    /// the stop rule ended it, "did_not_enter" for a run that reached the cap without entering
+    /// (it roamed outside), else the outcome's ("time_cap", "solver_failed").
+    pub fn outcome_label(&self, outcome: &Outcome) -> &'static str {
+        match outcome {
+            Outcome::Done => self.label(),
+            Outcome::TimeCap if self.entered.is_none() => "did_not_enter",
+            other => other.label(),
+        }
+    }
+
     /// The trip's own outcome when the run ended `Done`: "back", "left_early", "did_not_enter".
     pub fn label(&self) -> &'static str {
         match (self.entered.is_some(), self.reached, self.back.is_some()) {
@@ -471,6 +502,48 @@ impl Trip {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Feeds a trip the centres `path` (mm), one per second, with the arc length as travelled.
+    fn walk(mut trip: Trip, path: &[(f64, f64)]) -> Trip {
+        let mut travelled = 0.0;
+        for (k, w) in path.windows(2).enumerate() {
+            travelled += (Vec2::new(w[1].0, w[1].1) - Vec2::new(w[0].0, w[0].1)).norm();
+            let probe = Probe {
+                time_s: (k + 1) as f64,
+                center_mm: Vec2::new(w[1].0, w[1].1),
+                travelled_mm: travelled,
+            };
+            if trip.update(&probe) {
+                break;
+            }
+        }
+        trip
+    }
+
+    /// A dead end along y = 0 from x = 0 to 800 mm, mouth |y| ≤ 60 mm: a robot that goes in to
+    /// the end and out is back; one that turns aside at the entrance and roams beside the path
+    /// (x > 0, y = 200 mm) has not entered, unless no mouth is set (every crossing of x = 0
+    /// enters, the rule before `with_mouth`).
+    #[test]
+    fn a_trip_enters_only_through_the_mouth() {
+        let trip = || Trip::new(Vec2::new(800.0, 0.0), 150.0, -50.0);
+        let probe_in = [(-50.0, 0.0), (10.0, 0.0), (400.0, 0.0), (700.0, 0.0), (300.0, 0.0), (-5.0, 0.0)];
+        let back = walk(trip().with_mouth(-60.0, 60.0), &probe_in);
+        assert_eq!(back.label(), "back");
+        assert_eq!(back.inside_s(), Some(4.0));
+        let aside = [(-50.0, 0.0), (-20.0, 100.0), (30.0, 200.0), (600.0, 200.0), (900.0, 300.0)];
+        let roamed = walk(trip().with_mouth(-60.0, 60.0), &aside);
+        assert_eq!(roamed.label(), "did_not_enter");
+        assert!(roamed.entered.is_none() && !roamed.gave_up);
+        assert_eq!(walk(trip(), &aside).label(), "inside");
+        // Around the path and across its axis behind the closed end (x = 900 mm, y = 0): no
+        // crossing of the mouth either.
+        let behind = [(-50.0, 0.0), (30.0, 200.0), (900.0, 100.0), (900.0, 0.0), (900.0, -100.0)];
+        assert_eq!(walk(trip().with_mouth(-60.0, 60.0), &behind).label(), "did_not_enter");
+        assert_eq!(roamed.outcome_label(&Outcome::TimeCap), "did_not_enter");
+        assert_eq!(walk(trip(), &aside).outcome_label(&Outcome::TimeCap), "time_cap");
+        assert_eq!(back.outcome_label(&Outcome::Done), "back");
+    }
 
     #[test]
     fn self_crossing_polylines() {

@@ -8,8 +8,10 @@
 //! entrance, heading in (+x): a bucklebot on its noise-free steady arch (one wider than the path
 //! squeezes in through the entrance), a single microbot at rest. Noise: each microbot's random
 //! torque with D_r = 1/τ, τ = 1.3 s (see [`super::arena`]). The protocol is [`arena::Trip`]: the
-//! run ends when the centre, having entered (crossed x = 0), is back at x ≤ 0, or at the cap, or
-//! when the arena's guards give up. The paper's protocol ("sent into a closed path … navigate to
+//! run ends when the centre, having entered (crossed x = 0 inward through the path's mouth,
+//! `Trip::with_mouth`), is back at x ≤ 0, or at the cap, or when the arena's guards give up (a
+//! run that reaches the cap without entering, having turned aside at the mouth, is
+//! `did_not_enter`). The paper's protocol ("sent into a closed path … navigate to
 //! the closed end, bounce back, and reappear") counts a probe only if the robot went to the end:
 //! a run is `back` if its centre came within [`END_REACH_MM`] of the closed end before it was
 //! back; one back without that is `left_early` and left out of the ratio (counted in
@@ -191,6 +193,7 @@ fn simulate(
     robots: &[(String, Robot)],
     sizes: &[(f64, f64)],
 ) -> Result<(ByRobot, f64)> {
+    let width = corridor_width(world);
     let mut tasks: Vec<(usize, usize)> = Vec::new();
     for (k, (_, r)) in robots.iter().enumerate() {
         let n = if r.kind == Kind::Single { plan.single_runs } else { plan.bucklebot_runs };
@@ -215,9 +218,10 @@ fn simulate(
                 sample_every: 4,
                 frame_every_s: None,
             };
-            let mut trip = Trip::new(Vec2::new(PATH_LENGTH_MM, 0.0), END_REACH_MM, start_x);
+            let mut trip = Trip::new(Vec2::new(PATH_LENGTH_MM, 0.0), END_REACH_MM, start_x)
+                .with_mouth(-0.5 * width, 0.5 * width);
             let result = arena::run(&spec, &mut |p| trip.update(p)).map_err(|e| format!("{} run {i}: {e}", robots[k].0))?;
-            progress.done(arena::progress_label(&result, trip.label()));
+            progress.done(arena::progress_label(&result, trip.outcome_label(&result.outcome)));
             Ok(((k, i), result, trip))
         })?;
     let simulation_s = sim.elapsed().as_secs_f64();
@@ -243,10 +247,7 @@ fn tabulate(robots: &[(String, Robot)], sizes: &[(f64, f64)], by_robot: &ByRobot
         let mut times = Vec::new();
         let (mut left_early, mut not_entered, mut cap, mut tangled, mut failed) = (0, 0, 0, 0, 0);
         for (i, r, trip) in &by_robot[k] {
-            let label = match &r.outcome {
-                Outcome::Done => trip.label(),
-                other => other.label(),
-            };
+            let label = trip.outcome_label(&r.outcome);
             match label {
                 "left_early" => left_early += 1,
                 "did_not_enter" => not_entered += 1,
@@ -484,6 +485,7 @@ fn comparison(plan: &Plan, summary: &[SummaryRow]) -> Vec<Comparison> {
     if let Some(b) = best {
         let all_failed = bots.iter().map(|s| s.tangled + s.solver_failed).sum::<usize>();
         let all_cap = bots.iter().map(|s| s.time_cap).sum::<usize>();
+        let all_outside = bots.iter().map(|s| s.did_not_enter).sum::<usize>();
         let all_completed = bots.iter().map(|s| s.completed).sum::<usize>();
         let all_runs = bots.iter().map(|s| s.runs).sum::<usize>();
         comparison.push(Comparison::new(
@@ -512,8 +514,8 @@ fn comparison(plan: &Plan, summary: &[SummaryRow]) -> Vec<Comparison> {
             Some(1.0),
             all_completed as f64 / all_runs.max(1) as f64,
             format!(
-                "{all_completed} of {all_runs} bucklebot runs over all 𝓕 came back having reached the end; {all_cap} hit the \
-                 {:.0} s cap, {all_failed} failed a step",
+                "{all_completed} of {all_runs} bucklebot runs over all 𝓕 came back having reached the end; {all_outside} did \
+                 not enter the path (turned aside at its mouth), {all_cap} hit the {:.0} s cap inside, {all_failed} failed a step",
                 plan.bucklebot_cap_s
             ),
         ));

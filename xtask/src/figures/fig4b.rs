@@ -9,7 +9,7 @@
 //! its noise-free steady arch outside the path, on its axis, its front [`START_GAP_MM`] short of
 //! the entrance, heading in (+x), with the microbots' noise (D_r = 1/τ, τ = 1.3 s, see
 //! [`super::arena`]). The protocol is [`arena::Trip`]: the *return time* runs from the centre
-//! entering (crossing x = 0) to its being back at x ≤ 0, having come within [`END_REACH_MM`] of the
+//! entering (crossing x = 0 inward through the path's mouth) to its being back at x ≤ 0, having come within [`END_REACH_MM`] of the
 //! closed end. A run ends there, at the cap, or when the arena's guards give up (tangled beam,
 //! failed step), and is reported as such. The reference `ideal_return_s` is the centre's
 //! shortest round trip (to half the robot's depth from the end wall, along the centreline) at the
@@ -169,6 +169,7 @@ fn setup() -> Result<Setup> {
 fn simulate(ctx: &Ctx, plan: &Plan, setup: &Setup) -> Result<(ByPath, f64)> {
     let Setup { world, paths, robot, depth_mm, .. } = setup;
     let (robot, depth_mm) = (*robot, *depth_mm);
+    let path_width = arena_path_width(world);
     let tasks: Vec<(usize, usize)> = (0..2).flat_map(|p| (0..plan.runs).map(move |r| (p, r))).rev().collect();
     let sim = Instant::now();
     let results = ctx.runs("fig4b runs", &tasks, |&(p, r), progress| -> Result<((usize, usize), arena::RunResult, Trip)> {
@@ -186,10 +187,12 @@ fn simulate(ctx: &Ctx, plan: &Plan, setup: &Setup) -> Result<(ByPath, f64)> {
                 sample_every: 4,
                 frame_every_s: Some(2.0),
             };
-            let mut trip = Trip::new(path.end(), END_REACH_MM, start_x);
+            // Both corridors are as wide as the short one (`closed_paths.toml`).
+            let mouth = (path.entrance().y - 0.5 * path_width, path.entrance().y + 0.5 * path_width);
+            let mut trip = Trip::new(path.end(), END_REACH_MM, start_x).with_mouth(mouth.0, mouth.1);
             let result = arena::run(&spec, &mut |probe| trip.update(probe))
                 .map_err(|e| format!("{} path run {r}: {e}", path.name))?;
-            progress.done(arena::progress_label(&result, trip.label()));
+            progress.done(arena::progress_label(&result, trip.outcome_label(&result.outcome)));
             Ok(((p, r), result, trip))
         })?;
     let simulation_s = sim.elapsed().as_secs_f64();
@@ -213,10 +216,7 @@ fn tabulate(setup: &Setup, by_path: &ByPath) -> (Vec<RunRow>, Vec<SummaryRow>) {
         let mut times = Vec::new();
         let (mut cap, mut tangled, mut failed) = (0, 0, 0);
         for (r, res, trip) in &by_path[p] {
-            let label = match &res.outcome {
-                Outcome::Done => trip.label(),
-                other => other.label(),
-            };
+            let label = trip.outcome_label(&res.outcome);
             match label {
                 "time_cap" => cap += 1,
                 "tangled" => tangled += 1,
