@@ -183,11 +183,8 @@ pub fn newton_with<S: NewtonSystem>(
         let rho = step / last_step;
         let full = refactor && alpha >= 1.0;
         let estimated = !refactor || (options.estimate_error && full && last_full);
-        let converged = if estimated && last_step.is_finite() && rho < 0.5 {
-            rho / (1.0 - rho) * step < options.tol
-        } else {
-            step < options.tol
-        };
+        let by_estimate = estimated && last_step.is_finite() && rho < 0.5;
+        let converged = if by_estimate { rho / (1.0 - rho) * step < options.tol } else { step < options.tol };
         if converged {
             system.residual(x, &mut scratch.r);
             stats.residual = max_norm(&scratch.r);
@@ -210,6 +207,8 @@ mod tests {
     struct Squares {
         c: [f64; 2],
         jac: [[f64; 2]; 2],
+        /// `step_limit` halves this many updates first (then allows every update).
+        shortened: usize,
     }
 
     impl NewtonSystem for Squares {
@@ -233,11 +232,23 @@ mod tests {
             rhs[1] = (a * r1 - c * r0) / det;
             det.is_finite() && det != 0.0
         }
+        fn step_limit(&mut self, _from: &[f64], _to: &[f64]) -> f64 {
+            if self.shortened > 0 {
+                self.shortened -= 1;
+                0.5
+            } else {
+                1.0
+            }
+        }
     }
 
     fn solve(estimate_error: bool, start: [f64; 2]) -> ([f64; 2], SolverStats) {
+        solve_shortened(estimate_error, start, 0)
+    }
+
+    fn solve_shortened(estimate_error: bool, start: [f64; 2], shortened: usize) -> ([f64; 2], SolverStats) {
         // The root is x = (2, 3): c = (4 + 0.3, 9 + 0.2).
-        let mut system = Squares { c: [4.3, 9.2], jac: [[0.0; 2]; 2] };
+        let mut system = Squares { c: [4.3, 9.2], jac: [[0.0; 2]; 2], shortened };
         let options = NewtonOptions {
             tol: 1e-8,
             max_iter: 50,
@@ -271,5 +282,28 @@ mod tests {
             }
         }
         assert!(estimated_total + 3 <= plain_total, "{estimated_total} against {plain_total} iterations");
+    }
+
+    /// Updates shortened by `step_limit` (α = ½) are not full updates: no estimate is taken
+    /// across them, and the stop still lands within the tolerance of the root, in no more
+    /// iterations than the plain rule.
+    #[test]
+    fn no_estimate_across_shortened_updates() {
+        for shortened in 1..6 {
+            for start in [[1.5, 2.5], [3.0, 4.0], [10.0, 0.5]] {
+                let (plain, plain_stats) = solve_shortened(false, start, shortened);
+                let (estimated, estimated_stats) = solve_shortened(true, start, shortened);
+                assert!(
+                    estimated_stats.iterations <= plain_stats.iterations,
+                    "from {start:?}, {shortened} shortened"
+                );
+                for x in [plain, estimated] {
+                    assert!(
+                        (x[0] - 2.0).abs() < 1e-10 && (x[1] - 3.0).abs() < 1e-10,
+                        "{x:?} from {start:?}, {shortened} shortened"
+                    );
+                }
+            }
+        }
     }
 }

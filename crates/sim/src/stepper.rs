@@ -781,7 +781,7 @@ impl Stepper {
             reuse_jacobian: self.config.reuse_jacobian && self.env.is_none(),
             use_existing_factorization: warm,
             // In a world, stop on the estimated error: saves the confirming iteration of the
-            // quadratic tail (about one in six iterations of the contact figures). Free-space
+            // quadratic tail (about one in ten iterations of the contact figures). Free-space
             // steps keep stopping on the update's size, so their figures are unchanged.
             estimate_error: self.env.is_some(),
         };
@@ -1284,8 +1284,9 @@ impl StepFailure {
 /// rules ([`crate::contact`]'s guard and filters) set the fraction α of an update, and how often
 /// a move was refused (an update then halved, or a predicted guess sent back to the start of the
 /// step). A diagnostic for the steps that take many
-/// iterations (a beam pinched in a slit): it says which rule to look at.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+/// iterations (a beam pinched in a slit): it says which rule to look at. The counts are the
+/// stepper's since it was built: not part of a [`StepTally`] nor of a checkpoint.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct NewtonLimits {
     /// Newton updates in contact steps.
     pub updates: u64,

@@ -192,8 +192,8 @@ fn simulate(
     world: &World,
     robots: &[(String, Robot)],
     sizes: &[(f64, f64)],
+    width: f64,
 ) -> Result<(ByRobot, f64)> {
-    let width = corridor_width(world);
     let mut tasks: Vec<(usize, usize)> = Vec::new();
     for (k, (_, r)) in robots.iter().enumerate() {
         let n = if r.kind == Kind::Single { plan.single_runs } else { plan.bucklebot_runs };
@@ -515,7 +515,7 @@ fn comparison(plan: &Plan, summary: &[SummaryRow]) -> Vec<Comparison> {
             all_completed as f64 / all_runs.max(1) as f64,
             format!(
                 "{all_completed} of {all_runs} bucklebot runs over all 𝓕 came back having reached the end; {all_outside} did \
-                 not enter the path (turned aside at its mouth), {all_cap} hit the {:.0} s cap inside, {all_failed} failed a step",
+                 not enter the path, {all_cap} hit the {:.0} s cap inside, {all_failed} failed a step",
                 plan.bucklebot_cap_s
             ),
         ));
@@ -534,7 +534,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     let setup = Instant::now();
     let (robots, sizes) = robots(&plan)?;
     let setup_s = setup.elapsed().as_secs_f64();
-    let (by_robot, simulation_s) = simulate(ctx, &plan, &world, &robots, &sizes)?;
+    let (by_robot, simulation_s) = simulate(ctx, &plan, &world, &robots, &sizes, width)?;
     let tally = super::step_report(by_robot.iter().flatten().map(|r| r.1.tally.clone()));
     let (rows, summary) = tabulate(&robots, &sizes, &by_robot, width);
     ctx.out.write_csv("runs.csv", &rows)?;

@@ -132,6 +132,10 @@ struct SummaryRow {
     return_max_s: f64,
     ideal_return_s: f64,
     paper_s: f64,
+    /// Runs that came back without reaching the end (appended column).
+    left_early: usize,
+    /// Runs that never entered the path (appended column).
+    did_not_enter: usize,
 }
 
 /// The runs on each path (short, long), in run order, with their trips.
@@ -214,11 +218,13 @@ fn tabulate(setup: &Setup, by_path: &ByPath) -> (Vec<RunRow>, Vec<SummaryRow>) {
     let mut summary = Vec::new();
     for (p, path) in paths.iter().enumerate() {
         let mut times = Vec::new();
-        let (mut cap, mut tangled, mut failed) = (0, 0, 0);
+        let (mut cap, mut tangled, mut failed, mut left_early, mut not_entered) = (0, 0, 0, 0, 0);
         for (r, res, trip) in &by_path[p] {
             let label = trip.outcome_label(&res.outcome);
             match label {
                 "time_cap" => cap += 1,
+                "left_early" => left_early += 1,
+                "did_not_enter" => not_entered += 1,
                 "tangled" => tangled += 1,
                 "solver_failed" => failed += 1,
                 _ => {}
@@ -263,6 +269,8 @@ fn tabulate(setup: &Setup, by_path: &ByPath) -> (Vec<RunRow>, Vec<SummaryRow>) {
             return_max_s: times.iter().copied().fold(f64::NAN, f64::max),
             ideal_return_s: ideal,
             paper_s: PAPER_S[p],
+            left_early,
+            did_not_enter: not_entered,
         });
     }
     (rows, summary)

@@ -308,7 +308,7 @@ fn allowed_depth(law: &NormalLaw, design_depth: f64, depth_from: f64) -> (f64, f
 /// shortened an update ([`crate::NewtonLimits`]).
 pub(crate) fn filter_limit(scene: &Scene, from: &Snapshot, to: &Snapshot, prims: &[Prim]) -> (f64, f64) {
     let slip_velocity = scene.env.world.params.slip_velocity;
-    let (mut alpha, mut alpha_slip) = (1.0_f64, 1.0_f64);
+    let (mut alpha_depth, mut alpha_slip) = (1.0_f64, 1.0_f64);
     for prim in prims {
         let (depth_from, slip_from, normal) = scene.kinematics(prim, from);
         let depth_to = scene.signed_depth(prim, to, normal);
@@ -320,7 +320,7 @@ pub(crate) fn filter_limit(scene: &Scene, from: &Snapshot, to: &Snapshot, prims:
         let target = 0.9 * allowed;
         if depth_to > target && depth_from < target {
             let a = (target - depth_from) / (depth_to - depth_from);
-            alpha = alpha.min(a);
+            alpha_depth = alpha_depth.min(a);
         }
         if friction.mu > 0.0 && depth_from > 0.0 {
             let (_, slip_to, _) = scene.kinematics(prim, to);
@@ -330,7 +330,7 @@ pub(crate) fn filter_limit(scene: &Scene, from: &Snapshot, to: &Snapshot, prims:
             }
         }
     }
-    (alpha, alpha_slip)
+    (alpha_depth, alpha_slip)
 }
 
 /// Newton's trust region in space: the fraction of the update from `from` to `to` that moves no
