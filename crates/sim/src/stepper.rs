@@ -1303,6 +1303,18 @@ pub struct NewtonLimits {
     pub filters: u64,
 }
 
+impl NewtonLimits {
+    /// Adds another stepper's counts to these (runs of one experiment).
+    pub fn merge(&mut self, other: &NewtonLimits) {
+        self.updates += other.updates;
+        self.trust += other.trust;
+        self.depth += other.depth;
+        self.slip += other.slip;
+        self.crossings += other.crossings;
+        self.filters += other.filters;
+    }
+}
+
 impl std::fmt::Display for NewtonLimits {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let share = |k: u64| 100.0 * k as f64 / self.updates.max(1) as f64;

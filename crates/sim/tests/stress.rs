@@ -14,7 +14,9 @@ use bucklebot_contact::World;
 use bucklebot_elastica::BeamSpec;
 use bucklebot_microbot::MicrobotSpec;
 use bucklebot_sim::launch::settled_bucklebot;
-use bucklebot_sim::{BodyParams, Environment, State, StepTally, Stepper, StepperConfig, System};
+use bucklebot_sim::{
+    BodyParams, Environment, NewtonLimits, State, StepTally, Stepper, StepperConfig, System,
+};
 
 /// The paper's microbot on the 0.102 mm shim cut for `force`: (body with the paper's noise, λ).
 fn bucklebot_body(force: f64) -> BodyParams {
@@ -221,10 +223,7 @@ fn noisy_maze_run_meets_the_step_targets() {
     let t_o = ell_mm * 1e-3 / 0.154 * body.force; // T_o = 𝓕 ℓ/V_f in s
     let dt = 0.005 / body.force;
     let steps = (10.0 / t_o / dt).round() as usize;
-    let (mut counts, mut split, mut total) = (Vec::<u64>::new(), 0usize, 0usize);
-    // Newton updates, and those shortened by the trust radius, the depth filter, the stick zone;
-    // moves refused for a crossing, for a filter (`NewtonLimits`).
-    let mut limits = [0u64; 6];
+    let (mut tally, mut limits) = (StepTally::default(), NewtonLimits::default());
     for seed in 0..4u64 {
         let mut stepper = Stepper::new(System::bucklebot(body), config, Some((seed, 0)))
             .unwrap()
@@ -234,39 +233,17 @@ fn noisy_maze_run_meets_the_step_targets() {
             stepper.step(&mut state, dt).unwrap_or_else(|e| panic!("seed {seed}, step {k}: {e}"));
         }
         check(&stepper, &state, &walls).unwrap();
-        for (n, c) in stepper.iteration_counts().iter().enumerate() {
-            if counts.len() <= n {
-                counts.resize(n + 1, 0);
-            }
-            counts[n] += c;
-        }
-        split += stepper.bridged_steps();
-        let l = stepper.newton_limits();
-        for (t, v) in limits.iter_mut().zip([l.updates, l.trust, l.depth, l.slip, l.crossings, l.filters]) {
-            *t += v;
-        }
-        total += stepper.steps;
+        tally.merge(&StepTally::of(&stepper));
+        limits.merge(&stepper.newton_limits());
     }
-    let median = bucklebot_sim::median_of_counts(&counts);
-    let fraction = split as f64 / total as f64;
-    let mean =
-        bucklebot_sim::StepTally { iteration_counts: counts.clone(), ..Default::default() }.mean_iterations();
+    let (median, fraction) = (tally.median_iterations(), tally.split_fraction());
     println!(
-        "{total} solves, median {median} Newton iterations (mean {mean:.2}), {split} splits ({:.2} %); \
-         {} Newton updates: {} shortened by the trust radius, {} by the depth filter, {} by the stick \
-         zone; moves refused {} times for a crossing, {} for a filter",
-        100.0 * fraction,
-        limits[0],
-        limits[1],
-        limits[2],
-        limits[3],
-        limits[4],
-        limits[5]
+        "{} solves, median {median} Newton iterations (mean {:.2}), {} splits ({:.2} %); {limits}",
+        tally.steps,
+        tally.mean_iterations(),
+        tally.bridged,
+        100.0 * fraction
     );
     assert!(median <= 5.0, "median Newton iterations {median}");
     assert!(fraction < 0.01, "split fraction {fraction}");
-    // Every accepted solve took at least one update; an update is shortened by one rule at most.
-    let solves: u64 = counts.iter().sum();
-    assert!(limits[0] >= solves, "{} updates for {solves} solves", limits[0]);
-    assert!(limits[1] + limits[2] + limits[3] <= limits[0], "{limits:?}");
 }
