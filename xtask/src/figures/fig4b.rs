@@ -9,9 +9,9 @@
 //! its noise-free steady arch outside the path, on its axis, its front [`START_GAP_MM`] short of
 //! the entrance, heading in (+x), with the microbots' noise (D_r = 1/τ, τ = 1.3 s, see
 //! [`super::arena`]). The protocol is [`arena::Trip`]: the *return time* runs from the centre
-//! entering (crossing x = 0 inward through the path's mouth) to its being back at x ≤ 0, having come within [`END_REACH_MM`] of the
-//! closed end. A run ends there, at the cap, or when the arena's guards give up (tangled beam,
-//! failed step), and is reported as such. The reference `ideal_return_s` is the centre's
+//! entering (crossing x = 0 inward through the path's mouth) to its being back at x ≤ 0, having
+//! come within [`END_REACH_MM`] of the closed end. A run ends there, at the cap, or when the
+//! arena's guards give up (tangled beam, failed step), and is reported as such. The reference `ideal_return_s` is the centre's
 //! shortest round trip (to half the robot's depth from the end wall, along the centreline) at the
 //! steady speed V_f sin ψ.
 //!
@@ -456,7 +456,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             "dt_l_over_vf": DT_TRAVEL,
             "seed": SEED,
             "noise": "each microbot: random torque giving a free microbot D_r = 1/τ, τ = 1.3 s (BodyParams::from_groups)",
-            "return_time": "from the centre entering (crossing x = 0) to its being back at x ≤ 0, having come within end_reach_mm of the closed end (arena::Trip)",
+            "return_time": "from the centre entering (crossing x = 0 inward through the path's mouth) to its being back at x ≤ 0, having come within end_reach_mm of the closed end (arena::Trip)",
         }),
         solver: json!({
             "stepper_config": "StepperConfig::for_contact(𝓕) (the beam's degree raised to contact_degree(𝓕))",
