@@ -77,3 +77,15 @@ pub fn shipped_world(name: &str) -> Result<World> {
     let path = crate::output::workspace_root().join("worlds").join(format!("{name}.toml"));
     World::from_file(&path).map_err(|e| format!("{}: {e}", path.display()).into())
 }
+
+/// The clear width of a corridor along x, mm: the y extent of the world's horizontal walls whose
+/// |y| is below `max_abs_y` (fig4a's dead end: all of them; fig4b: the short path's two walls).
+pub fn corridor_width(world: &World, max_abs_y: f64) -> f64 {
+    let ys: Vec<f64> = world
+        .walls
+        .iter()
+        .filter(|w| (w.a.y - w.b.y).abs() < 1e-9 && w.a.y.abs() < max_abs_y)
+        .map(|w| w.a.y)
+        .collect();
+    ys.iter().copied().fold(f64::NEG_INFINITY, f64::max) - ys.iter().copied().fold(f64::INFINITY, f64::min)
+}

@@ -155,14 +155,6 @@ struct SummaryRow {
     ideal_ratio: f64,
 }
 
-/// The corridor's clear width, from the world (distance between its two long walls).
-fn corridor_width(world: &bucklebot_contact::World) -> f64 {
-    let ys: Vec<f64> = world.walls.iter().filter(|w| (w.a.y - w.b.y).abs() < 1e-9).map(|w| w.a.y).collect();
-    let lo = ys.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = ys.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    hi - lo
-}
-
 /// The robots sent into the dead end: the single microbot (in the units of the 𝓕 ≈ 160 beam;
 /// its physics does not depend on them) and one bucklebot per 𝓕, all on the thinnest shim; their
 /// steady sizes (mm).
@@ -526,7 +518,7 @@ fn comparison(plan: &Plan, summary: &[SummaryRow]) -> Vec<Comparison> {
 fn run(ctx: &Ctx) -> Result<FigureReport> {
     let plan = Plan::new(ctx.quick);
     let world = arena::shipped_world("dead_end")?;
-    let width = corridor_width(&world);
+    let width = arena::corridor_width(&world, f64::INFINITY);
     let bounds = world.bounds().ok_or("dead_end has no walls")?;
     if (bounds.max.x - PATH_LENGTH_MM).abs() > 1e-9 {
         return Err(format!("dead_end.toml: closed end at x = {} mm, expected {PATH_LENGTH_MM}", bounds.max.x).into());

@@ -138,6 +138,9 @@ struct SummaryRow {
     did_not_enter: usize,
 }
 
+/// The short path's long walls lie within this |y| of its axis (mm), the long path's beyond it.
+const SHORT_PATH_WALLS_MM: f64 = 200.0;
+
 /// The runs on each path (short, long), in run order, with their trips.
 type ByPath = Vec<Vec<(usize, arena::RunResult, Trip)>>;
 
@@ -173,7 +176,7 @@ fn setup() -> Result<Setup> {
 fn simulate(ctx: &Ctx, plan: &Plan, setup: &Setup) -> Result<(ByPath, f64)> {
     let Setup { world, paths, robot, depth_mm, .. } = setup;
     let (robot, depth_mm) = (*robot, *depth_mm);
-    let path_width = arena_path_width(world);
+    let path_width = arena::corridor_width(world, SHORT_PATH_WALLS_MM);
     let tasks: Vec<(usize, usize)> = (0..2).flat_map(|p| (0..plan.runs).map(move |r| (p, r))).rev().collect();
     let sim = Instant::now();
     let results = ctx.runs("fig4b runs", &tasks, |&(p, r), progress| -> Result<((usize, usize), arena::RunResult, Trip)> {
@@ -382,7 +385,7 @@ fn comparison(plan: &Plan, setup: &Setup, summary: &[SummaryRow]) -> Vec<Compari
                 s.ideal_return_s,
                 if s.path == "long" { " and at the corner" } else { "" },
                 width_mm,
-                arena_path_width(world)
+                arena::corridor_width(world, SHORT_PATH_WALLS_MM)
             ),
         ));
     }
@@ -476,13 +479,3 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
     })
 }
 
-/// Clear width of the short path (its two long walls).
-fn arena_path_width(world: &bucklebot_contact::World) -> f64 {
-    let ys: Vec<f64> = world
-        .walls
-        .iter()
-        .filter(|w| (w.a.y - w.b.y).abs() < 1e-9 && w.a.y.abs() < 200.0)
-        .map(|w| w.a.y)
-        .collect();
-    ys.iter().copied().fold(f64::NEG_INFINITY, f64::max) - ys.iter().copied().fold(f64::INFINITY, f64::min)
-}
