@@ -3,7 +3,7 @@
 //! fig4cd`, [`bucklebot_benches::DiscRoom`]), target ≤ 50 ms. Prints the median over one-second
 //! batches after a 10 s warm-up, and where the steps went.
 //!
-//! `cargo run --release -p bucklebot-benches --example disc_room_speed [-- BATCHES]` (default 30)
+//! `cargo run --release -p bucklebot-benches --bin disc_room_speed [-- BATCHES]` (default 30)
 
 use bucklebot_benches::DiscRoom;
 use std::time::Instant;

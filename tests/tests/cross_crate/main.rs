@@ -1,10 +1,13 @@
 //! The layers agree with each other: closed form (analytic) = collocation (elastica) = the steady
 //! state a released bucklebot reaches in time (sim), and the clamped beam between the collars of
-//! that moving bucklebot carries the steady internal force.
+//! that moving bucklebot carries the steady internal force. The module `bench_cases` checks the
+//! benchmark catalogue (`bucklebot-benches`).
 
 use bucklebot_analytic::{onset, pinned};
 use bucklebot_elastica::{onset_force, solve_steady, SteadyConfig, SteadyProblem};
 use bucklebot_sim::release::{release, ReleaseOptions};
+
+mod bench_cases;
 
 #[test]
 fn analytic_elastica_and_dynamics_agree_at_lambda_zero() {
