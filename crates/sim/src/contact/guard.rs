@@ -91,6 +91,9 @@ pub(crate) fn check_crossings(scene: &Scene, from: &Snapshot, to: &Snapshot) -> 
     let env = scene.env;
     let r = env.beam_radius;
     let chain = scene.chain;
+    // The beams' tests below skip element pairs that the points' test covers, which needs chain
+    // points at most r apart (as `Chain::new` places them at the contact radius).
+    debug_assert!(chain.s.windows(2).all(|w| w[1] - w[0] <= r * (1.0 + 1e-12)));
     // Microbots and walls.
     for (i, (a, b)) in from.caps.iter().zip(&to.caps).enumerate() {
         let q = a.aabb().union(&b.aabb());
@@ -240,9 +243,18 @@ pub(crate) fn check_crossings(scene: &Scene, from: &Snapshot, to: &Snapshot) -> 
                     let (pf, pf2) = (&from.chains[b], &from.chains[b2]);
                     if bk.overlaps(bk2) {
                         for m in f1..l1 {
-                            for n in f2..l2 {
-                                if b2 == b && n < m + 2 {
-                                    continue;
+                            // On one beam, two elements whose four end pairs are all checked by the
+                            // points' test below (none of them neighbours along the beam) need no
+                            // test of their own: elements of length h ≤ r at distance δ have two
+                            // ends within √(δ² + h²/2) < r of each other (average |w + a u − b v|²
+                            // over the ends, weighted so that the mean offsets a, b along each
+                            // element vanish: δ² + a₁a₂ + b₁b₂ ≤ δ² + h²/2), so elements that
+                            // meet have ends that come within r. The end pair nearest along the
+                            // beam is (m + 1, n).
+                            let from = if b2 == b { f2.max(m + 2) } else { f2 };
+                            for n in from..l2 {
+                                if b2 == b && !scene.neighbours(m + 1, n) {
+                                    break;
                                 }
                                 if segments_meet(
                                     &Segment::new(pt[m], pt[m + 1]),
@@ -258,10 +270,8 @@ pub(crate) fn check_crossings(scene: &Scene, from: &Snapshot, to: &Snapshot) -> 
                         }
                     }
                     for m in f1..=l1 {
-                        for n in f2..=l2 {
-                            if b2 == b && (n <= m || scene.neighbours(m, n)) {
-                                continue;
-                            }
+                        let from = if b2 == b { f2.max(scene.first_beyond(m)) } else { f2 };
+                        for n in from..=l2 {
                             let d0 = pf[m] - pf2[n];
                             if d0.norm_squared() > clear {
                                 continue;
@@ -440,4 +450,150 @@ pub(crate) fn check_start(
         }
     }
     check_crossings(scene, snap, snap).map_err(|reason| (reason, String::new(), 0.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::{capsule_at, cumulative_matrix, Environment};
+    use crate::system::{BodyParams, System};
+    use bucklebot_contact::world::LengthUnit;
+    use bucklebot_contact::World;
+    use bucklebot_elastica::cheb::Cheb;
+
+    /// The beam's tests against itself without the element pairs [`check_crossings`] leaves to
+    /// the points' test: every element pair (m, n ≥ m + 2) and every point pair that is not a
+    /// neighbour pair.
+    fn crosses_itself(scene: &Scene, from: &Snapshot, to: &Snapshot) -> (bool, bool) {
+        let (pf, pt) = (&from.chains[0], &to.chains[0]);
+        let r = scene.env.beam_radius;
+        let len = pt.len();
+        let element = |m: usize| Segment::new(pt[m], pt[m + 1]);
+        let elements =
+            (0..len - 1).any(|m| (m + 2..len - 1).any(|n| segments_meet(&element(m), &element(n))));
+        let points = (0..len).any(|m| {
+            (m + 1..len).any(|n| !scene.neighbours(m, n) && comes_within(pf[m] - pf[n], pt[m] - pt[n], r))
+        });
+        (elements, points)
+    }
+
+    /// A chain of `len` points h apart whose direction turns by up to `turn` per element (a
+    /// random walk in curvature: tight folds, loops and crossings), and a copy moved by up to
+    /// `jitter` per point.
+    /// With `hairpin = k > 0` the chain instead runs straight, turns back through π over k
+    /// elements and runs straight again: two legs about 2kh/π apart, which come within r of each
+    /// other without crossing when k is small.
+    fn random_chains(
+        seed: &mut u64,
+        len: usize,
+        h: f64,
+        turn: f64,
+        hairpin: usize,
+        jitter: f64,
+    ) -> (Vec<Vec2>, Vec<Vec2>) {
+        let mut uniform = || {
+            *seed ^= *seed << 13;
+            *seed ^= *seed >> 7;
+            *seed ^= *seed << 17;
+            (*seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let (mut theta, mut kappa) = (std::f64::consts::PI * uniform(), 0.0);
+        let mut to = vec![Vec2::zeros()];
+        for m in 1..len {
+            if hairpin > 0 {
+                let bend = (len / 2..len / 2 + hairpin).contains(&m);
+                theta += if bend { std::f64::consts::PI / hairpin as f64 } else { 0.0 };
+            } else {
+                kappa = (kappa + 0.5 * turn * uniform()).clamp(-turn, turn);
+                theta += kappa;
+            }
+            let last = to[to.len() - 1];
+            to.push(last + h * Vec2::new(theta.cos(), theta.sin()));
+        }
+        let shift = Vec2::new(uniform(), uniform()) * jitter;
+        let from = to.iter().map(|p| p + shift + Vec2::new(uniform(), uniform()) * jitter).collect();
+        (from, to)
+    }
+
+    /// The element pairs that `check_crossings` skips on one beam change no verdict: over random
+    /// folded chains, moved and not, it refuses exactly the moves the full test refuses, and
+    /// among them are chains whose far-apart elements cross.
+    #[test]
+    fn skipped_element_pairs_change_no_verdict() {
+        let r = 0.01;
+        let env = Environment::with_shapes(World::new(LengthUnit::BeamLength), 0.1, r).expect("env");
+        let body = BodyParams::new(40.0, 0.3);
+        let system = System::bucklebot(body);
+        let cheb = Cheb::new(14, 0.0, 1.0);
+        let chain = Chain::new(&cheb, &cumulative_matrix(&cheb), r);
+        let laws = env.laws();
+        let h = chain.s[1] - chain.s[0];
+        // The microbots far from the beam.
+        let caps = vec![
+            capsule_at(&body, 0.1, Vec2::new(50.0, 0.0), 0.0),
+            capsule_at(&body, 0.1, Vec2::new(60.0, 0.0), 0.0),
+        ];
+        let snapshot = |points: Vec<Vec2>| {
+            let mut blocks = Vec::new();
+            Chain::blocks(&points, &mut blocks);
+            Snapshot { caps: caps.clone(), chains: vec![points], sc: vec![Vec::new()], blocks: vec![blocks] }
+        };
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let (mut refused, mut elements_met, mut points_only) = (0, 0, 0);
+        let cases = 3000;
+        for case in 0..cases {
+            let turn = [0.05, 0.2, 0.5, 1.0, 0.0][case % 5];
+            let hairpin = if case % 5 == 4 { 1 + (case / 5) % 6 } else { 0 };
+            let jitter = if case % 3 == 0 { 0.0 } else { [0.2, 0.5, 1.0][case % 3] * r };
+            let (from, to) = random_chains(&mut seed, chain.len(), h, turn, hairpin, jitter);
+            let (from, to) = (snapshot(from), snapshot(to));
+            let scene = Scene {
+                env: &env,
+                system: &system,
+                chain: &chain,
+                laws: &laws,
+                old: &from,
+                discs: &[],
+                disc_velocities: &[],
+                dt: 0.01,
+            };
+            let (elements, points) = crosses_itself(&scene, &from, &to);
+            let verdict = check_crossings(&scene, &from, &to);
+            assert_eq!(verdict.is_err(), elements || points, "case {case}: {verdict:?}");
+            refused += usize::from(verdict.is_err());
+            elements_met += usize::from(elements);
+            points_only += usize::from(points && !elements);
+        }
+        // A fold of two elements (160° back, then 130° forward across the first): the elements
+        // cross, every point pair that comes within r is a neighbour pair, so only the element
+        // test of nearby pairs, which is kept, sees it.
+        let mut points = Vec::new();
+        let mut p = Vec2::zeros();
+        for m in 0..chain.len() {
+            points.push(p);
+            let angle: f64 = match m {
+                _ if m < 50 => 0.0,
+                50 => 160.0,
+                _ => -70.0,
+            };
+            p += h * Vec2::new(angle.to_radians().cos(), angle.to_radians().sin());
+        }
+        let fold = snapshot(points);
+        let scene = Scene {
+            env: &env,
+            system: &system,
+            chain: &chain,
+            laws: &laws,
+            old: &fold,
+            discs: &[],
+            disc_velocities: &[],
+            dt: 0.01,
+        };
+        assert_eq!(crosses_itself(&scene, &fold, &fold), (true, false));
+        assert!(check_crossings(&scene, &fold, &fold).is_err());
+        // Both verdicts, element crossings and point approaches without one, all occur often.
+        assert!(refused > cases / 5 && refused < cases * 4 / 5, "{refused} of {cases} refused");
+        assert!(elements_met > cases / 10, "{elements_met} of {cases} with elements that meet");
+        assert!(points_only > cases / 20, "{points_only} of {cases} with points within r only");
+    }
 }

@@ -433,6 +433,14 @@ impl Scene<'_> {
         (self.chain.s[m] - self.chain.s[n]).abs() < SELF_SEPARATION * self.env.beam_radius
     }
 
+    /// The first chain point after `m` that is not its [neighbour](Self::neighbours) (the chain's
+    /// length if none is): the points are in increasing arc length, so every later point is not
+    /// a neighbour either, and a loop over the pairs (m, n > m) of one beam may start there.
+    pub fn first_beyond(&self, m: usize) -> usize {
+        let len = self.chain.s.len();
+        (m + 1..len).find(|&n| !self.neighbours(m, n)).unwrap_or(len)
+    }
+
     /// Every primitive whose shapes' boxes overlap at `snap`, into `out` (cleared first).
     pub fn collect(&self, snap: &Snapshot, out: &mut Vec<Prim>) {
         self.collect_swept(snap, snap, out);
@@ -591,10 +599,8 @@ impl Scene<'_> {
                         let f2 = if k2 > 0 { f2 + 1 } else { f2 };
                         for m in f1..=l1 {
                             let pm = point_box(bi, m);
-                            for n in f2..=l2 {
-                                if b2 == bi && (n <= m || self.neighbours(m, n)) {
-                                    continue;
-                                }
+                            let from = if b2 == bi { f2.max(self.first_beyond(m)) } else { f2 };
+                            for n in from..=l2 {
                                 if pm.overlaps(&point_box(b2, n)) {
                                     out.push(Prim::PointPoint {
                                         beam: u(bi),
