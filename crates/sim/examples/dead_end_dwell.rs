@@ -2,12 +2,12 @@
 //! width, the time step and the microbot–wall friction μ (the measurement behind "Dwell at a
 //! closed end" in `docs/CONTACT.md`).
 //!
-//! The bucklebot is the one of `crates/sim/tests/paths.rs` and Fig. 4a at 𝓕 ≈ 160: the paper's
+//! The bucklebot is the one of `crates/sim/tests/suite/paths.rs` and Fig. 4a at 𝓕 ≈ 160: the paper's
 //! microbots (noise D_r = 1/1.3 s) on the 0.102 mm shim cut to 119 mm (λ ≈ 0.38, steady width
 //! 0.73 ℓ). It starts on its settled arch 0.45 ℓ outside a dead end 3 ℓ long and is followed until
 //! its centre, having entered and come within 1.25 ℓ of the end, is back out, or until the cap.
 //! The stepper's default knobs (degree 14, at most 30 Newton iterations: those of
-//! `crates/sim/tests/paths.rs`); every step must succeed (a failed step ends the program with its
+//! `crates/sim/tests/suite/paths.rs`); every step must succeed (a failed step ends the program with its
 //! error).
 //!
 //! `cargo run --release -p bucklebot-sim --example dead_end_dwell -- WIDTH DT MU [SEEDS] [CAP] [VEPS]`

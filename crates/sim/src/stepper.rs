@@ -51,7 +51,7 @@ pub const MIN_SLIP_FRACTION: f64 = 0.01;
 /// beam pinched in a slit or a corner can need far more updates than free motion, because
 /// Newton's trust radius, depth filter and stick zone shorten most of its updates (each about
 /// as often: [`Stepper::newton_limits`]; at 30 iterations, noisy bucklebots folded into a slit
-/// 0.3–0.4 ℓ wide failed steps in `crates/sim/tests/stress.rs`; at 100 those did not). The
+/// 0.3–0.4 ℓ wide failed steps in `crates/sim/tests/suite/stress.rs`; at 100 those did not). The
 /// median step is unaffected (4–5 iterations).
 pub const CONTACT_MAX_ITER: usize = 100;
 

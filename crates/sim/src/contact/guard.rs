@@ -7,7 +7,11 @@
 //! a core in the microbot's own frame), through the beam (no two chain elements across each
 //! other, no two chain points closer than r at any time of a move, no two cores meeting or
 //! jumping past each other), or through a disc's centre. Walls are two-sided segments of zero
-//! thickness; these tests are exact (orientation tests) or conservative.
+//! thickness; these tests are exact (orientation tests) or conservative. On one beam, elements
+//! are tested against each other only where an end of one is a neighbour (closer than
+//! [`SELF_SEPARATION`](super::SELF_SEPARATION) radii along the beam) of an end of the other:
+//! elsewhere two elements that meet have ends within r of each other, which the points' test
+//! refuses (`skipped_element_pairs_change_no_verdict` checks the two agree).
 //!
 //! [`check_filters`] are Newton's rules for where the contact laws' Jacobian can be trusted: a
 //! contact may not open deeper than its law's depth at the design force (nor deepen past twice

@@ -1,11 +1,9 @@
 //! `bucklebot release`: JSON fields, agreement with the elastica steady state, physical beams,
 //! one-line errors.
 
-mod common;
-
+use crate::common::{assert_usage_error, bucklebot, field, json, stdout};
 use bucklebot_elastica::{solve_steady, BeamSpec, SteadyConfig, SteadyProblem};
 use bucklebot_microbot::MicrobotSpec;
-use common::{assert_usage_error, bucklebot, field, json, stdout};
 
 #[test]
 fn release_reaches_the_elastica_steady_state() {
@@ -122,11 +120,11 @@ fn release_ends_on_the_arch_at_any_dt() {
 /// The same for the scenario file of Fig. 2a's release at any `[run] dt`.
 #[test]
 fn the_release_scenario_ends_on_the_arch_at_any_dt() {
-    let source = std::fs::read_to_string(common::scenarios_dir().join("bucklebot-release.toml"))
+    let source = std::fs::read_to_string(crate::common::scenarios_dir().join("bucklebot-release.toml"))
         .unwrap_or_else(|e| panic!("{e}"));
     let mut finals = Vec::new();
     for dt in ["0.0005", "0.05", "3"] {
-        let dir = common::scratch(&format!("release-dt-{dt}"));
+        let dir = crate::common::scratch(&format!("release-dt-{dt}"));
         let file = dir.join("release.toml");
         let text: String = source
             .lines()
@@ -158,9 +156,9 @@ fn the_release_scenario_ends_on_the_arch_at_any_dt() {
 /// safe step, instead of reporting the straight beam as finished.
 #[test]
 fn a_noisy_run_with_a_step_too_long_is_refused() {
-    let source = std::fs::read_to_string(common::scenarios_dir().join("bucklebot-noisy.toml"))
+    let source = std::fs::read_to_string(crate::common::scenarios_dir().join("bucklebot-noisy.toml"))
         .unwrap_or_else(|e| panic!("{e}"));
-    let dir = common::scratch("noisy-long-dt");
+    let dir = crate::common::scratch("noisy-long-dt");
     let file = dir.join("noisy.toml");
     let text: String = source
         .lines()
@@ -195,7 +193,7 @@ fn a_noisy_run_with_a_step_too_long_is_refused() {
 /// overdamped equations): a noise-free inertial release runs to its end.
 #[test]
 fn an_inertial_release_runs_without_step_control() {
-    let dir = common::scratch("inertial-release");
+    let dir = crate::common::scratch("inertial-release");
     let file = dir.join("inertial.toml");
     let text = "[system]\nkind = \"bucklebot\"\n[dimensionless]\nforce = 40\nlambda = 0.3\ninertia = 0.001\n\
                 [run]\nduration = 0.2\n";

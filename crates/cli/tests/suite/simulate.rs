@@ -2,13 +2,11 @@
 //! files are one-line errors with status 2; runs are reproducible (same seed, any number of
 //! threads); an interrupted run leaves readable files.
 
-mod common;
-
-use bucklebot_elastica::{solve_steady, SteadyConfig, SteadyProblem};
-use common::{
+use crate::common::{
     assert_usage_error, bucklebot, column, count, exe, field, parse_json, read, read_csv, scenarios_dir,
     scratch,
 };
+use bucklebot_elastica::{solve_steady, SteadyConfig, SteadyProblem};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -502,7 +500,7 @@ fn progress_lines_go_to_stderr_unless_quiet() {
     let file = write_scenario(&dir, "p.toml", &LONG.replace("duration = 1000", "duration = 5"));
     let out = dir.join("out").display().to_string();
     let loud = bucklebot(&["simulate", &file, "--out", &out, "--progress-interval", "0.05"]);
-    let text = common::stdout(&loud);
+    let text = crate::common::stdout(&loud);
     assert!(text.contains("summary") && text.contains("steps"), "{text}");
     let stderr = String::from_utf8_lossy(&loud.stderr);
     assert!(

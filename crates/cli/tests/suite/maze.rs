@@ -4,11 +4,9 @@
 //! the stepper's targets, and nothing crosses a wall: no microbot's sampled path and no beam of
 //! a frame crosses a wall, and every run stays inside the maze until it leaves by the exit.
 
-mod common;
-
+use crate::common::{bucklebot, column, parse_json, read, read_csv, scratch};
 use bucklebot_contact::geometry::{Segment, Vec2};
 use bucklebot_contact::maze::Maze;
-use common::{bucklebot, column, parse_json, read, read_csv, scratch};
 
 /// Cells of the generated maze (mm): 1.6 steady widths of the bucklebot (87 mm at 𝓕 ≈ 160).
 const CELL_MM: f64 = 140.0;

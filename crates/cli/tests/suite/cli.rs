@@ -1,10 +1,8 @@
 //! End-to-end tests of the `bucklebot` binary: output formats, agreement with the closed forms,
 //! and one-line errors with exit status 2 on bad input.
 
-mod common;
-
+use crate::common::{bucklebot, json, stdout};
 use bucklebot_analytic::pinned;
-use common::{bucklebot, json, stdout};
 
 fn field(v: &serde_json::Value, key: &str) -> f64 {
     match v.get(key).and_then(serde_json::Value::as_f64) {
@@ -106,7 +104,7 @@ fn sweep_at_zero_lambda_matches_the_pinned_elastica() {
 
 /// Bad input: status 2, exactly one line on stderr, nothing on stdout, no panic.
 fn assert_usage_error(args: &[&str], expect: &str) {
-    common::assert_usage_error(&bucklebot(args), &format!("{args:?}"), expect);
+    crate::common::assert_usage_error(&bucklebot(args), &format!("{args:?}"), expect);
 }
 
 #[test]

@@ -7,9 +7,7 @@
 
 #![allow(clippy::unwrap_used)] // tests may panic on failure
 
-mod common;
-
-use common::{bucklebot, stdout};
+use crate::common::{bucklebot, stdout};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

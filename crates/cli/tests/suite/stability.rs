@@ -1,10 +1,8 @@
 //! End-to-end tests of `bucklebot stability`, `bucklebot tail-onset` and `bucklebot steady
 //! --force-ratio`: the issue's must-show cases, agreement with the closed forms, bad input.
 
-mod common;
-
+use crate::common::{assert_usage_error, bucklebot, field, json, stdout};
 use bucklebot_analytic::tail;
-use common::{assert_usage_error, bucklebot, field, json, stdout};
 
 fn eigenvalues(v: &serde_json::Value) -> Vec<(f64, f64)> {
     let list = v.get("eigenvalues").and_then(serde_json::Value::as_array).cloned().unwrap_or_default();
@@ -91,7 +89,7 @@ fn bad_input_is_a_usage_error() {
 /// steady angular speed of `bucklebot steady --force-ratio` once the transient is over.
 #[test]
 fn a_scenario_with_unequal_microbots_turns_at_the_steady_rate() {
-    let dir = common::scratch("unequal-scenario");
+    let dir = crate::common::scratch("unequal-scenario");
     let file = dir.join("unequal.toml");
     let text =
         "[system]\nkind = \"bucklebot\"\nforce_ratio = 0.9\n[dimensionless]\nforce = 40\nlambda = 0.3\n\
@@ -125,7 +123,7 @@ fn a_scenario_with_unequal_microbots_turns_at_the_steady_rate() {
 /// keys of the other unit system, too many entries, or both ways of giving the force are errors.
 #[test]
 fn microbot_overrides_act_on_their_microbot() {
-    let dir = common::scratch("microbot-overrides");
+    let dir = crate::common::scratch("microbot-overrides");
     let file = dir.join("s.toml");
     let base =
         "[system]\nkind = \"bucklebot\"\n[dimensionless]\nforce = 40\nlambda = 0.3\n[run]\nduration = 0.5\n";

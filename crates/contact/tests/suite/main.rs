@@ -1,0 +1,9 @@
+//! The integration tests of `bucklebot-contact`, one module per file, built as one binary: a binary per
+//! file would link the dependencies and build their generic code once for each
+//! (docs/PERFORMANCE.md, "Building the tests"). Run one file's tests with
+//! `cargo test -p bucklebot-contact --test suite <module>::`.
+
+mod broadphase;
+mod geometry;
+mod jacobians;
+mod worlds;

@@ -1,0 +1,7 @@
+//! The integration tests of `bucklebot-elastica`, one module per file, built as one binary: a binary per
+//! file would link the dependencies and build their generic code once for each
+//! (docs/PERFORMANCE.md, "Building the tests"). Run one file's tests with
+//! `cargo test -p bucklebot-elastica --test suite <module>::`.
+
+mod accuracy;
+mod clamped;
