@@ -40,7 +40,7 @@ pub struct SteadyConfig {
     /// Chebyshev degree `N` on the half beam (`N + 1` nodes) for mode 1; mode j uses
     /// `degree · (2j − 1)` (capped at 512), as it has 2j − 1 times as many half-waves. Default 20:
     /// see `docs/NUMERICS.md` for the measured error (`cargo test -p bucklebot-elastica --test
-    /// accuracy -- --nocapture` prints it).
+    /// suite accuracy:: -- --nocapture` prints it).
     pub degree: usize,
     /// Newton stops when the max-norm of the update is below `tol`. Default 1e-12.
     pub tol: f64,

@@ -96,8 +96,9 @@ pub(crate) fn check_crossings(scene: &Scene, from: &Snapshot, to: &Snapshot) -> 
     let r = env.beam_radius;
     let chain = scene.chain;
     // The beams' tests below skip element pairs that the points' test covers, which needs chain
-    // points at most r apart (as `Chain::new` places them at the contact radius).
-    debug_assert!(chain.s.windows(2).all(|w| w[1] - w[0] <= r * (1.0 + 1e-12)));
+    // elements at most about r long: `Chain::new` spaces the points at most r apart in arc length
+    // (an element's chord is no longer; the bound holds with a margin of √2 in any case).
+    debug_assert!(chain.s.windows(2).all(|w| w[1] - w[0] <= r + 4.0 * f64::EPSILON));
     // Microbots and walls.
     for (i, (a, b)) in from.caps.iter().zip(&to.caps).enumerate() {
         let q = a.aabb().union(&b.aabb());
@@ -250,11 +251,12 @@ pub(crate) fn check_crossings(scene: &Scene, from: &Snapshot, to: &Snapshot) -> 
                             // On one beam, two elements whose four end pairs are all checked by the
                             // points' test below (none of them neighbours along the beam) need no
                             // test of their own: elements of length h ≤ r at distance δ have two
-                            // ends within √(δ² + h²/2) < r of each other (average |w + a u − b v|²
-                            // over the ends, weighted so that the mean offsets a, b along each
-                            // element vanish: δ² + a₁a₂ + b₁b₂ ≤ δ² + h²/2), so elements that
-                            // meet have ends that come within r. The end pair nearest along the
-                            // beam is (m + 1, n).
+                            // ends within √(δ² + h²/2) < r of each other. (Let the closest points
+                            // cut the elements into parts a₁, a₂ ≥ 0 and b₁, b₂ ≥ 0; average the
+                            // squared end distance with weights that make the mean offset along
+                            // each element vanish: δ² + a₁a₂ + b₁b₂ ≤ δ² + h²/2.) So elements
+                            // that meet have ends that come within r. The end pair nearest along
+                            // the beam is (m + 1, n).
                             let from = if b2 == b { f2.max(m + 2) } else { f2 };
                             for n in from..l2 {
                                 if b2 == b && !scene.neighbours(m + 1, n) {
@@ -465,25 +467,32 @@ mod tests {
     use bucklebot_contact::World;
     use bucklebot_elastica::cheb::Cheb;
 
-    /// The beam's tests against itself without the element pairs [`check_crossings`] leaves to
-    /// the points' test: every element pair (m, n ≥ m + 2) and every point pair that is not a
-    /// neighbour pair.
-    fn crosses_itself(scene: &Scene, from: &Snapshot, to: &Snapshot) -> (bool, bool) {
+    /// The beam's tests against itself, every pair tested (none left to the points' test, as
+    /// [`check_crossings`] leaves some): whether any element pair (m, n ≥ m + 2) meets at `to`,
+    /// whether any element pair whose end pairs are all non-neighbours meets, and whether any
+    /// non-neighbour point pair comes within r during the move.
+    fn crosses_itself(scene: &Scene, from: &Snapshot, to: &Snapshot) -> (bool, bool, bool) {
         let (pf, pt) = (&from.chains[0], &to.chains[0]);
         let r = scene.env.beam_radius;
         let len = pt.len();
         let element = |m: usize| Segment::new(pt[m], pt[m + 1]);
-        let elements =
-            (0..len - 1).any(|m| (m + 2..len - 1).any(|n| segments_meet(&element(m), &element(n))));
+        // Elements m < n − 1 whose nearest end pair (m + 1, n) is (`far`) or is not a neighbour pair.
+        let meet = |far: bool| {
+            (0..len - 1).any(|m| {
+                (m + 2..len - 1)
+                    .any(|n| far != scene.neighbours(m + 1, n) && segments_meet(&element(m), &element(n)))
+            })
+        };
+        let (far, near) = (meet(true), meet(false));
         let points = (0..len).any(|m| {
             (m + 1..len).any(|n| !scene.neighbours(m, n) && comes_within(pf[m] - pf[n], pt[m] - pt[n], r))
         });
-        (elements, points)
+        (far || near, far, points)
     }
 
     /// A chain of `len` points h apart whose direction turns by up to `turn` per element (a
-    /// random walk in curvature: tight folds, loops and crossings), and a copy moved by up to
-    /// `jitter` per point.
+    /// random walk in curvature: tight folds, loops and crossings), and a copy shifted as a whole
+    /// and point by point, each by up to `jitter` in each coordinate.
     /// With `hairpin = k > 0` the chain instead runs straight, turns back through π over k
     /// elements and runs straight again: two legs about 2kh/π apart, which come within r of each
     /// other without crossing when k is small.
@@ -543,12 +552,12 @@ mod tests {
             Snapshot { caps: caps.clone(), chains: vec![points], sc: vec![Vec::new()], blocks: vec![blocks] }
         };
         let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-        let (mut refused, mut elements_met, mut points_only) = (0, 0, 0);
+        let (mut refused, mut elements_met, mut far_met, mut points_only) = (0, 0, 0, 0);
         let cases = 3000;
         for case in 0..cases {
             let turn = [0.05, 0.2, 0.5, 1.0, 0.0][case % 5];
             let hairpin = if case % 5 == 4 { 1 + (case / 5) % 6 } else { 0 };
-            let jitter = if case % 3 == 0 { 0.0 } else { [0.2, 0.5, 1.0][case % 3] * r };
+            let jitter = [0.0, 0.5, 1.0][case % 3] * r;
             let (from, to) = random_chains(&mut seed, chain.len(), h, turn, hairpin, jitter);
             let (from, to) = (snapshot(from), snapshot(to));
             let scene = Scene {
@@ -561,11 +570,15 @@ mod tests {
                 disc_velocities: &[],
                 dt: 0.01,
             };
-            let (elements, points) = crosses_itself(&scene, &from, &to);
+            let (elements, far, points) = crosses_itself(&scene, &from, &to);
             let verdict = check_crossings(&scene, &from, &to);
             assert_eq!(verdict.is_err(), elements || points, "case {case}: {verdict:?}");
+            // The lemma itself: elements with no neighbour end pair meet only where points come
+            // within r.
+            assert!(!far || points, "case {case}: far elements meet, no points within r");
             refused += usize::from(verdict.is_err());
             elements_met += usize::from(elements);
+            far_met += usize::from(far);
             points_only += usize::from(points && !elements);
         }
         // A fold of two elements (160° back, then 130° forward across the first): the elements
@@ -593,11 +606,12 @@ mod tests {
             disc_velocities: &[],
             dt: 0.01,
         };
-        assert_eq!(crosses_itself(&scene, &fold, &fold), (true, false));
+        assert_eq!(crosses_itself(&scene, &fold, &fold), (true, false, false));
         assert!(check_crossings(&scene, &fold, &fold).is_err());
         // Both verdicts, element crossings and point approaches without one, all occur often.
         assert!(refused > cases / 5 && refused < cases * 4 / 5, "{refused} of {cases} refused");
         assert!(elements_met > cases / 10, "{elements_met} of {cases} with elements that meet");
+        assert!(far_met > cases / 10, "{far_met} of {cases} with far-apart elements that meet");
         assert!(points_only > cases / 20, "{points_only} of {cases} with points within r only");
     }
 }
