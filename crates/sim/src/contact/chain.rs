@@ -40,6 +40,8 @@ impl Chain {
         let segments = ((1.0 / spacing).ceil() as usize).max(1);
         let m = segments + 1;
         let s: Vec<f64> = (0..m).map(|k| k as f64 / segments as f64).collect();
+        // The tunnelling guard relies on it (`guard::check_crossings`).
+        debug_assert!(s.windows(2).all(|w| w[1] - w[0] <= spacing + 4.0 * f64::EPSILON));
         // Lagrange basis L_mk: the interpolant of the unit vector e_k evaluated at s_m.
         let mut l = vec![0.0; m * np];
         let mut e = vec![0.0; np];

@@ -96,9 +96,9 @@ pub(crate) fn check_crossings(scene: &Scene, from: &Snapshot, to: &Snapshot) -> 
     let r = env.beam_radius;
     let chain = scene.chain;
     // The beams' tests below skip element pairs that the points' test covers, which needs chain
-    // elements at most about r long: `Chain::new` spaces the points at most r apart in arc length
-    // (an element's chord is no longer; the bound holds with a margin of √2 in any case).
-    debug_assert!(chain.s.windows(2).all(|w| w[1] - w[0] <= r + 4.0 * f64::EPSILON));
+    // elements at most about r long: the stepper builds its chain with points r apart in arc
+    // length (`Chain::new` with the spacing r; an element's chord is no longer, and the bound
+    // holds with a margin of √2 in any case).
     // Microbots and walls.
     for (i, (a, b)) in from.caps.iter().zip(&to.caps).enumerate() {
         let q = a.aabb().union(&b.aabb());
@@ -461,11 +461,22 @@ pub(crate) fn check_start(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::contact::{capsule_at, cumulative_matrix, Environment};
+    use crate::contact::{capsule_at, cumulative_matrix, ContactLaws, Environment};
     use crate::system::{BodyParams, System};
     use bucklebot_contact::world::LengthUnit;
     use bucklebot_contact::World;
     use bucklebot_elastica::cheb::Cheb;
+
+    /// The scene of a beam alone in an empty world, at the start configuration `old`.
+    fn scene_of<'a>(
+        env: &'a Environment,
+        system: &'a System,
+        chain: &'a Chain,
+        laws: &'a ContactLaws,
+        old: &'a Snapshot,
+    ) -> Scene<'a> {
+        Scene { env, system, chain, laws, old, discs: &[], disc_velocities: &[], dt: 0.01 }
+    }
 
     /// The beam's tests against itself, every pair tested (none left to the points' test, as
     /// [`check_crossings`] leaves some): whether any element pair (m, n ≥ m + 2) meets at `to`,
@@ -560,16 +571,7 @@ mod tests {
             let jitter = [0.0, 0.5, 1.0][case % 3] * r;
             let (from, to) = random_chains(&mut seed, chain.len(), h, turn, hairpin, jitter);
             let (from, to) = (snapshot(from), snapshot(to));
-            let scene = Scene {
-                env: &env,
-                system: &system,
-                chain: &chain,
-                laws: &laws,
-                old: &from,
-                discs: &[],
-                disc_velocities: &[],
-                dt: 0.01,
-            };
+            let scene = scene_of(&env, &system, &chain, &laws, &from);
             let (elements, far, points) = crosses_itself(&scene, &from, &to);
             let verdict = check_crossings(&scene, &from, &to);
             assert_eq!(verdict.is_err(), elements || points, "case {case}: {verdict:?}");
@@ -596,16 +598,7 @@ mod tests {
             p += h * Vec2::new(angle.to_radians().cos(), angle.to_radians().sin());
         }
         let fold = snapshot(points);
-        let scene = Scene {
-            env: &env,
-            system: &system,
-            chain: &chain,
-            laws: &laws,
-            old: &fold,
-            discs: &[],
-            disc_velocities: &[],
-            dt: 0.01,
-        };
+        let scene = scene_of(&env, &system, &chain, &laws, &fold);
         assert_eq!(crosses_itself(&scene, &fold, &fold), (true, false, false));
         assert!(check_crossings(&scene, &fold, &fold).is_err());
         // Both verdicts, element crossings and point approaches without one, all occur often.
