@@ -62,6 +62,18 @@ pub enum SimError {
         /// The contact crate's error.
         source: ContactError,
     },
+    /// A dense decomposition of faer (SVD, eigenvalues) did not converge while the stability
+    /// analysis computed `what`; `faer` is faer's own error, as its `Debug` text (faer's error
+    /// types implement neither `Display` nor `std::error::Error`).
+    #[error("{what}: the {decomposition} did not converge (faer: {faer})")]
+    Decomposition {
+        /// What was being computed (`the reduced spectrum`, `the rigid-body block`, …).
+        what: &'static str,
+        /// Which decomposition (`SVD`, `eigendecomposition`).
+        decomposition: &'static str,
+        /// faer's error, e.g. `NoConvergence`.
+        faer: String,
+    },
     /// An error of the elastica solver.
     #[error(transparent)]
     Elastica(#[from] ElasticaError),

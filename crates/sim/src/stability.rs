@@ -418,7 +418,7 @@ fn reduce(k: &Mat<f64>, p: &[f64]) -> Result<Reduced, SimError> {
             project: Mat::identity(nd, nd),
         });
     }
-    let svd = kaa.svd().map_err(|_| eigen_failure())?;
+    let svd = kaa.svd().map_err(decomposition_failure("the algebraic block's rank", "SVD"))?;
     let (u, sv, v) = (svd.U(), svd.S().column_vector(), svd.V());
     let smax = (0..na).fold(0.0f64, |a, i| a.max(sv[i]));
     let r = (0..na).filter(|&i| sv[i] > 1e-10 * smax).count();
@@ -511,7 +511,9 @@ pub fn spectrum(
         let ur = red.z.transpose() * &uy;
         let au = &red.a * &ur;
         let c = ur.qr().solve_lstsq(&au);
-        let values = c.eigenvalues().map_err(|_| eigen_failure())?;
+        let values = c
+            .eigenvalues()
+            .map_err(decomposition_failure("the rigid-body block's eigenvalues", "eigendecomposition"))?;
         let mut rigid_values: Vec<Eigenvalue> =
             values.iter().map(|z| Eigenvalue { re: z.re, im: z.im }).collect();
         sort(&mut rigid_values);
@@ -520,7 +522,7 @@ pub fn spectrum(
         (Mat::identity(nz, nz), Vec::new())
     };
     let b = basis.transpose() * (&red.a * &basis);
-    let evd = b.eigen().map_err(|_| eigen_failure())?;
+    let evd = b.eigen().map_err(decomposition_failure("the spectrum", "eigendecomposition"))?;
     let (values, vectors) = (evd.S().column_vector(), evd.U());
     let mut order: Vec<(Eigenvalue, usize)> =
         (0..b.nrows()).map(|i| (Eigenvalue { re: values[i].re, im: values[i].im }, i)).collect();
@@ -566,12 +568,12 @@ fn normalise(v: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
     v.into_iter().map(|z| ((z.0 * big.0 + z.1 * big.1) / d, (z.1 * big.0 - z.0 * big.1) / d)).collect()
 }
 
-fn eigen_failure() -> SimError {
-    SimError::InvalidParameter {
-        name: "spectrum",
-        value: f64::NAN,
-        reason: "the eigenvalue solver did not converge",
-    }
+/// faer's failure of `decomposition` while computing `what`, kept with its own error.
+fn decomposition_failure<E: std::fmt::Debug>(
+    what: &'static str,
+    decomposition: &'static str,
+) -> impl FnOnce(E) -> SimError {
+    move |e| SimError::Decomposition { what, decomposition, faer: format!("{e:?}") }
 }
 
 /// The straight tail's leading eigenvalue at force `force`, length ratio `lambda`.
@@ -583,7 +585,11 @@ pub fn tail_leading(
 ) -> Result<Eigenvalue, SimError> {
     let stepper = Stepper::new(System::tail(BodyParams::new(force, lambda)), config, None)?;
     let state = straight_tail(&stepper)?;
-    spectrum(&stepper, &state, Motion::REST, model)?.leading_eigenvalue().ok_or_else(eigen_failure)
+    spectrum(&stepper, &state, Motion::REST, model)?.leading_eigenvalue().ok_or(SimError::InvalidParameter {
+        name: "spectrum size",
+        value: 0.0,
+        reason: "the straight tail's reduced system has no dynamic unknowns, so no leading eigenvalue",
+    })
 }
 
 /// The onset of the tail's beating (a Hopf bifurcation of the straight tail).
@@ -732,7 +738,8 @@ pub fn growth_rate(stepper: &Stepper, state: &State, model: BeamModel) -> Result
     if red.a.nrows() == 0 {
         return Ok(0.0);
     }
-    let values = red.a.eigenvalues().map_err(|_| eigen_failure())?;
+    let values =
+        red.a.eigenvalues().map_err(decomposition_failure("the growth rate", "eigendecomposition"))?;
     Ok(values.iter().fold(0.0f64, |a, z| a.max(z.re)))
 }
 
@@ -790,4 +797,28 @@ pub fn heading_diffusion(
         total += g * g * body.rot_diffusion;
     }
     Ok(total)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failed_decomposition_keeps_what_and_faers_error() {
+        let e = decomposition_failure("the spectrum", "eigendecomposition")(
+            faer::linalg::evd::EvdError::NoConvergence,
+        );
+        assert!(matches!(e, SimError::Decomposition { what: "the spectrum", .. }), "{e:?}");
+        assert_eq!(
+            e.to_string(),
+            "the spectrum: the eigendecomposition did not converge (faer: NoConvergence)"
+        );
+        let e = decomposition_failure("the algebraic block's rank", "SVD")(
+            faer::linalg::svd::SvdError::NoConvergence,
+        );
+        assert_eq!(
+            e.to_string(),
+            "the algebraic block's rank: the SVD did not converge (faer: NoConvergence)"
+        );
+    }
 }
