@@ -19,7 +19,7 @@
 //! friction into sliding the other way.
 
 use super::chain::Chain;
-use super::prims::{discs_near_move, Prim, Scene, Snapshot};
+use super::prims::{discs_near_move, Beyond, Prim, Scene, Snapshot};
 use bucklebot_contact::geometry::{segment_segment, Aabb, Capsule, Segment, Vec2};
 use bucklebot_contact::law::NormalLaw;
 
@@ -87,6 +87,14 @@ fn in_frame(center: Vec2, (s, co): (f64, f64), p: Vec2) -> Vec2 {
 
 fn at(chain: &Chain, m: usize) -> f64 {
     chain.s[m]
+}
+
+/// The squared distance from `p` to the closed box `b` (0 inside).
+#[inline]
+fn box_distance_sq(b: &Aabb, p: Vec2) -> f64 {
+    let dx = (b.min.x - p.x).max(p.x - b.max.x).max(0.0);
+    let dy = (b.min.y - p.y).max(p.y - b.max.y).max(0.0);
+    dx * dx + dy * dy
 }
 
 /// The tunnelling guard between configurations `from` and `to` (see the module docs); `Err`
@@ -275,8 +283,15 @@ pub(crate) fn check_crossings(scene: &Scene, from: &Snapshot, to: &Snapshot) -> 
                             }
                         }
                     }
+                    // The points of block k2 at `from` lie in its box: a point farther than
+                    // `clear` from the box (with a margin for rounding) is farther from each.
+                    let box2 = &from.blocks[b2][k2];
+                    let mut beyond = Beyond::new(scene);
                     for m in f1..=l1 {
-                        let from = if b2 == b { f2.max(scene.first_beyond(m)) } else { f2 };
+                        if box_distance_sq(box2, pf[m]) > clear * (1.0 + 1e-9) {
+                            continue;
+                        }
+                        let from = if b2 == b { f2.max(beyond.of(m)) } else { f2 };
                         for n in from..=l2 {
                             let d0 = pf[m] - pf2[n];
                             if d0.norm_squared() > clear {

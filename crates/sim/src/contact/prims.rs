@@ -597,9 +597,16 @@ impl Scene<'_> {
                         let (f2, l2) = Chain::block_range(k2, m2_len);
                         let f1 = if k > 0 { f1 + 1 } else { f1 };
                         let f2 = if k2 > 0 { f2 + 1 } else { f2 };
+                        // Every point box of block k2 lies in its block box: a point whose box
+                        // misses that box meets none of them.
+                        let bb2 = block_box(b2, k2);
+                        let mut beyond = Beyond::new(self);
                         for m in f1..=l1 {
                             let pm = point_box(bi, m);
-                            let from = if b2 == bi { f2.max(self.first_beyond(m)) } else { f2 };
+                            if !pm.overlaps(&bb2) {
+                                continue;
+                            }
+                            let from = if b2 == bi { f2.max(beyond.of(m)) } else { f2 };
                             for n in from..=l2 {
                                 if pm.overlaps(&point_box(b2, n)) {
                                     out.push(Prim::PointPoint {
@@ -616,5 +623,32 @@ impl Scene<'_> {
             }
         }
         let _ = BLOCK;
+    }
+}
+
+/// [`Scene::first_beyond`] for increasing points `m` of one beam, in amortized constant time:
+/// the first non-neighbour of `m` is never before that of an earlier point (the chain's arc
+/// lengths increase, so a point after `m` that is a neighbour of an earlier point is one of `m`).
+pub(crate) struct Beyond<'a, 'b> {
+    scene: &'a Scene<'b>,
+    next: usize,
+}
+
+impl<'a, 'b> Beyond<'a, 'b> {
+    /// A cursor for the points of `scene`'s chain.
+    pub fn new(scene: &'a Scene<'b>) -> Self {
+        Self { scene, next: 0 }
+    }
+
+    /// `scene.first_beyond(m)`; `m` may not decrease between calls.
+    #[inline]
+    pub fn of(&mut self, m: usize) -> usize {
+        let len = self.scene.chain.s.len();
+        self.next = self.next.max(m + 1);
+        while self.next < len && self.scene.neighbours(m, self.next) {
+            self.next += 1;
+        }
+        debug_assert_eq!(self.next, self.scene.first_beyond(m));
+        self.next
     }
 }
