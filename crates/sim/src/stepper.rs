@@ -1531,9 +1531,14 @@ struct GuardScratch {
     prims: Vec<Prim>,
     /// The unknowns `to` was filled from.
     to_x: Vec<f64>,
-    /// Whether `to` and `prims` hold the move from `from_x` to `to_x` in this step attempt (a
-    /// full Newton update is first limited, then checked: the same move twice).
+    /// Whether `prims` hold the move from `from_x` to `to_x` in this step attempt (a full Newton
+    /// update is first limited, then checked: the same move twice).
     moved: bool,
+    /// A full update shortened to the trust radius (`StepContext::step_limit`): its unknowns,
+    /// its end configuration and its primitives.
+    short_x: Vec<f64>,
+    short: Snapshot,
+    short_prims: Vec<Prim>,
     /// What shortened Newton's updates so far.
     limits: NewtonLimits,
 }
@@ -1550,16 +1555,25 @@ impl GuardScratch {
         }
     }
 
+    /// Fills `from` and `to` for the move from `from` to `to`, unless they already hold it (the
+    /// move's primitives are then not collected).
+    fn fill_ends(&mut self, system: &System, frame: &ContactFrame, from: &[f64], to: &[f64]) {
+        self.fill_from(system, frame, from);
+        if self.to_x.as_slice() != to {
+            let scene = &frame.scene;
+            self.to.fill(system, scene.env, scene.chain, &frame.layout, to);
+            self.to_x.clear();
+            self.to_x.extend_from_slice(to);
+            self.moved = false;
+        }
+    }
+
     /// Fills `from`, `to` and the move's primitives for the move from `from` to `to`, unless
     /// they already hold it.
     fn fill_move(&mut self, system: &System, frame: &ContactFrame, from: &[f64], to: &[f64]) {
-        self.fill_from(system, frame, from);
-        if !(self.moved && self.to_x.as_slice() == to) {
-            let scene = &frame.scene;
-            self.to.fill(system, scene.env, scene.chain, &frame.layout, to);
-            collect_both(scene, &self.from, &self.to, &mut self.prims);
-            self.to_x.clear();
-            self.to_x.extend_from_slice(to);
+        self.fill_ends(system, frame, from, to);
+        if !self.moved {
+            collect_both(&frame.scene, &self.from, &self.to, &mut self.prims);
             self.moved = true;
         }
     }
@@ -1604,16 +1618,35 @@ impl<'a> StepContext<'a> {
         Self { system, cheb, old, dt, drag, kicks, contact }
     }
 
-    /// How far along the update from `from` to `to` Newton's contact filters let it go
+    /// How far along the update from `from` to `to` Newton may go: the smallest of the trust
+    /// radius's fraction ([`guard::trust_limit`]) and Newton's contact filters'
     /// ([`guard::filter_limit`]).
+    ///
+    /// When the trust radius shortens the update, the filters run over the primitives of the
+    /// shortened move only (their depth and slip still interpolated along the full update, as
+    /// without the trust radius). A full update that moves the beam by many contact radii sweeps
+    /// its points' boxes over much of the beam and of the world (about 1200 candidate primitives
+    /// per update against 17 in the disc room of scenarios/bucklebot-discs.toml); the ones left
+    /// out do not come near over the move Newton may take, and every contact of `from` (the
+    /// only ones the slip filter looks at) is in the shortened move's list.
     fn step_limit(&self, from: &[f64], to: &[f64], scratch: &RefCell<GuardScratch>) -> f64 {
         let Some(frame) = &self.contact else { return 1.0 };
         let scene = &frame.scene;
         let mut guard_buffers = scratch.borrow_mut();
-        guard_buffers.fill_move(self.system, frame, from, to);
-        let GuardScratch { from: a, to: b, prims, .. } = &*guard_buffers;
-        let (depth, slip) = guard::filter_limit(scene, a, b, prims);
-        let trust = guard::trust_limit(scene, a, b);
+        guard_buffers.fill_ends(self.system, frame, from, to);
+        let trust = guard::trust_limit(scene, &guard_buffers.from, &guard_buffers.to);
+        let (depth, slip) = if trust < 1.0 {
+            let GuardScratch { from: a, to: b, short_x, short, short_prims, .. } = &mut *guard_buffers;
+            short_x.clear();
+            short_x.extend(from.iter().zip(to).map(|(p, q)| p + trust * (q - p)));
+            short.fill(self.system, scene.env, scene.chain, &frame.layout, short_x);
+            collect_both(scene, a, short, short_prims);
+            guard::filter_limit(scene, a, b, short_prims)
+        } else {
+            guard_buffers.fill_move(self.system, frame, from, to);
+            let GuardScratch { from: a, to: b, prims, .. } = &*guard_buffers;
+            guard::filter_limit(scene, a, b, prims)
+        };
         let alpha = depth.min(slip).min(trust);
         let limits = &mut guard_buffers.limits;
         limits.updates += 1;

@@ -122,23 +122,24 @@ fn crushed_hard_in_a_wider_dead_end_nothing_crosses() {
 }
 
 /// A known failure (run with `--ignored`): 𝓕 ≈ 1000 bucklebots started closer to the slit
-/// (centre at x = −0.5 ℓ), noise seeds 0–7, in the 0.3 ℓ and the 0.4 ℓ slit: a few of the 16
+/// (centre at x = −0.5 ℓ), noise seeds 0–23, in the 0.3 ℓ and the 0.4 ℓ slit: a few of the 48
 /// fold into the slit until a step fails at every split (the full step refused by the tunnelling
-/// guard, the two microbots moving too far relative to each other; the splits failing down to
-/// Δt·2⁻²⁰, where the Jacobian is singular to the pivot test). The test runs all 16 and names
-/// the ones that failed. Open in issue 8's note.
+/// guard or a filter; the splits failing down to Δt·2⁻²⁰, where the Jacobian is singular to the
+/// pivot test). The test runs all 48 and names the ones that failed (docs/CONTACT.md, "Known
+/// failures"). Open in issue 8's note.
 #[test]
 #[ignore = "known failure: steps fail for a bucklebot folded in a slit at 𝓕 = 1000 (issue 8)"]
 fn known_failure_folded_in_a_slit_at_high_force() {
-    let mut failed = Vec::new();
+    let (mut failed, mut runs) = (Vec::new(), 0);
     for width in [0.3, 0.4] {
-        for seed in 0..8 {
+        for seed in 0..24 {
+            runs += 1;
             if std::panic::catch_unwind(|| crush(width, 1000.0, seed..seed + 1, -0.5, 0)).is_err() {
                 failed.push(format!("width {width}, seed {seed}"));
             }
         }
     }
-    assert!(failed.is_empty(), "{} of 16 failed: {}", failed.len(), failed.join("; "));
+    assert!(failed.is_empty(), "{} of {runs} failed: {}", failed.len(), failed.join("; "));
 }
 
 /// Bucklebots of free force `force` started on their arch with their centre at x = `start_x`
