@@ -1,0 +1,121 @@
+//! Fig. 4c–d's room with the parameters the paper does not give changed one at a time: what the
+//! stored fraction and τ_c depend on (docs/CONTACT.md, "Movable discs and clusters").
+//!
+//! ```text
+//! cargo run --release -p bucklebot-experiments --example room_sweep -- \
+//!     KIND DRAG MU_BEAM_DISC MU_MICROBOT_DISC DURATION_S RUNS [THREADS [WORLD]]
+//! ```
+//!
+//! KIND is `bucklebot` or `microbots`; DRAG the discs' drag over the microbot's (fig4cd: 0.5);
+//! the two μ replace the world's beam–disc and microbot–disc friction (defaults 0.2 and 0.3);
+//! the runs are fig4cd's (its seed, Δt = 5 ms, a sample every 0.2 s, the shipped
+//! `worlds/room_50_discs.toml`, 𝓕 ≈ 380, massless discs, gap 2 mm), so with
+//! `bucklebot 0.5 0.2 0.3 120 5` it repeats the figure's bucklebot curve. Prints one line per run
+//! and one for the ensemble mean of the runs that finished (a failed run's line is over the samples
+//! it reached, and its error follows it): the coagulation fit N₀/(1 + t/τ_c) over the whole run and the
+//! stored fraction 1 − N∞/N(0), N∞ the mean of N over the last quarter (as fig4cd). WORLD (a
+//! world file in mm, default the shipped room) tries another room.
+
+use bucklebot_experiments::rooms::{load_setup, simulate, Kind, RoomPlan};
+use bucklebot_sim::clusters::fit_coagulation;
+use bucklebot_sim::Environment;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+type Failure = Box<dyn std::error::Error + Send + Sync>;
+
+fn arg<T: std::str::FromStr>(args: &[String], i: usize, name: &str) -> Result<T, Failure> {
+    let s = args.get(i).ok_or_else(|| format!("missing {name} (see the example's doc comment)"))?;
+    s.parse().map_err(|_| format!("{name} = {s:?} is not a number").into())
+}
+
+/// Stored fraction (late-quarter mean) and τ_c of one series.
+fn summary(t: &[f64], n: &[f64]) -> Result<(f64, f64), Failure> {
+    let fit = fit_coagulation(t, n)?;
+    let late_from = 0.75 * t.last().copied().unwrap_or(0.0);
+    let late: Vec<f64> =
+        t.iter().zip(n).filter(|(ti, _)| **ti >= late_from - 1e-9).map(|(_, v)| *v).collect();
+    let n_inf = late.iter().sum::<f64>() / late.len().max(1) as f64;
+    Ok((1.0 - n_inf / n[0], fit.tau))
+}
+
+fn main() -> Result<(), Failure> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let kind = match args.first().map(String::as_str) {
+        Some("bucklebot") => Kind::Bucklebot,
+        Some("microbots") => Kind::TwoMicrobots,
+        other => return Err(format!("KIND must be bucklebot or microbots, not {other:?}").into()),
+    };
+    let drag: f64 = arg(&args, 1, "DRAG")?;
+    let mu_beam: f64 = arg(&args, 2, "MU_BEAM_DISC")?;
+    let mu_bot: f64 = arg(&args, 3, "MU_MICROBOT_DISC")?;
+    let duration_s: f64 = arg(&args, 4, "DURATION_S")?;
+    let runs: usize = arg(&args, 5, "RUNS")?;
+    let threads: usize = if args.len() > 6 { arg(&args, 6, "THREADS")? } else { 2 };
+    let world = match args.get(7) {
+        Some(path) => PathBuf::from(path),
+        None => Path::new(env!("CARGO_MANIFEST_DIR")).join("../../worlds/room_50_discs.toml"),
+    };
+    let mut setup = load_setup(&world, 380.0, drag, 0.0, 2.0)?;
+    let mut w = setup.env.world().clone();
+    w.params.friction.beam_disc = mu_beam;
+    w.params.friction.microbot_disc = mu_bot;
+    setup.env = Environment::for_lambda(w, setup.beam.groups.lambda)?;
+    // fig4cd's plan (xtask/src/figures/fig4cd.rs: SEED, MICROBOT_OFFSET_MM, Plan::new).
+    let plan = RoomPlan { dt_s: 5e-3, duration_s, sample_every: 40, seed: 0x4cd0, microbot_offset_mm: 30.0 };
+    let next = AtomicUsize::new(0);
+    let results = Mutex::new(Vec::new());
+    std::thread::scope(|s| {
+        for _ in 0..threads.max(1) {
+            s.spawn(|| loop {
+                let r = next.fetch_add(1, Ordering::Relaxed);
+                if r >= runs {
+                    break;
+                }
+                let rec = simulate(&setup, kind, r, &plan).map_err(|e| e.to_string());
+                if let Ok(mut v) = results.lock() {
+                    v.push((r, rec));
+                }
+            });
+        }
+    });
+    let mut results = results.into_inner().map_err(|_| "a run panicked")?;
+    results.sort_by_key(|(r, _)| *r);
+    println!(
+        "# {} drag {drag} mu_beam_disc {mu_beam} mu_microbot_disc {mu_bot} duration {duration_s} s world {}",
+        kind.label(),
+        world.display()
+    );
+    println!("run\tstored\ttau_c_s\tn_end\tlargest\tat_wall\tfailed\twall_ms_per_s");
+    let mut series = Vec::new();
+    for (r, rec) in results {
+        let rec = rec?;
+        let t: Vec<f64> = rec.samples.iter().map(|s| s.t_s).collect();
+        let n: Vec<f64> = rec.samples.iter().map(|s| s.n as f64).collect();
+        let (stored, tau) = summary(&t, &n)?;
+        let wall = rec.samples.iter().filter(|s| s.at_wall).count() as f64 / rec.samples.len() as f64;
+        println!(
+            "{r}\t{stored:.3}\t{tau:.1}\t{}\t{}\t{wall:.2}\t{}\t{:.0}",
+            n.last().copied().unwrap_or(f64::NAN),
+            rec.clusters.largest(),
+            rec.failure.is_some(),
+            1e3 * rec.wall_s / rec.simulated_s.max(1e-12)
+        );
+        match &rec.failure {
+            // A failed run's own row is over the samples it reached; it stays out of the mean.
+            Some(why) => println!("# run {r} {why}"),
+            None => series.push((t, n)),
+        }
+    }
+    // The ensemble mean of the runs that finished.
+    let m = series.iter().map(|(t, _)| t.len()).min().unwrap_or(0);
+    if m >= 2 {
+        let t = series[0].0[..m].to_vec();
+        let n: Vec<f64> =
+            (0..m).map(|k| series.iter().map(|(_, n)| n[k]).sum::<f64>() / series.len() as f64).collect();
+        let (stored, tau) = summary(&t, &n)?;
+        println!("mean\t{stored:.3}\t{tau:.1}\t{:.1}", n[m - 1]);
+    }
+    Ok(())
+}
