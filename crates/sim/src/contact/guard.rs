@@ -100,13 +100,22 @@ fn box_distance_sq(b: &Aabb, p: Vec2) -> f64 {
 /// The tunnelling guard between configurations `from` and `to` (see the module docs); `Err`
 /// says what went through what.
 pub(crate) fn check_crossings(scene: &Scene, from: &Snapshot, to: &Snapshot) -> Result<(), String> {
-    let env = scene.env;
-    let r = env.beam_radius;
-    let chain = scene.chain;
-    // The beams' tests below skip element pairs that the points' test covers, which needs chain
+    // The beams' tests skip element pairs that the points' test covers, which needs chain
     // elements at most about r long: the stepper builds its chain with points r apart in arc
     // length (`Chain::new` with the spacing r; an element's chord is no longer, and the bound
     // holds with a margin of √2 in any case).
+    let swept: Vec<Aabb> = to.caps.iter().zip(&from.caps).map(|(b, a)| b.aabb().union(&a.aabb())).collect();
+    let near_discs = discs_near_move(scene.discs, from, to, scene.env.beam_radius);
+    bodies_and_walls(scene, from, to)?;
+    bodies_with_bodies_and_discs(scene, from, to, &swept, &near_discs)?;
+    beams_with_obstacles(scene, from, to, &swept, &near_discs)?;
+    beams_with_beams(scene, from, to)
+}
+
+/// The guard's microbots against the walls: no core on a wall, no path of a centre or an end
+/// through one.
+fn bodies_and_walls(scene: &Scene, from: &Snapshot, to: &Snapshot) -> Result<(), String> {
+    let env = scene.env;
     // Microbots and walls.
     for (i, (a, b)) in from.caps.iter().zip(&to.caps).enumerate() {
         let q = a.aabb().union(&b.aabb());
@@ -122,11 +131,20 @@ pub(crate) fn check_crossings(scene: &Scene, from: &Snapshot, to: &Snapshot) -> 
             }
         }
     }
+    Ok(())
+}
+
+/// The guard's microbots against each other and the discs near the move (`swept`: each
+/// microbot's box over the move).
+fn bodies_with_bodies_and_discs(
+    scene: &Scene,
+    from: &Snapshot,
+    to: &Snapshot,
+    swept: &[Aabb],
+    near_discs: &[(usize, Aabb)],
+) -> Result<(), String> {
     // Microbots with each other and with discs.
     let boxes: Vec<Aabb> = to.caps.iter().map(Capsule::aabb).collect();
-    let swept: Vec<Aabb> = boxes.iter().zip(&from.caps).map(|(b, a)| b.union(&a.aabb())).collect();
-    let block_box = |bi: usize, k: usize| from.blocks[bi][k].union(&to.blocks[bi][k]).inflate(r);
-    let near_discs = discs_near_move(scene.discs, from, to, r);
     for (i, b) in to.caps.iter().enumerate() {
         let a = &from.caps[i];
         for (k, b2) in to.caps.iter().enumerate().skip(i + 1) {
@@ -145,7 +163,7 @@ pub(crate) fn check_crossings(scene: &Scene, from: &Snapshot, to: &Snapshot) -> 
                 }
             }
         }
-        for &(d, db) in &near_discs {
+        for &(d, db) in near_discs {
             let disc = &scene.discs[d];
             if swept[i].overlaps(&db) {
                 let moved =
@@ -159,6 +177,21 @@ pub(crate) fn check_crossings(scene: &Scene, from: &Snapshot, to: &Snapshot) -> 
             }
         }
     }
+    Ok(())
+}
+
+/// The guard's beams against the walls, the microbots and the discs near the move.
+fn beams_with_obstacles(
+    scene: &Scene,
+    from: &Snapshot,
+    to: &Snapshot,
+    swept: &[Aabb],
+    near_discs: &[(usize, Aabb)],
+) -> Result<(), String> {
+    let env = scene.env;
+    let r = env.beam_radius;
+    let chain = scene.chain;
+    let block_box = |bi: usize, k: usize| from.blocks[bi][k].union(&to.blocks[bi][k]).inflate(r);
     // The beams.
     for (bi, (pf, pt)) in from.chains.iter().zip(&to.chains).enumerate() {
         let m_len = pt.len();
@@ -212,7 +245,7 @@ pub(crate) fn check_crossings(scene: &Scene, from: &Snapshot, to: &Snapshot) -> 
                     }
                 }
             }
-            for &(d, db) in &near_discs {
+            for &(d, db) in near_discs {
                 let disc = &scene.discs[d];
                 if !q.overlaps(&db) {
                     continue;
@@ -228,6 +261,13 @@ pub(crate) fn check_crossings(scene: &Scene, from: &Snapshot, to: &Snapshot) -> 
             }
         }
     }
+    Ok(())
+}
+
+/// The guard's beams against themselves and each other.
+fn beams_with_beams(scene: &Scene, from: &Snapshot, to: &Snapshot) -> Result<(), String> {
+    let r = scene.env.beam_radius;
+    let chain = scene.chain;
     // The beams with themselves and each other: no elements across, no points within r. Two
     // points farther apart at the start than r plus twice the largest motion cannot come within r.
     let motion = from
@@ -554,29 +594,60 @@ mod tests {
         (from, to)
     }
 
+    /// A bucklebot's beam (degree 14, chain points r = 0.01 apart) in an empty world, its
+    /// microbots far from it.
+    struct Fixture {
+        env: Environment,
+        system: System,
+        chain: Chain,
+        laws: ContactLaws,
+        caps: Vec<Capsule>,
+        r: f64,
+        h: f64,
+    }
+
+    impl Fixture {
+        fn new() -> Self {
+            let r = 0.01;
+            let env = Environment::with_shapes(World::new(LengthUnit::BeamLength), 0.1, r).expect("env");
+            let body = BodyParams::new(40.0, 0.3);
+            let cheb = Cheb::new(14, 0.0, 1.0);
+            let chain = Chain::new(&cheb, &cumulative_matrix(&cheb), r);
+            let laws = env.laws();
+            let h = chain.s[1] - chain.s[0];
+            let caps = vec![
+                capsule_at(&body, 0.1, Vec2::new(50.0, 0.0), 0.0),
+                capsule_at(&body, 0.1, Vec2::new(60.0, 0.0), 0.0),
+            ];
+            Self { env, system: System::bucklebot(body), chain, laws, caps, r, h }
+        }
+
+        /// The configuration with the beam's chain at `points`.
+        fn snapshot(&self, points: Vec<Vec2>) -> Snapshot {
+            let mut blocks = Vec::new();
+            Chain::blocks(&points, &mut blocks);
+            Snapshot {
+                caps: self.caps.clone(),
+                chains: vec![points],
+                sc: vec![Vec::new()],
+                blocks: vec![blocks],
+            }
+        }
+
+        /// The scene at the start configuration `old`.
+        fn scene<'a>(&'a self, old: &'a Snapshot) -> Scene<'a> {
+            scene_of(&self.env, &self.system, &self.chain, &self.laws, old)
+        }
+    }
+
     /// The element pairs that `check_crossings` skips on one beam change no verdict: over random
     /// folded chains, moved and not, it refuses exactly the moves the full test refuses, and
     /// among them are chains whose far-apart elements cross.
     #[test]
     fn skipped_element_pairs_change_no_verdict() {
-        let r = 0.01;
-        let env = Environment::with_shapes(World::new(LengthUnit::BeamLength), 0.1, r).expect("env");
-        let body = BodyParams::new(40.0, 0.3);
-        let system = System::bucklebot(body);
-        let cheb = Cheb::new(14, 0.0, 1.0);
-        let chain = Chain::new(&cheb, &cumulative_matrix(&cheb), r);
-        let laws = env.laws();
-        let h = chain.s[1] - chain.s[0];
-        // The microbots far from the beam.
-        let caps = vec![
-            capsule_at(&body, 0.1, Vec2::new(50.0, 0.0), 0.0),
-            capsule_at(&body, 0.1, Vec2::new(60.0, 0.0), 0.0),
-        ];
-        let snapshot = |points: Vec<Vec2>| {
-            let mut blocks = Vec::new();
-            Chain::blocks(&points, &mut blocks);
-            Snapshot { caps: caps.clone(), chains: vec![points], sc: vec![Vec::new()], blocks: vec![blocks] }
-        };
+        let fx = Fixture::new();
+        let (r, h, chain) = (fx.r, fx.h, &fx.chain);
+        let snapshot = |points: Vec<Vec2>| fx.snapshot(points);
         let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
         let (mut refused, mut elements_met, mut far_met, mut points_only) = (0, 0, 0, 0);
         let cases = 3000;
@@ -586,7 +657,7 @@ mod tests {
             let jitter = [0.0, 0.5, 1.0][case % 3] * r;
             let (from, to) = random_chains(&mut seed, chain.len(), h, turn, hairpin, jitter);
             let (from, to) = (snapshot(from), snapshot(to));
-            let scene = scene_of(&env, &system, &chain, &laws, &from);
+            let scene = fx.scene(&from);
             let (elements, far, points) = crosses_itself(&scene, &from, &to);
             let verdict = check_crossings(&scene, &from, &to);
             assert_eq!(verdict.is_err(), elements || points, "case {case}: {verdict:?}");
@@ -613,7 +684,7 @@ mod tests {
             p += h * Vec2::new(angle.to_radians().cos(), angle.to_radians().sin());
         }
         let fold = snapshot(points);
-        let scene = scene_of(&env, &system, &chain, &laws, &fold);
+        let scene = fx.scene(&fold);
         assert_eq!(crosses_itself(&scene, &fold, &fold), (true, false, false));
         assert!(check_crossings(&scene, &fold, &fold).is_err());
         // Both verdicts, element crossings and point approaches without one, all occur often.
@@ -621,5 +692,48 @@ mod tests {
         assert!(elements_met > cases / 10, "{elements_met} of {cases} with elements that meet");
         assert!(far_met > cases / 10, "{far_met} of {cases} with far-apart elements that meet");
         assert!(points_only > cases / 20, "{points_only} of {cases} with points within r only");
+    }
+
+    /// The broad phase's beam self-pairs (`Scene::collect_swept`, which skips a block for a point
+    /// whose box misses the block's box and starts past a point's neighbours with a cursor) are
+    /// every non-neighbour point pair whose swept boxes overlap, over random folded chains.
+    #[test]
+    fn broad_phase_self_pairs_are_every_overlapping_pair() {
+        let fx = Fixture::new();
+        let (r, h, chain) = (fx.r, fx.h, &fx.chain);
+        let snapshot = |points: Vec<Vec2>| fx.snapshot(points);
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let (mut prims, mut total) = (Vec::new(), 0);
+        for case in 0..1500 {
+            let turn = [0.05, 0.2, 0.5, 1.0, 0.0][case % 5];
+            let hairpin = if case % 5 == 4 { 1 + (case / 5) % 6 } else { 0 };
+            let jitter = [0.0, 0.5, 2.0][case % 3] * r;
+            let (from, to) = random_chains(&mut seed, chain.len(), h, turn, hairpin, jitter);
+            let (from, to) = (snapshot(from), snapshot(to));
+            let scene = fx.scene(&from);
+            scene.collect_swept(&from, &to, &mut prims);
+            let mut found: Vec<(u32, u32)> = prims
+                .iter()
+                .filter_map(|p| match *p {
+                    Prim::PointPoint { point, point2, .. } => Some((point, point2)),
+                    _ => None,
+                })
+                .collect();
+            let boxes: Vec<Aabb> = from.chains[0]
+                .iter()
+                .zip(&to.chains[0])
+                .map(|(a, b)| Aabb::from_points(*a, *b).inflate(r))
+                .collect();
+            let len = boxes.len();
+            let expected: Vec<(u32, u32)> = (0..len)
+                .flat_map(|m| (m + 1..len).map(move |n| (m, n)))
+                .filter(|&(m, n)| !scene.neighbours(m, n) && boxes[m].overlaps(&boxes[n]))
+                .map(|(m, n)| (m as u32, n as u32))
+                .collect();
+            found.sort_unstable();
+            assert_eq!(found, expected, "case {case}");
+            total += expected.len();
+        }
+        assert!(total > 1000, "only {total} overlapping pairs over all cases");
     }
 }

@@ -451,20 +451,38 @@ impl Scene<'_> {
     /// into or through), into `out` (cleared first).
     pub fn collect_swept(&self, a: &Snapshot, b: &Snapshot, out: &mut Vec<Prim>) {
         out.clear();
-        let env = self.env;
-        let r = env.beam_radius;
+        let r = self.env.beam_radius;
+        // Each chain point's box swept from a to b, grown by the radius.
+        let point_boxes = a
+            .chains
+            .iter()
+            .zip(&b.chains)
+            .map(|(ca, cb)| {
+                ca.iter().zip(cb).map(|(pa, pb)| Aabb::from_points(*pa, *pb).inflate(r)).collect()
+            })
+            .collect();
+        let sw = Sweep { a, b, r, point_boxes, near_discs: discs_near_move(self.discs, a, b, r) };
+        self.collect_bodies(&sw, out);
+        self.collect_chains(&sw, out);
+        self.collect_wall_ends(&sw, out);
+        self.collect_beam_pairs(&sw, out);
+        let _ = BLOCK;
+    }
+
+    /// [`collect_swept`](Self::collect_swept)'s microbots: against the walls and wall ends, each
+    /// other and the discs.
+    fn collect_bodies(&self, sw: &Sweep, out: &mut Vec<Prim>) {
+        let (a, b, env) = (sw.a, sw.b, self.env);
         let u = |v: usize| v as u32;
         let mut near: Vec<usize> = Vec::new();
         let mut verts: Vec<u32> = Vec::new();
-        let cap_box = |i: usize| a.caps[i].aabb().union(&b.caps[i].aabb());
+        let cap_box = |i: usize| sw.cap_box(i);
         let end_box = |i: usize, e: u8| {
             let end = |c: &Capsule| if e == 0 { c.rear() } else { c.front() };
             let (pa, pb) = (end(&a.caps[i]), end(&b.caps[i]));
             Aabb::from_points(pa, pa).union(&Aabb::from_points(pb, pb)).inflate(b.caps[i].radius)
         };
-        let block_box = |bi: usize, k: usize| a.blocks[bi][k].union(&b.blocks[bi][k]).inflate(r);
-        let near_discs = discs_near_move(self.discs, a, b, r);
-        // Microbots.
+        let near_discs = &sw.near_discs;
         for i in 0..b.caps.len() {
             let bx = cap_box(i);
             near.clear();
@@ -494,22 +512,23 @@ impl Scene<'_> {
                     }
                 }
             }
-            for &(d, db) in &near_discs {
+            for &(d, db) in near_discs {
                 if bx.overlaps(&db) {
                     out.push(Prim::DiscBody { disc: u(d), body: u(i) });
                 }
             }
         }
-        // Chains: each point's box swept from a to b, grown by the radius.
-        let pboxes: Vec<Vec<Aabb>> = a
-            .chains
-            .iter()
-            .zip(&b.chains)
-            .map(|(ca, cb)| {
-                ca.iter().zip(cb).map(|(pa, pb)| Aabb::from_points(*pa, *pb).inflate(r)).collect()
-            })
-            .collect();
-        let point_box = |bi: usize, m: usize| pboxes[bi][m];
+    }
+
+    /// [`collect_swept`](Self::collect_swept)'s chain points against the walls, the microbots and
+    /// the discs, block by block.
+    fn collect_chains(&self, sw: &Sweep, out: &mut Vec<Prim>) {
+        let (b, env) = (sw.b, self.env);
+        let u = |v: usize| v as u32;
+        let mut near: Vec<usize> = Vec::new();
+        let (block_box, point_box, cap_box) =
+            (|bi, k| sw.block_box(bi, k), |bi, m| sw.point_box(bi, m), |i| sw.cap_box(i));
+        let near_discs = &sw.near_discs;
         for bi in 0..b.blocks.len() {
             let m_len = b.chains[bi].len();
             for k in 0..b.blocks[bi].len() {
@@ -541,7 +560,7 @@ impl Scene<'_> {
                         }
                     }
                 }
-                for &(d, db) in &near_discs {
+                for &(d, db) in near_discs {
                     if !db.overlaps(&bb) {
                         continue;
                     }
@@ -553,7 +572,14 @@ impl Scene<'_> {
                 }
             }
         }
-        // Rounded wall ends against the chains' points.
+    }
+
+    /// [`collect_swept`](Self::collect_swept)'s rounded wall ends against the chains' points.
+    fn collect_wall_ends(&self, sw: &Sweep, out: &mut Vec<Prim>) {
+        let (b, r, env) = (sw.b, sw.r, self.env);
+        let u = |v: usize| v as u32;
+        let mut verts: Vec<u32> = Vec::new();
+        let (block_box, point_box) = (|bi, k| sw.block_box(bi, k), |bi, m| sw.point_box(bi, m));
         let end_reach = WALL_END_RADIUS * r;
         for bi in 0..b.blocks.len() {
             let m_len = b.chains[bi].len();
@@ -581,7 +607,14 @@ impl Scene<'_> {
                 }
             }
         }
-        // The beams with themselves and each other: block pairs, then point pairs.
+    }
+
+    /// [`collect_swept`](Self::collect_swept)'s beams with themselves and each other: block pairs,
+    /// then point pairs.
+    fn collect_beam_pairs(&self, sw: &Sweep, out: &mut Vec<Prim>) {
+        let (b, r) = (sw.b, sw.r);
+        let u = |v: usize| v as u32;
+        let (block_box, point_box) = (|bi, k| sw.block_box(bi, k), |bi, m| sw.point_box(bi, m));
         for bi in 0..b.blocks.len() {
             let m_len = b.chains[bi].len();
             for k in 0..b.blocks[bi].len() {
@@ -622,7 +655,34 @@ impl Scene<'_> {
                 }
             }
         }
-        let _ = BLOCK;
+    }
+}
+
+/// A move from configuration `a` to `b` as the broad phase sees it: the swept boxes of its
+/// parts and the discs near it.
+struct Sweep<'s> {
+    a: &'s Snapshot,
+    b: &'s Snapshot,
+    r: f64,
+    /// Each chain point's box swept over the move, grown by r.
+    point_boxes: Vec<Vec<Aabb>>,
+    near_discs: Vec<(usize, Aabb)>,
+}
+
+impl Sweep<'_> {
+    /// Microbot `i`'s box over the move.
+    fn cap_box(&self, i: usize) -> Aabb {
+        self.a.caps[i].aabb().union(&self.b.caps[i].aabb())
+    }
+
+    /// Block `k` of beam `bi` over the move, grown by r.
+    fn block_box(&self, bi: usize, k: usize) -> Aabb {
+        self.a.blocks[bi][k].union(&self.b.blocks[bi][k]).inflate(self.r)
+    }
+
+    /// Chain point `m` of beam `bi` over the move, grown by r.
+    fn point_box(&self, bi: usize, m: usize) -> Aabb {
+        self.point_boxes[bi][m]
     }
 }
 
