@@ -93,8 +93,9 @@ fn main() -> Result<(), Failure> {
         let rec = rec?;
         let t: Vec<f64> = rec.samples.iter().map(|s| s.t_s).collect();
         let n: Vec<f64> = rec.samples.iter().map(|s| s.n as f64).collect();
-        let (stored, tau) = summary(&t, &n)?;
-        let wall = rec.samples.iter().filter(|s| s.at_wall).count() as f64 / rec.samples.len() as f64;
+        // A run that failed before its third sample has nothing to fit (as fig4cd's per-run fits).
+        let (stored, tau) = if t.len() >= 3 { summary(&t, &n)? } else { (f64::NAN, f64::NAN) };
+        let wall = rec.samples.iter().filter(|s| s.at_wall).count() as f64 / rec.samples.len().max(1) as f64;
         println!(
             "{r}\t{stored:.3}\t{tau:.1}\t{}\t{}\t{wall:.2}\t{}\t{:.0}",
             n.last().copied().unwrap_or(f64::NAN),

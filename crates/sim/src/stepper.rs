@@ -1626,7 +1626,8 @@ impl<'a> StepContext<'a> {
     /// shortened move only (their depth and slip still interpolated along the full update, as
     /// without the trust radius). A full update that moves the beam by many contact radii sweeps
     /// its points' boxes over much of the beam and of the world (about 1200 candidate primitives
-    /// per update against 17 in the disc room of scenarios/bucklebot-discs.toml); the ones left
+    /// per update against 17 in the disc room of scenarios/bucklebot-discs.toml, counted once
+    /// with temporary counters: docs/PERFORMANCE.md); the ones left
     /// out do not come near over the move Newton may take, and every contact of `from` (the
     /// only ones the slip filter looks at) is in the shortened move's list.
     fn step_limit(&self, from: &[f64], to: &[f64], scratch: &RefCell<GuardScratch>) -> f64 {

@@ -64,7 +64,7 @@ fn run_maze(name: &str, runs: usize, extra: &str) -> (Maze, std::path::PathBuf, 
 /// The exit rate the main test's hypothesis is about, measured (run with `--ignored`, about
 /// 4 min): the same maze and scenario with 48 runs, each ended when it leaves the maze
 /// (`[run] stop_outside`). Prints the exits per block of 16 runs (the first block is the main
-/// test's runs) and asks issue 8's 80 % of all 48.
+/// test's runs) and asks whether they are consistent with issue 8's 80 % (see the assertion).
 #[test]
 #[ignore = "a measurement (about 4 min): the maze's exit rate over 48 runs"]
 fn exit_rate_over_48_runs() {
@@ -86,7 +86,10 @@ fn exit_rate_over_48_runs() {
     let blocks: Vec<usize> = exited.chunks(16).map(|b| b.iter().filter(|&&e| e).count()).collect();
     let exits: usize = blocks.iter().sum();
     println!("{exits} of 48 exited within 60 s (per block of 16: {blocks:?})");
-    assert!(exits * 5 >= 48 * 4, "{exits} of 48 exited within 60 s (at least 80 % asked)");
+    // The same question as the main test's, with 48 runs: at a rate of 80 %, 31 or fewer exits
+    // of 48 happen with probability 0.9 % (binomial); asking 80 % of the 48 themselves would fail
+    // in 27 % of samples at the measured 83 %.
+    assert!(exits >= 32, "{exits} of 48 exited within 60 s: inconsistent with an exit rate of at least 80 %");
     let _ = std::fs::remove_dir_all(dir);
 }
 
@@ -154,11 +157,14 @@ fn a_generated_maze_is_solved_by_most_bucklebots_and_nothing_crosses_a_wall() {
         "{exits} of 16 exited; {steps} steps, median {median} Newton iterations, {split} split ({:.2} %)",
         100.0 * split as f64 / steps.max(1) as f64
     );
-    // Issue 8 asks that at least 80 % exit. The model's rate in this maze is about 85 % (40 and 42
-    // of 48 runs, docs/CONTACT.md, "Measured"), so 16 runs fall below 13 exits in 13–28 % of
-    // samples, and any change of Newton's path redraws the sample: the test asks the question a
-    // sample of 16 can answer, whether the runs are consistent with a rate of at least 80 %. If
-    // that rate holds, 8 or fewer exits of 16 happen with probability 0.7 % (binomial).
+    // Issue 8 asks that at least 80 % exit. The model's measured rate in this maze is 83 % (40 of
+    // 48 runs at this code, 42 of 48 before 5b134ce; `exit_rate_over_48_runs`), so 16 runs fall
+    // below 13 exits in about 27 % of samples, and any change of Newton's path redraws the
+    // sample: the test asks what 16 runs can answer, whether they are consistent with a rate of
+    // at least 80 %. At 80 %, 8 or fewer exits of 16 happen with probability 0.7 % (binomial).
+    // The test is weak by design: at a true rate of 70 % it still passes 93 % of the time, at
+    // 60 % 72 %; it catches a collapse of the exit rate, and the rate itself is the 48-run
+    // measurement's (docs/CONTACT.md, "The exit rate").
     assert!(
         exits >= 9,
         "{exits} of 16 bucklebots exited within 60 s: inconsistent with an exit rate of at least 80 % \

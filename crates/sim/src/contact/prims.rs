@@ -2,7 +2,7 @@
 //! evaluated at any configuration (for the loads, and for the Newton guard's before/after
 //! comparison).
 
-use super::chain::{Chain, BLOCK};
+use super::chain::Chain;
 use super::{capsule_at, ContactLaws, Environment, COLLAR_EXCLUSION, SELF_SEPARATION, WALL_END_RADIUS};
 use crate::layout::Layout;
 use crate::system::{Anchor, State, System};
@@ -466,7 +466,6 @@ impl Scene<'_> {
         self.collect_chains(&sw, out);
         self.collect_wall_ends(&sw, out);
         self.collect_beam_pairs(&sw, out);
-        let _ = BLOCK;
     }
 
     /// [`collect_swept`](Self::collect_swept)'s microbots: against the walls and wall ends, each
