@@ -104,12 +104,25 @@ pub(crate) fn check_crossings(scene: &Scene, from: &Snapshot, to: &Snapshot) -> 
     // elements at most about r long: the stepper builds its chain with points r apart in arc
     // length (`Chain::new` with the spacing r; an element's chord is no longer, and the bound
     // holds with a margin of √2 in any case).
-    let swept: Vec<Aabb> = to.caps.iter().zip(&from.caps).map(|(b, a)| b.aabb().union(&a.aabb())).collect();
-    let near_discs = discs_near_move(scene.discs, from, to, scene.env.beam_radius);
+    let mv = GuardMove {
+        from,
+        to,
+        swept: to.caps.iter().zip(&from.caps).map(|(b, a)| b.aabb().union(&a.aabb())).collect(),
+        near_discs: discs_near_move(scene.discs, from, to, scene.env.beam_radius),
+    };
     bodies_and_walls(scene, from, to)?;
-    bodies_with_bodies_and_discs(scene, from, to, &swept, &near_discs)?;
-    beams_with_obstacles(scene, from, to, &swept, &near_discs)?;
+    bodies_with_bodies_and_discs(scene, &mv)?;
+    beams_with_obstacles(scene, &mv)?;
     beams_with_beams(scene, from, to)
+}
+
+/// The move the guard checks, with what its parts share: each microbot's box over the move and
+/// the discs near it.
+struct GuardMove<'a> {
+    from: &'a Snapshot,
+    to: &'a Snapshot,
+    swept: Vec<Aabb>,
+    near_discs: Vec<(usize, Aabb)>,
 }
 
 /// The guard's microbots against the walls: no core on a wall, no path of a centre or an end
@@ -134,15 +147,9 @@ fn bodies_and_walls(scene: &Scene, from: &Snapshot, to: &Snapshot) -> Result<(),
     Ok(())
 }
 
-/// The guard's microbots against each other and the discs near the move (`swept`: each
-/// microbot's box over the move).
-fn bodies_with_bodies_and_discs(
-    scene: &Scene,
-    from: &Snapshot,
-    to: &Snapshot,
-    swept: &[Aabb],
-    near_discs: &[(usize, Aabb)],
-) -> Result<(), String> {
+/// The guard's microbots against each other and the discs near the move.
+fn bodies_with_bodies_and_discs(scene: &Scene, mv: &GuardMove) -> Result<(), String> {
+    let GuardMove { from, to, swept, near_discs } = mv;
     // Microbots with each other and with discs.
     let boxes: Vec<Aabb> = to.caps.iter().map(Capsule::aabb).collect();
     for (i, b) in to.caps.iter().enumerate() {
@@ -181,13 +188,8 @@ fn bodies_with_bodies_and_discs(
 }
 
 /// The guard's beams against the walls, the microbots and the discs near the move.
-fn beams_with_obstacles(
-    scene: &Scene,
-    from: &Snapshot,
-    to: &Snapshot,
-    swept: &[Aabb],
-    near_discs: &[(usize, Aabb)],
-) -> Result<(), String> {
+fn beams_with_obstacles(scene: &Scene, mv: &GuardMove) -> Result<(), String> {
+    let GuardMove { from, to, swept, near_discs } = mv;
     let env = scene.env;
     let r = env.beam_radius;
     let chain = scene.chain;
