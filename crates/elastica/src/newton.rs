@@ -24,7 +24,11 @@ pub trait NewtonSystem {
     /// 1). Newton starts its backtracking from it: a system whose laws are only trustworthy
     /// within some distance of the iterate (a contact that opens, a friction that reverses) says
     /// how far along the update that is, instead of leaving it to halving.
-    fn step_limit(&mut self, _from: &[f64], _to: &[f64]) -> f64 {
+    ///
+    /// `to` is the full update's end `from − dx`; the trial Newton then takes at α is
+    /// `from[i] − α·dx[i]`, computed exactly so ([`trial_point`]), so a system that prepares the
+    /// shortened move (its geometry, say) can recognise it bit for bit in [`Self::admissible`].
+    fn step_limit(&mut self, _from: &[f64], _dx: &[f64], _to: &[f64]) -> f64 {
         1.0
     }
     /// The size of an update for the trust test of [`NewtonOptions::trust`] (default: its
@@ -50,6 +54,15 @@ pub struct NewtonScratch {
     r: Vec<f64>,
     dx: Vec<f64>,
     trial: Vec<f64>,
+}
+
+/// Newton's trial iterate at the fraction `alpha` of the update `dx`: `trial[i] = x[i] − α·dx[i]`
+/// (with α = 1, `x[i] − dx[i]` exactly). [`newton_with`] builds every trial so; a
+/// [`NewtonSystem::step_limit`] that prepares a shortened move calls it to get the same bits.
+pub fn trial_point(x: &[f64], dx: &[f64], alpha: f64, trial: &mut [f64]) {
+    for ((t, xi), di) in trial.iter_mut().zip(x).zip(dx) {
+        *t = xi - alpha * di;
+    }
 }
 
 fn max_norm(v: &[f64]) -> f64 {
@@ -151,14 +164,10 @@ pub fn newton_with<S: NewtonSystem>(
         let size = system.step_norm(&scratch.dx);
         let strict = norm >= last_norm && system.descent_on_stall();
         last_norm = norm;
-        for i in 0..m {
-            scratch.trial[i] = x[i] - scratch.dx[i];
-        }
-        let mut alpha = system.step_limit(x, &scratch.trial).clamp(1e-6, 1.0);
+        trial_point(x, &scratch.dx, 1.0, &mut scratch.trial);
+        let mut alpha = system.step_limit(x, &scratch.dx, &scratch.trial).clamp(1e-6, 1.0);
         loop {
-            for i in 0..m {
-                scratch.trial[i] = x[i] - alpha * scratch.dx[i];
-            }
+            trial_point(x, &scratch.dx, alpha, &mut scratch.trial);
             if !system.admissible(x, &scratch.trial) {
                 if alpha < 1e-6 {
                     return Err(ElasticaError::NewtonDiverged { iterations: iteration + 1, residual: norm });
@@ -232,7 +241,7 @@ mod tests {
             rhs[1] = (a * r1 - c * r0) / det;
             det.is_finite() && det != 0.0
         }
-        fn step_limit(&mut self, _from: &[f64], _to: &[f64]) -> f64 {
+        fn step_limit(&mut self, _from: &[f64], _dx: &[f64], _to: &[f64]) -> f64 {
             if self.shortened > 0 {
                 self.shortened -= 1;
                 0.5

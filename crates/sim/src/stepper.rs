@@ -34,7 +34,7 @@ use bucklebot_contact::geometry::{Aabb, Capsule, Disc};
 use bucklebot_contact::loads::Motion;
 use bucklebot_elastica::cheb::Cheb;
 use bucklebot_elastica::dense::{DenseLu, LuFactors};
-use bucklebot_elastica::newton::{newton_with, NewtonOptions, NewtonScratch, NewtonSystem};
+use bucklebot_elastica::newton::{newton_with, trial_point, NewtonOptions, NewtonScratch, NewtonSystem};
 use bucklebot_elastica::SolverStats;
 use bucklebot_microbot::noise::{NoiseStream, StreamPosition};
 use bucklebot_microbot::Pose;
@@ -1534,11 +1534,14 @@ struct GuardScratch {
     /// Whether `prims` hold the move from `from_x` to `to_x` in this step attempt (a full Newton
     /// update is first limited, then checked: the same move twice).
     moved: bool,
-    /// A full update shortened to the trust radius (`StepContext::step_limit`): its unknowns,
-    /// its end configuration and its primitives.
+    /// A full update shortened to the trust radius (`StepContext::step_limit`): its unknowns
+    /// (built as Newton builds its trial, [`trial_point`]), its end configuration and its
+    /// primitives.
     short_x: Vec<f64>,
     short: Snapshot,
     short_prims: Vec<Prim>,
+    /// Whether `short_*` hold the shortened move from `from_x` (until used or `from` changes).
+    short_ready: bool,
     /// What shortened Newton's updates so far.
     limits: NewtonLimits,
 }
@@ -1552,6 +1555,7 @@ impl GuardScratch {
             self.from_x.clear();
             self.from_x.extend_from_slice(x);
             self.moved = false;
+            self.short_ready = false;
         }
     }
 
@@ -1570,7 +1574,20 @@ impl GuardScratch {
 
     /// Fills `from`, `to` and the move's primitives for the move from `from` to `to`, unless
     /// they already hold it.
+    ///
+    /// When the move is the trust-shortened one `step_limit` prepared (Newton's next trial after
+    /// a trust-limited update), its end and primitives are taken from there instead of filled
+    /// and collected again.
     fn fill_move(&mut self, system: &System, frame: &ContactFrame, from: &[f64], to: &[f64]) {
+        self.fill_from(system, frame, from);
+        if self.short_ready && self.to_x.as_slice() != to && self.short_x.as_slice() == to {
+            std::mem::swap(&mut self.to, &mut self.short);
+            std::mem::swap(&mut self.to_x, &mut self.short_x);
+            std::mem::swap(&mut self.prims, &mut self.short_prims);
+            self.short_ready = false;
+            self.moved = true;
+            return;
+        }
         self.fill_ends(system, frame, from, to);
         if !self.moved {
             collect_both(&frame.scene, &self.from, &self.to, &mut self.prims);
@@ -1630,18 +1647,23 @@ impl<'a> StepContext<'a> {
     /// with temporary counters: docs/PERFORMANCE.md); the ones left
     /// out do not come near over the move Newton may take, and every contact of `from` (the
     /// only ones the slip filter looks at) is in the shortened move's list.
-    fn step_limit(&self, from: &[f64], to: &[f64], scratch: &RefCell<GuardScratch>) -> f64 {
+    ///
+    /// The shortened move is kept: when Newton's next trial is exactly it (α set by the trust
+    /// radius), [`Self::admissible`] checks it without filling and sweeping it again.
+    fn step_limit(&self, from: &[f64], dx: &[f64], to: &[f64], scratch: &RefCell<GuardScratch>) -> f64 {
         let Some(frame) = &self.contact else { return 1.0 };
         let scene = &frame.scene;
         let mut guard_buffers = scratch.borrow_mut();
         guard_buffers.fill_ends(self.system, frame, from, to);
         let trust = guard::trust_limit(scene, &guard_buffers.from, &guard_buffers.to);
         let (depth, slip) = if trust < 1.0 {
-            let GuardScratch { from: a, to: b, short_x, short, short_prims, .. } = &mut *guard_buffers;
-            short_x.clear();
-            short_x.extend(from.iter().zip(to).map(|(p, q)| p + trust * (q - p)));
+            let GuardScratch { from: a, to: b, short_x, short, short_prims, short_ready, .. } =
+                &mut *guard_buffers;
+            short_x.resize(from.len(), 0.0);
+            trial_point(from, dx, trust, short_x);
             short.fill(self.system, scene.env, scene.chain, &frame.layout, short_x);
             collect_both(scene, a, short, short_prims);
+            *short_ready = true;
             guard::filter_limit(scene, a, b, short_prims)
         } else {
             guard_buffers.fill_move(self.system, frame, from, to);
@@ -1850,8 +1872,8 @@ impl NewtonSystem for StepSystem<'_> {
         self.ctx.admissible(from, to, self.guard)
     }
 
-    fn step_limit(&mut self, from: &[f64], to: &[f64]) -> f64 {
-        self.ctx.step_limit(from, to, self.guard)
+    fn step_limit(&mut self, from: &[f64], dx: &[f64], to: &[f64]) -> f64 {
+        self.ctx.step_limit(from, dx, to, self.guard)
     }
 
     fn step_norm(&self, dx: &[f64]) -> f64 {
