@@ -16,7 +16,7 @@
 //! stored fraction 1 − N∞/N(0), N∞ the mean of N over the last quarter (as fig4cd). WORLD (a
 //! world file in mm, default the shipped room) tries another room.
 
-use bucklebot_experiments::rooms::{load_setup, simulate, Kind, RoomPlan};
+use bucklebot_experiments::rooms::{fig4cd, late_mean, load_setup, simulate, Kind};
 use bucklebot_sim::clusters::fit_coagulation;
 use bucklebot_sim::Environment;
 use std::path::{Path, PathBuf};
@@ -33,10 +33,7 @@ fn arg<T: std::str::FromStr>(args: &[String], i: usize, name: &str) -> Result<T,
 /// Stored fraction (late-quarter mean) and τ_c of one series.
 fn summary(t: &[f64], n: &[f64]) -> Result<(f64, f64), Failure> {
     let fit = fit_coagulation(t, n)?;
-    let late_from = 0.75 * t.last().copied().unwrap_or(0.0);
-    let late: Vec<f64> =
-        t.iter().zip(n).filter(|(ti, _)| **ti >= late_from - 1e-9).map(|(_, v)| *v).collect();
-    let n_inf = late.iter().sum::<f64>() / late.len().max(1) as f64;
+    let n_inf = late_mean(t, n, fig4cd::LATE_FRACTION);
     Ok((1.0 - n_inf / n[0], fit.tau))
 }
 
@@ -57,13 +54,13 @@ fn main() -> Result<(), Failure> {
         Some(path) => PathBuf::from(path),
         None => Path::new(env!("CARGO_MANIFEST_DIR")).join("../../worlds/room_50_discs.toml"),
     };
-    let mut setup = load_setup(&world, 380.0, drag, 0.0, 2.0)?;
+    let mut setup =
+        load_setup(&world, fig4cd::TARGET_FORCE, drag, fig4cd::DISC_MASS, fig4cd::CLUSTER_GAP_MM)?;
     let mut w = setup.env.world().clone();
     w.params.friction.beam_disc = mu_beam;
     w.params.friction.microbot_disc = mu_bot;
     setup.env = Environment::for_lambda(w, setup.beam.groups.lambda)?;
-    // fig4cd's plan (xtask/src/figures/fig4cd.rs: SEED, MICROBOT_OFFSET_MM, Plan::new).
-    let plan = RoomPlan { dt_s: 5e-3, duration_s, sample_every: 40, seed: 0x4cd0, microbot_offset_mm: 30.0 };
+    let plan = fig4cd::plan(duration_s);
     let next = AtomicUsize::new(0);
     let results = Mutex::new(Vec::new());
     std::thread::scope(|s| {

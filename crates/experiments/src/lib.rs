@@ -9,7 +9,7 @@
 //! | [`arena`] | one noisy microbot or bucklebot sent into a world of walls and stepped until its outcome is decided ([`arena::run`]); the probing protocol of Fig. 4's paths ([`arena::Trip`]) |
 //! | [`ensembles`] | free-space ensembles of noisy runs, a single microbot or a bucklebot from its steady arch ([`ensembles::simulate`]), and their observables beyond the MSD (Fig. 2d) |
 //! | [`rooms`] | a bucklebot or two microbots among the movable discs of a walled room, the discs' clusters sampled ([`rooms::simulate`], Fig. 4c–d) |
-//! | [`stats`] | mean and sample standard deviation, median |
+//! | [`stats`] | mean and sample standard deviation, median, a bootstrap interval of a power-law exponent |
 //! | [`error`] | [`ExperimentError`]: the layer below's error with its source, or a bad setting |
 //!
 //! A bucklebot on the paper's thinnest shim at 𝓕 ≈ 160, sent into a straight corridor open at

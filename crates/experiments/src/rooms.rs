@@ -225,6 +225,58 @@ pub fn cluster_spacing_mm(setup: &Setup, rec: &Record) -> Option<(f64, f64)> {
     Some((gaps / n * setup.l_mm, centres / n * setup.l_mm))
 }
 
+/// The settings of the paper's Fig. 4c–d as `cargo xtask reproduce fig4cd` runs them (the figure
+/// and the `room_sweep` example take them from here).
+pub mod fig4cd {
+    /// Seed of the figure (noise streams and initial conditions).
+    pub const SEED: u64 = 0x4cd0;
+    /// Target 𝓕 of the bucklebot (the paper's Fig. 4c–d).
+    pub const TARGET_FORCE: f64 = 380.0;
+    /// Two discs are in one cluster when their surfaces are closer than this, mm (our choice: a
+    /// sixth of a disc radius, well above the penalty contact's penetration, ≪ the 5 mm initial
+    /// spacing).
+    pub const CLUSTER_GAP_MM: f64 = 2.0;
+    /// Disc–floor drag in units of the microbot drag γ = F/V_f (**our choice**, the world file's
+    /// default): a microbot pushing one disc alone moves at V_f/(1 + 0.5) ≈ 2/3 V_f.
+    pub const DISC_DRAG: f64 = 0.5;
+    /// Disc mass in units of the microbot mass M (**our choice**: 0, overdamped). Sliding on the
+    /// floor a light cylinder stops within v/(μg) ≈ 50 ms (v ≈ 150 mm/s, μ ≈ 0.3), a few steps;
+    /// an overdamped disc at rest is also exactly at rest in the stepper (no active-set cost).
+    pub const DISC_MASS: f64 = 0.0;
+    /// N∞ is the mean of N̄(t) over this last fraction of the run ([`super::late_mean`]).
+    pub const LATE_FRACTION: f64 = 0.25;
+    /// Distance of each microbot from the room's centre at the start, mm.
+    pub const MICROBOT_OFFSET_MM: f64 = 30.0;
+    /// Time step, s.
+    pub const DT_S: f64 = 5e-3;
+    /// A sample every this many steps (full mode).
+    pub const SAMPLE_EVERY: usize = 40;
+
+    /// The figure's plan for runs of `duration_s` (full mode: 120 s).
+    pub fn plan(duration_s: f64) -> super::RoomPlan {
+        super::RoomPlan {
+            dt_s: DT_S,
+            duration_s,
+            sample_every: SAMPLE_EVERY,
+            seed: SEED,
+            microbot_offset_mm: MICROBOT_OFFSET_MM,
+        }
+    }
+}
+
+/// The mean of `n` over the samples whose time is in the last `fraction` of the series (from
+/// `(1 − fraction)·t_last` on, with a tolerance of 1e-9 for the sample at the boundary): fig4cd's
+/// late-time level N∞ (NaN for an empty series).
+pub fn late_mean(t: &[f64], n: &[f64], fraction: f64) -> f64 {
+    let late_from = t.last().copied().unwrap_or(0.0) * (1.0 - fraction);
+    let late: Vec<f64> =
+        t.iter().zip(n).filter(|(ti, _)| **ti >= late_from - 1e-9).map(|(_, v)| *v).collect();
+    if late.is_empty() {
+        return f64::NAN;
+    }
+    late.iter().sum::<f64>() / late.len() as f64
+}
+
 /// How a room is run.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct RoomPlan {
@@ -353,6 +405,18 @@ pub fn simulate(setup: &Setup, kind: Kind, run: usize, plan: &RoomPlan) -> Resul
 #[allow(clippy::unwrap_used)] // tests may panic on failure
 mod tests {
     use super::*;
+
+    #[test]
+    fn late_mean_takes_the_last_fraction_with_its_boundary_sample() {
+        let t: Vec<f64> = (0..=8).map(f64::from).collect();
+        let n: Vec<f64> = t.iter().map(|x| 10.0 * x).collect();
+        // The last quarter of t ∈ [0, 8] is t ≥ 6: samples 6, 7, 8.
+        assert!((late_mean(&t, &n, 0.25) - 70.0).abs() < 1e-12);
+        assert!((late_mean(&t, &n, 1.0) - 40.0).abs() < 1e-12);
+        assert!(late_mean(&[], &[], 0.25).is_nan());
+        let plan = fig4cd::plan(120.0);
+        assert_eq!(plan.samples(), 600);
+    }
 
     fn shipped(name: &str) -> std::path::PathBuf {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../worlds").join(name)

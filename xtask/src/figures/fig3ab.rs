@@ -33,7 +33,7 @@ use crate::output::{logspace, Result};
 use crate::paper::{self, PhysicalBeam};
 use crate::plot::{self, Axis, LegendPosition, Panel, Series, Style, PALETTE, REFERENCE};
 use bucklebot_analytic::fit::power_law;
-use bucklebot_experiments::stats::{mean_sd, median};
+use bucklebot_experiments::stats::{mean_sd, median, power_law_exponent_interval};
 use bucklebot_sim::encounter::{
     EncounterConfig, Launcher, Structure, WallEncounter, WallOutcome, DEFAULT_MICROBOT_WALL,
 };
@@ -61,6 +61,8 @@ const FORCE_RANGE: (f64, f64) = (20.0, 600.0);
 const SWEEP_FORCE: f64 = 60.0;
 /// Approach angles of the β sweep, degrees.
 const SWEEP_ALPHAS_DEG: [f64; 6] = [15.0, 30.0, 45.0, 60.0, 75.0, 90.0];
+/// Bootstrap replicas of each exponent's interval (`results.exponents`).
+const BOOTSTRAP_RESAMPLES: usize = 2000;
 /// Longest time at the wall after the first contact, ℓ/V_f (full mode).
 const MAX_CONTACT: f64 = 30.0;
 /// The same in quick mode.
@@ -498,6 +500,25 @@ fn analyse(launches: &Launches, summaries: &Summaries, model: &[ModelRow]) -> An
             .unzip();
         (x.len(), power_law(&x, &y).map_or(f64::NAN, |(_, b)| b))
     };
+    // The same fit's 95 % bootstrap interval over the launches' scatter: the residence times of
+    // the launches that left, redrawn within each (𝓕, α) point that enters the fit.
+    let interval = |label: &str, unit: fn(&LaunchRow) -> Option<f64>| -> serde_json::Value {
+        let cells: Vec<(f64, Vec<f64>)> = residence
+            .iter()
+            .filter(|s| s.alpha_label == label && s.left >= 2 && s.residence_mean_s.is_finite())
+            .map(|s| {
+                let at = |r: &&LaunchRow| {
+                    r.set == Set::Residence
+                        && r.outcome == WallOutcome::Left
+                        && r.alpha_label == label
+                        && r.force.to_bits() == s.force.to_bits()
+                };
+                (s.force, rows.iter().filter(at).filter_map(unit).collect())
+            })
+            .collect();
+        power_law_exponent_interval(&cells, 0.95, BOOTSTRAP_RESAMPLES, SEED)
+            .map_or(serde_json::Value::Null, |(lo, hi)| json!([lo, hi]))
+    };
     let exponents: Vec<serde_json::Value> = fig3b_model::ALPHAS
         .iter()
         .map(|&(_, l)| {
@@ -506,6 +527,8 @@ fn analyse(launches: &Launches, summaries: &Summaries, model: &[ModelRow]) -> An
             let (n_snap, b_snap) = fit(l, |s| s.residence_mean_s, true);
             let (_, b_snap_u) = fit(l, |s| s.residence_mean_l_over_vf, true);
             json!({ "alpha": l, "points": n, "seconds": b_s, "l_over_vf": b_u,
+                    "seconds_interval_95": interval(l, |r| r.residence_s),
+                    "l_over_vf_interval_95": interval(l, |r| r.residence_l_over_vf),
                     "snap_points": n_snap, "snap_seconds": b_snap, "snap_l_over_vf": b_snap_u })
         })
         .collect();
@@ -777,19 +800,28 @@ fn comparison(plan: &Plan, launches: &Launches, summaries: &Summaries, analysis:
         let entry = exponents.iter().find(|e| e["alpha"] == label);
         let get = |k: &str| entry.and_then(|e| e[k].as_f64()).unwrap_or(f64::NAN);
         let (b_u, b_snap, b_snap_u) = (get("l_over_vf"), get("snap_seconds"), get("snap_l_over_vf"));
+        let bounds = |k: &str| -> String {
+            match entry.and_then(|e| e[k].as_array()).map(|a| (a[0].as_f64(), a[1].as_f64())) {
+                Some((Some(lo), Some(hi))) => format!("[{lo:.2}, {hi:.2}]"),
+                _ => "not available".into(),
+            }
+        };
         comparison.push(Comparison::new(
             format!("τ_r ∝ 𝓕^b at α = {label}: b for τ_r in seconds (means of the launches that left)"),
             "τ_r ∝ √𝓕",
             Some(0.5),
             b,
             format!(
-                "{}: in beam-travel times the exponent is {b_u:.2}; seconds add the beams' ℓ/V_f, which \
+                "{}; 95 % bootstrap interval {} over the launches' scatter. In beam-travel times the \
+                 exponent is {b_u:.2} (interval {}); seconds add the beams' ℓ/V_f, which \
                  paper::beam_for_force makes non-monotonic in 𝓕 (it switches shims to keep λ ≈ 0.3), so the \
                  exponent in seconds is a property of the chosen beams as much as of the bucklebot. Over the \
                  forces where the bucklebot snaps away (𝓕 = {}: ≥ 75 % of departures within π/2 ± π/6) \
                  the exponent is {b_snap:.2} in seconds ({b_snap_u:.2} in ℓ/V_f): τ_r grows with 𝓕 there and \
                  falls beyond, where the bucklebot peels off at grazing angles. {}",
                 if (b - 0.5).abs() < 0.15 { "close" } else { "differs" },
+                bounds("seconds_interval_95"),
+                bounds("l_over_vf_interval_95"),
                 snap_forces.iter().map(|f| format!("{f:.0}")).collect::<Vec<_>>().join(", "),
                 censored_note(label)
             ),

@@ -47,7 +47,11 @@
 use super::{Comparison, Ctx, Figure, FigureReport};
 use crate::output::{workspace_root, Result};
 use crate::plot::{self, Axis, LegendPosition, Panel, Scene, Series, Shape, Style, PALETTE, REFERENCE};
-use bucklebot_experiments::rooms::{cluster_spacing_mm, load_setup, simulate, Kind, Record, RoomPlan, Sample, Setup};
+use bucklebot_experiments::rooms::fig4cd::{
+    CLUSTER_GAP_MM, DISC_DRAG, DISC_MASS, DT_S, LATE_FRACTION, MICROBOT_OFFSET_MM, SAMPLE_EVERY, SEED, TARGET_FORCE,
+};
+use bucklebot_experiments::stats::mean_sd;
+use bucklebot_experiments::rooms::{cluster_spacing_mm, late_mean, load_setup, simulate, Kind, Record, RoomPlan, Sample, Setup};
 use bucklebot_sim::clusters::{fit_coagulation, fit_saturating};
 use bucklebot_sim::observables::beam_shape;
 use bucklebot_sim::{Stepper, System};
@@ -65,26 +69,6 @@ pub const FIGURE: Figure = Figure {
     sharded: true,
 };
 
-/// Seed of the figure (noise streams and initial conditions).
-const SEED: u64 = 0x4cd0;
-/// Target 𝓕 of the bucklebot (the paper's Fig. 4c–d).
-const TARGET_FORCE: f64 = 380.0;
-/// Two discs are in one cluster when their surfaces are closer than this, mm (our choice: a
-/// sixth of a disc radius, well above the penalty contact's penetration, ≪ the 5 mm initial
-/// spacing).
-pub const CLUSTER_GAP_MM: f64 = 2.0;
-/// Disc–floor drag in units of the microbot drag γ = F/V_f (**our choice**, the world file's
-/// default): a microbot pushing one disc alone moves at V_f/(1 + 0.5) ≈ 2/3 V_f.
-pub const DISC_DRAG: f64 = 0.5;
-/// Disc mass in units of the microbot mass M (**our choice**: 0, overdamped). Sliding on the
-/// floor a light cylinder stops within v/(μg) ≈ 50 ms (v ≈ 150 mm/s, μ ≈ 0.3), a few steps; an
-/// overdamped disc at rest is also exactly at rest in the stepper (no active-set cost).
-pub const DISC_MASS: f64 = 0.0;
-/// N∞ is the mean of N̄(t) over this last fraction of the run.
-pub const LATE_FRACTION: f64 = 0.25;
-/// Distance of each microbot from the room's centre at the start, mm.
-const MICROBOT_OFFSET_MM: f64 = 30.0;
-
 /// Sizes of the computation.
 #[derive(Debug, Clone, Serialize)]
 struct Plan {
@@ -101,9 +85,9 @@ struct Plan {
 impl Plan {
     fn new(quick: bool) -> Self {
         if quick {
-            Self { dt_s: 5e-3, duration_s: 3.0, runs: 1, sample_every: 20 }
+            Self { dt_s: DT_S, duration_s: 3.0, runs: 1, sample_every: 20 }
         } else {
-            Self { dt_s: 5e-3, duration_s: 120.0, runs: 5, sample_every: 40 }
+            Self { dt_s: DT_S, duration_s: 120.0, runs: 5, sample_every: SAMPLE_EVERY }
         }
     }
 
@@ -165,9 +149,7 @@ struct Curve {
 fn fit_row(kind: Kind, run: Option<usize>, t: &[f64], n: &[f64], largest: usize) -> Result<FitRow> {
     let pure = fit_coagulation(t, n)?;
     let sat = fit_saturating(t, n)?;
-    let late_from = t.last().copied().unwrap_or(0.0) * (1.0 - LATE_FRACTION);
-    let late: Vec<f64> = t.iter().zip(n).filter(|(ti, _)| **ti >= late_from - 1e-9).map(|(_, v)| *v).collect();
-    let n_inf = late.iter().sum::<f64>() / late.len().max(1) as f64;
+    let n_inf = late_mean(t, n, LATE_FRACTION);
     let n_initial = n.first().copied().unwrap_or(f64::NAN);
     Ok(FitRow {
         curve: kind.label(),
@@ -186,12 +168,9 @@ fn fit_row(kind: Kind, run: Option<usize>, t: &[f64], n: &[f64], largest: usize)
     })
 }
 
+/// The sample standard deviation (NaN below two values).
 fn sd(v: &[f64]) -> f64 {
-    if v.len() < 2 {
-        return f64::NAN;
-    }
-    let m = v.iter().sum::<f64>() / v.len() as f64;
-    (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
+    mean_sd(v).1
 }
 
 fn analyse(kind: Kind, records: &[&Record], plan: &Plan) -> Result<Curve> {
