@@ -17,13 +17,17 @@
 //! one line per (𝓕, α) and, per α, b with its 95 % bootstrap interval
 //! ([`power_law_exponent_interval`]) in seconds and in ℓ/V_f; then the forces ordered
 //! τ_r(π/6) > τ_r(π/3) > τ_r(4π/9) (censored means, as the figure) and the departures within
-//! π/2 ± π/6. A launch that fails is printed with its error and left out of the means, as the
-//! figure does.
+//! π/2 ± π/6. Each (𝓕, α) line counts the launches' outcomes (left, stuck, folded, failed,
+//! missed) and, as `errors`, the launches whose encounter returned an error (printed with it;
+//! they stop fig3ab, here they only leave the cell's means).
 
 use bucklebot_analytic::fit::power_law;
 use bucklebot_elastica::continuation::log_space;
 use bucklebot_experiments::paper::{self, PhysicalBeam};
 use bucklebot_experiments::stats::{mean_sd, power_law_exponent_interval};
+use bucklebot_experiments::walls::{
+    ALPHAS, BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED, FORCE_RANGE, MAX_CONTACT, SEED,
+};
 use bucklebot_sim::encounter::{EncounterConfig, Launcher, Structure, WallEncounter, WallOutcome};
 use bucklebot_sim::BodyParams;
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -31,10 +35,6 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 type Failure = Box<dyn std::error::Error + Send + Sync>;
-
-/// fig3ab's seed and approach angles.
-const SEED: u64 = 0x3ab0;
-const ALPHAS: [(f64, &str); 3] = [(PI / 6.0, "π/6"), (PI / 3.0, "π/3"), (4.0 * PI / 9.0, "4π/9")];
 
 fn arg<T: std::str::FromStr>(args: &[String], i: usize, name: &str) -> Result<T, Failure> {
     let s = args.get(i).ok_or_else(|| format!("missing {name} (see the example's doc comment)"))?;
@@ -56,10 +56,10 @@ fn main() -> Result<(), Failure> {
     if !(dt > 0.0 && dt.is_finite()) || launches == 0 {
         return Err("DT must be a positive number and LAUNCHES at least 1".into());
     }
-    let forces = log_space(20.0, 600.0, 6);
+    let forces = log_space(FORCE_RANGE.0, FORCE_RANGE.1, 6);
     let beams: Vec<PhysicalBeam> =
         forces.iter().map(|&f| paper::beam_for_force(f)).collect::<Result<_, _>>()?;
-    let config = EncounterConfig { max_contact: 30.0, dt, ..EncounterConfig::default() };
+    let config = EncounterConfig { max_contact: MAX_CONTACT, dt, ..EncounterConfig::default() };
     let launchers: Vec<Launcher> = beams
         .iter()
         .map(|b| Launcher::new(Structure::Bucklebot, BodyParams::from_groups(&b.groups), config))
@@ -98,6 +98,13 @@ fn main() -> Result<(), Failure> {
     });
     let results = results.into_inner().map_err(|_| "a launch thread panicked")?;
     eprintln!("{} launches in {:.1} s", tasks.len(), start.elapsed().as_secs_f64());
+    let errors = |force: usize, alpha: usize| {
+        tasks
+            .iter()
+            .zip(&results)
+            .filter(|(t, e)| t.force == force && t.alpha == alpha && e.is_none())
+            .count()
+    };
 
     // Per (𝓕, α): the launches that left (τ_r in s and ℓ/V_f, β) and the censored mean.
     let cell = |force: usize, alpha: usize| -> Vec<&WallEncounter> {
@@ -108,8 +115,10 @@ fn main() -> Result<(), Failure> {
             .filter_map(|(_, e)| e.as_ref())
             .collect()
     };
-    println!("force lambda alpha left/launches stuck tau_s_mean tau_s_sd tau_censored_s beta_deg_mean");
-    let mut ordered = 0;
+    println!(
+        "force lambda alpha left/launches stuck folded failed missed errors tau_s_mean tau_s_sd tau_censored_s beta_deg_mean"
+    );
+    let (mut ordered, mut compared) = (0, 0);
     let (mut near, mut betas) = (0usize, 0usize);
     for (k, beam) in beams.iter().enumerate() {
         let mut censored = Vec::new();
@@ -129,19 +138,27 @@ fn main() -> Result<(), Failure> {
             betas += beta.len();
             let (m, sd) = mean_sd(&tau);
             censored.push(mean_sd(&all).0);
-            let stuck = runs.iter().filter(|e| e.outcome == WallOutcome::Stuck).count();
+            let count = |o: WallOutcome| runs.iter().filter(|e| e.outcome == o).count();
+            let failed = errors(k, a);
             println!(
-                "{:.1} {:.3} {label} {}/{} {stuck} {m:.2} {sd:.2} {:.2} {:.0}",
+                "{:.1} {:.3} {label} {}/{} {} {} {} {} {failed} {m:.2} {sd:.2} {:.2} {:.0}",
                 beam.groups.force,
                 beam.groups.lambda,
                 left.len(),
-                runs.len(),
+                runs.len() + failed,
+                count(WallOutcome::Stuck),
+                count(WallOutcome::Folded),
+                count(WallOutcome::Failed),
+                count(WallOutcome::Missed),
                 censored[a],
                 mean_sd(&beta).0.to_degrees()
             );
         }
-        if censored[0] > censored[1] && censored[1] > censored[2] {
-            ordered += 1;
+        if censored.iter().all(|t| t.is_finite()) {
+            compared += 1;
+            if censored[0] > censored[1] && censored[1] > censored[2] {
+                ordered += 1;
+            }
         }
     }
     for (a, (_, label)) in ALPHAS.iter().enumerate() {
@@ -163,15 +180,15 @@ fn main() -> Result<(), Failure> {
                 .collect();
             let (x, y): (Vec<f64>, Vec<f64>) = cells.iter().map(|(f, v)| (*f, mean_sd(v).0)).unzip();
             let b = power_law(&x, &y).map_or(f64::NAN, |(_, b)| b);
-            let (lo, hi) =
-                power_law_exponent_interval(&cells, 0.95, 2000, SEED).unwrap_or((f64::NAN, f64::NAN));
+            let (lo, hi) = power_law_exponent_interval(&cells, 0.95, BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED)
+                .unwrap_or((f64::NAN, f64::NAN));
             println!(
                 "alpha {label}: b = {b:.2} in {unit} (95 % bootstrap [{lo:.2}, {hi:.2}], {} points)",
                 x.len()
             );
         }
     }
-    println!("ordered at {ordered} of {} forces", beams.len());
+    println!("ordered at {ordered} of {compared} forces compared");
     println!(
         "departures within pi/2 +- pi/6: {near} of {betas} ({:.0} %)",
         100.0 * near as f64 / betas.max(1) as f64

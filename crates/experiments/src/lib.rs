@@ -10,6 +10,7 @@
 //! | [`ensembles`] | free-space ensembles of noisy runs, a single microbot or a bucklebot from its steady arch ([`ensembles::simulate`]), and their observables beyond the MSD (Fig. 2d) |
 //! | [`rooms`] | a bucklebot or two microbots among the movable discs of a walled room, the discs' clusters sampled ([`rooms::simulate`], Fig. 4c–d) |
 //! | [`stats`] | mean and sample standard deviation, median, a bootstrap interval of a power-law exponent |
+//! | [`walls`] | the settings of Fig. 3a–b's wall launches (seed, forces, approach angles) |
 //! | [`error`] | [`ExperimentError`]: the layer below's error with its source, or a bad setting |
 //!
 //! A bucklebot on the paper's thinnest shim at 𝓕 ≈ 160, sent into a straight corridor open at
@@ -49,5 +50,6 @@ pub mod error;
 pub mod paper;
 pub mod rooms;
 pub mod stats;
+pub mod walls;
 
 pub use error::{ExperimentError, Result};

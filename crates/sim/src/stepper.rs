@@ -771,6 +771,7 @@ impl Stepper {
             let mut guard = self.guard_scratch.borrow_mut();
             guard.refused = None;
             guard.moved = false;
+            guard.short_ready = false;
         }
         self.lu_dt = None;
         let options = NewtonOptions {
@@ -1540,7 +1541,8 @@ struct GuardScratch {
     short_x: Vec<f64>,
     short: Snapshot,
     short_prims: Vec<Prim>,
-    /// Whether `short_*` hold the shortened move from `from_x` (until used or `from` changes).
+    /// Whether `short_*` hold the shortened move from `from_x` (until used, `from` changes or a
+    /// new step attempt starts).
     short_ready: bool,
     /// What shortened Newton's updates so far.
     limits: NewtonLimits,

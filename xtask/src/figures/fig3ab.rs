@@ -34,6 +34,9 @@ use crate::paper::{self, PhysicalBeam};
 use crate::plot::{self, Axis, LegendPosition, Panel, Series, Style, PALETTE, REFERENCE};
 use bucklebot_analytic::fit::power_law;
 use bucklebot_experiments::stats::{mean_sd, median, power_law_exponent_interval};
+use bucklebot_experiments::walls::{
+    BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED, FORCE_RANGE, MAX_CONTACT, SEED, SWEEP_FORCE,
+};
 use bucklebot_sim::encounter::{
     EncounterConfig, Launcher, Structure, WallEncounter, WallOutcome, DEFAULT_MICROBOT_WALL,
 };
@@ -53,18 +56,8 @@ pub const FIGURE: Figure = Figure {
     sharded: true,
 };
 
-/// Seed of the noise streams (launch k draws from `(SEED, k)`).
-const SEED: u64 = 0x3ab0;
-/// Range of the target 𝓕 (log-spaced).
-const FORCE_RANGE: (f64, f64) = (20.0, 600.0);
-/// Target 𝓕 of the β-versus-α sweep and the single-microbot launches (the paper's Fig. 3a).
-const SWEEP_FORCE: f64 = 60.0;
 /// Approach angles of the β sweep, degrees.
 const SWEEP_ALPHAS_DEG: [f64; 6] = [15.0, 30.0, 45.0, 60.0, 75.0, 90.0];
-/// Bootstrap replicas of each exponent's interval (`results.exponents`).
-const BOOTSTRAP_RESAMPLES: usize = 2000;
-/// Longest time at the wall after the first contact, ℓ/V_f (full mode).
-const MAX_CONTACT: f64 = 30.0;
 /// The same in quick mode.
 const MAX_CONTACT_QUICK: f64 = 4.0;
 
@@ -502,10 +495,10 @@ fn analyse(launches: &Launches, summaries: &Summaries, model: &[ModelRow]) -> An
     };
     // The same fit's 95 % bootstrap interval over the launches' scatter: the residence times of
     // the launches that left, redrawn within each (𝓕, α) point that enters the fit.
-    let interval = |label: &str, unit: fn(&LaunchRow) -> Option<f64>| -> serde_json::Value {
+    let interval = |label: &str, mean: fn(&Summary) -> f64, unit: fn(&LaunchRow) -> Option<f64>| {
         let cells: Vec<(f64, Vec<f64>)> = residence
             .iter()
-            .filter(|s| s.alpha_label == label && s.left >= 2 && s.residence_mean_s.is_finite())
+            .filter(|s| s.alpha_label == label && s.left >= 2 && mean(s).is_finite())
             .map(|s| {
                 let at = |r: &&LaunchRow| {
                     r.set == Set::Residence
@@ -516,7 +509,7 @@ fn analyse(launches: &Launches, summaries: &Summaries, model: &[ModelRow]) -> An
                 (s.force, rows.iter().filter(at).filter_map(unit).collect())
             })
             .collect();
-        power_law_exponent_interval(&cells, 0.95, BOOTSTRAP_RESAMPLES, SEED)
+        power_law_exponent_interval(&cells, 0.95, BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED)
             .map_or(serde_json::Value::Null, |(lo, hi)| json!([lo, hi]))
     };
     let exponents: Vec<serde_json::Value> = fig3b_model::ALPHAS
@@ -527,8 +520,8 @@ fn analyse(launches: &Launches, summaries: &Summaries, model: &[ModelRow]) -> An
             let (n_snap, b_snap) = fit(l, |s| s.residence_mean_s, true);
             let (_, b_snap_u) = fit(l, |s| s.residence_mean_l_over_vf, true);
             json!({ "alpha": l, "points": n, "seconds": b_s, "l_over_vf": b_u,
-                    "seconds_interval_95": interval(l, |r| r.residence_s),
-                    "l_over_vf_interval_95": interval(l, |r| r.residence_l_over_vf),
+                    "seconds_interval_95": interval(l, |s| s.residence_mean_s, |r| r.residence_s),
+                    "l_over_vf_interval_95": interval(l, |s| s.residence_mean_l_over_vf, |r| r.residence_l_over_vf),
                     "snap_points": n_snap, "snap_seconds": b_snap, "snap_l_over_vf": b_snap_u })
         })
         .collect();

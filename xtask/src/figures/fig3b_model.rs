@@ -49,7 +49,6 @@ use bucklebot_sim::tail::{self, stability, time_to_pi, TailOptions};
 use rayon::prelude::*;
 use serde::Serialize;
 use serde_json::json;
-use std::f64::consts::PI;
 
 /// The figure's registry entry.
 pub const FIGURE: Figure = Figure {
@@ -59,8 +58,8 @@ pub const FIGURE: Figure = Figure {
     sharded: false,
 };
 
-/// The approach angles α and their labels.
-pub(crate) const ALPHAS: [(f64, &str); 3] = [(PI / 6.0, "π/6"), (PI / 3.0, "π/3"), (4.0 * PI / 9.0, "4π/9")];
+/// The approach angles α and their labels (fig3ab's, `bucklebot_experiments::walls::ALPHAS`).
+pub(crate) const ALPHAS: [(f64, &str); 3] = bucklebot_experiments::walls::ALPHAS;
 /// Range of 𝓕 (log-spaced).
 const FORCE_RANGE: (f64, f64) = (10.0, 1000.0);
 /// |ψ − π| below which ψ has reached π.

@@ -96,13 +96,7 @@ impl Plan {
     }
 
     fn room(&self) -> RoomPlan {
-        RoomPlan {
-            dt_s: self.dt_s,
-            duration_s: self.duration_s,
-            sample_every: self.sample_every,
-            seed: SEED,
-            microbot_offset_mm: MICROBOT_OFFSET_MM,
-        }
+        RoomPlan { dt_s: self.dt_s, sample_every: self.sample_every, ..bucklebot_experiments::rooms::fig4cd::plan(self.duration_s) }
     }
 }
 
