@@ -636,6 +636,16 @@ mod tests {
             }
         }
 
+        /// Case `case` of the random folded chains: its turn, hairpin and jitter (in radii,
+        /// `jitters[case % 3]`) cycle with the case, the chains come from `random_chains`.
+        fn random_move(&self, seed: &mut u64, case: usize, jitters: [f64; 3]) -> (Snapshot, Snapshot) {
+            let turn = [0.05, 0.2, 0.5, 1.0, 0.0][case % 5];
+            let hairpin = if case % 5 == 4 { 1 + (case / 5) % 6 } else { 0 };
+            let jitter = jitters[case % 3] * self.r;
+            let (from, to) = random_chains(seed, self.chain.len(), self.h, turn, hairpin, jitter);
+            (self.snapshot(from), self.snapshot(to))
+        }
+
         /// The scene at the start configuration `old`.
         fn scene<'a>(&'a self, old: &'a Snapshot) -> Scene<'a> {
             scene_of(&self.env, &self.system, &self.chain, &self.laws, old)
@@ -648,17 +658,13 @@ mod tests {
     #[test]
     fn skipped_element_pairs_change_no_verdict() {
         let fx = Fixture::new();
-        let (r, h, chain) = (fx.r, fx.h, &fx.chain);
+        let (h, chain) = (fx.h, &fx.chain);
         let snapshot = |points: Vec<Vec2>| fx.snapshot(points);
         let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
         let (mut refused, mut elements_met, mut far_met, mut points_only) = (0, 0, 0, 0);
         let cases = 3000;
         for case in 0..cases {
-            let turn = [0.05, 0.2, 0.5, 1.0, 0.0][case % 5];
-            let hairpin = if case % 5 == 4 { 1 + (case / 5) % 6 } else { 0 };
-            let jitter = [0.0, 0.5, 1.0][case % 3] * r;
-            let (from, to) = random_chains(&mut seed, chain.len(), h, turn, hairpin, jitter);
-            let (from, to) = (snapshot(from), snapshot(to));
+            let (from, to) = fx.random_move(&mut seed, case, [0.0, 0.5, 1.0]);
             let scene = fx.scene(&from);
             let (elements, far, points) = crosses_itself(&scene, &from, &to);
             let verdict = check_crossings(&scene, &from, &to);
@@ -702,16 +708,11 @@ mod tests {
     #[test]
     fn broad_phase_self_pairs_are_every_overlapping_pair() {
         let fx = Fixture::new();
-        let (r, h, chain) = (fx.r, fx.h, &fx.chain);
-        let snapshot = |points: Vec<Vec2>| fx.snapshot(points);
+        let r = fx.r;
         let mut seed = 0x2545_f491_4f6c_dd1d_u64;
         let (mut prims, mut total) = (Vec::new(), 0);
         for case in 0..1500 {
-            let turn = [0.05, 0.2, 0.5, 1.0, 0.0][case % 5];
-            let hairpin = if case % 5 == 4 { 1 + (case / 5) % 6 } else { 0 };
-            let jitter = [0.0, 0.5, 2.0][case % 3] * r;
-            let (from, to) = random_chains(&mut seed, chain.len(), h, turn, hairpin, jitter);
-            let (from, to) = (snapshot(from), snapshot(to));
+            let (from, to) = fx.random_move(&mut seed, case, [0.0, 0.5, 2.0]);
             let scene = fx.scene(&from);
             scene.collect_swept(&from, &to, &mut prims);
             let mut found: Vec<(u32, u32)> = prims
