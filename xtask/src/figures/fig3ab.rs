@@ -811,10 +811,10 @@ fn comparison(plan: &Plan, launches: &Launches, summaries: &Summaries, analysis:
                  exponent in seconds is a property of the chosen beams as much as of the bucklebot. Over the \
                  forces where the bucklebot snaps away (𝓕 = {}: ≥ 75 % of departures within π/2 ± π/6) \
                  the exponent is {b_snap:.2} in seconds ({b_snap_u:.2} in ℓ/V_f): τ_r grows with 𝓕 there and \
-                 falls beyond, where the bucklebot peels off at grazing angles. {}. The residence times are \
-                 not converged in Δt at the shallowest approach (at π/6 they grow as the step shrinks, \
-                 and at a quarter of this step most launches at 𝓕 ≈ 39 and 78 stay at the wall): docs/CONTACT.md, \
-                 \"The exponent b: its scatter and the time step\".",
+                 falls beyond, where the bucklebot peels off at grazing angles. {}. Whether these residence \
+                 times are converged in Δt is not measured by this figure: the example wall_residence runs \
+                 this set at other steps, and docs/CONTACT.md, \"The exponent b: its scatter and the time \
+                 step\", gives what it found (at π/6 they were not).",
                 if (b - 0.5).abs() < 0.15 { "close" } else { "differs" },
                 bounds("seconds_interval_95"),
                 bounds("l_over_vf_interval_95"),

@@ -162,10 +162,6 @@ fn fit_row(kind: Kind, run: Option<usize>, t: &[f64], n: &[f64], largest: usize)
     })
 }
 
-/// The sample standard deviation (NaN below two values).
-fn sd(v: &[f64]) -> f64 {
-    mean_sd(v).1
-}
 
 fn analyse(kind: Kind, records: &[&Record], plan: &Plan) -> Result<Curve> {
     // Sample k of every run that reached it (a failed run stops early).
@@ -181,7 +177,7 @@ fn analyse(kind: Kind, records: &[&Record], plan: &Plan) -> Result<Curve> {
         }
         t.push(k as f64 * plan.sample_s());
         mean.push(v.iter().sum::<f64>() / v.len() as f64);
-        spread.push(sd(&v));
+        spread.push(mean_sd(&v).1);
         counts.push(v.len());
     }
     let largest = records.first().map_or(0, |r| r.clusters.largest());
@@ -209,7 +205,7 @@ fn analyse(kind: Kind, records: &[&Record], plan: &Plan) -> Result<Curve> {
         .collect();
     let taus: Vec<f64> = per_run.iter().map(|f| f.tau_c_s).filter(|x| x.is_finite()).collect();
     let stored: Vec<f64> = per_run.iter().map(|f| f.stored_fraction).collect();
-    Ok(Curve { kind, rows, mean: mean_fit, per_run, tau_runs_sd: sd(&taus), stored_runs_sd: sd(&stored) })
+    Ok(Curve { kind, rows, mean: mean_fit, per_run, tau_runs_sd: mean_sd(&taus).1, stored_runs_sd: mean_sd(&stored).1 })
 }
 
 /// Fraction of the samples at which a microbot touches a wall.
