@@ -742,10 +742,6 @@ pub struct RunReport {
     pub contact_rejections: usize,
     /// Converged steps rejected as far roots (a beam crumpled in one step) and redone smaller.
     pub far_roots: usize,
-    /// Steps that failed at every split and were solved by the stepper's last resort,
-    /// continuation in friction's regularization (`Stepper::smoothed_steps`; with a `[world]`).
-    #[serde(default)]
-    pub smoothed_steps: usize,
     /// Fraction of the steps that were split (`retried_steps / steps`).
     pub split_fraction: f64,
     /// Median Newton iterations of the accepted solves (NaN, `null` in JSON, for none).
@@ -807,7 +803,6 @@ fn run_one(job: &Job, run: usize, resume: Option<RunCheckpoint>) -> RunReport {
         frames: 0,
         contact_rejections: 0,
         far_roots: 0,
-        smoothed_steps: 0,
         split_fraction: 0.0,
         median_newton_iterations: f64::NAN,
         newton_iteration_counts: Vec::new(),
@@ -858,7 +853,6 @@ impl RunReport {
     fn take_stats(&mut self, stepper: &Stepper) {
         self.contact_rejections = stepper.contact_rejections();
         self.far_roots = stepper.far_roots();
-        self.smoothed_steps = stepper.smoothed_steps();
         self.steps = stepper.steps;
         self.newton_iterations = stepper.stats.iterations;
         self.median_newton_iterations = stepper.median_iterations();
@@ -880,7 +874,6 @@ impl RunReport {
             frames: self.frames,
             contact_rejections: self.contact_rejections,
             far_roots: self.far_roots,
-            smoothed_steps: self.smoothed_steps,
             split_fraction: self.split_fraction,
             median_newton_iterations: self.median_newton_iterations,
             newton_iteration_counts: self.newton_iteration_counts.clone(),

@@ -252,9 +252,6 @@ pub struct WallEncounter {
     /// Steps rejected as far roots.
     #[serde(default)]
     pub far_roots: usize,
-    /// Steps solved by the stepper's last resort ([`crate::Stepper::smoothed_steps`]).
-    #[serde(default)]
-    pub smoothed_steps: usize,
 }
 
 /// How a slit launch ended.
@@ -306,9 +303,6 @@ pub struct SlitEncounter {
     /// Steps rejected as far roots.
     #[serde(default)]
     pub far_roots: usize,
-    /// Steps solved by the stepper's last resort ([`crate::Stepper::smoothed_steps`]).
-    #[serde(default)]
-    pub smoothed_steps: usize,
 }
 
 macro_rules! tally_of {
@@ -321,7 +315,6 @@ macro_rules! tally_of {
                     bridged: self.bridged_steps,
                     contact_rejections: self.contact_rejections,
                     far_roots: self.far_roots,
-                    smoothed: self.smoothed_steps,
                     iteration_counts: self.newton_iteration_counts.clone(),
                     failed_runs: usize::from(self.outcome == $failed),
                     runs: 1,
@@ -382,7 +375,6 @@ struct Cost {
     iterations: usize,
     counts: Vec<u64>,
     far_roots: usize,
-    smoothed: usize,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -566,7 +558,6 @@ impl Launcher {
             newton_iterations: cost.iterations,
             newton_iteration_counts: cost.counts,
             far_roots: cost.far_roots,
-            smoothed_steps: cost.smoothed,
         })
     }
 
@@ -612,7 +603,6 @@ impl Launcher {
             newton_iterations: cost.iterations,
             newton_iteration_counts: cost.counts,
             far_roots: cost.far_roots,
-            smoothed_steps: cost.smoothed,
         })
     }
 
@@ -744,7 +734,6 @@ impl Launcher {
             iterations: stepper.stats.iterations,
             counts: stepper.iteration_counts().to_vec(),
             far_roots: stepper.far_roots(),
-            smoothed: stepper.smoothed_steps(),
         };
         Ok((rec, cost))
     }

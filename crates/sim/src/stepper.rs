@@ -55,22 +55,6 @@ pub const MIN_SLIP_FRACTION: f64 = 0.01;
 /// median step is unaffected (4–5 iterations).
 pub const CONTACT_MAX_ITER: usize = 100;
 
-/// The factors by which [`Stepper::friction_continuation`] first raises friction's
-/// regularization speed v_ε, tried in turn until one converges from the step's guess.
-pub const FRICTION_LADDER: &[f64] = &[64.0, 1024.0];
-
-/// The largest ratio of v_ε between two rungs of [`Stepper::friction_continuation`].
-pub const FRICTION_RUNG: f64 = 4.0;
-
-/// How [`Stepper::solve_step`] reaches the step's root.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Solve {
-    /// Newton from the predicted (or the start-of-step) guess, then once more from the start.
-    Plain,
-    /// By continuation in friction's regularization ([`Stepper::friction_continuation`]).
-    Smoothed,
-}
-
 /// Tuning knobs of the stepper.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct StepperConfig {
@@ -171,9 +155,6 @@ pub struct Stepper {
     drift: Vec<(Vector2<f64>, f64)>,
     drift_time: f64,
     bridged: usize,
-    /// Steps whose root was reached by continuation in friction's regularization
-    /// ([`Stepper::smoothed_steps`]).
-    smoothed: usize,
     env: Option<Environment>,
     cum: Vec<f64>,
     layout: Layout,
@@ -229,7 +210,6 @@ impl Stepper {
             drift: vec![(Vector2::zeros(), 0.0); k],
             drift_time: f64::NAN,
             bridged: 0,
-            smoothed: 0,
             cum: contact::cumulative_matrix(&cheb),
             layout: Layout::new(config.degree + 1, system_beams, k),
             cheb,
@@ -319,7 +299,6 @@ impl Stepper {
             drift: self.drift.clone(),
             drift_time: self.drift_time,
             bridged: self.bridged,
-            smoothed: self.smoothed,
             far_roots: self.far_roots,
             contact_rejections: self.contact_rejections,
             iteration_counts: self.iteration_counts.clone(),
@@ -357,7 +336,6 @@ impl Stepper {
         self.drift.clone_from(&checkpoint.drift);
         self.drift_time = checkpoint.drift_time;
         self.bridged = checkpoint.bridged;
-        self.smoothed = checkpoint.smoothed;
         self.far_roots = checkpoint.far_roots;
         self.contact_rejections = checkpoint.contact_rejections;
         self.iteration_counts.clone_from(&checkpoint.iteration_counts);
@@ -491,12 +469,6 @@ impl Stepper {
     /// the whole: mean half the kick, variance D·Δt/2), recursively down to Δt·2⁻²⁰. The path of
     /// the noise is the same, only resolved more finely, and the extra normals come from the
     /// body's own stream, so the run stays reproducible.
-    ///
-    /// In a world, a step that fails at every split gets a last resort: the state and the
-    /// stepper are put back to the step's start (the splits' counts kept), and the full step's
-    /// root is reached by continuation in friction's regularization speed
-    /// ([`FRICTION_LADDER`], [`Stepper::smoothed_steps`]). Only if that fails too is the step's
-    /// error returned.
     pub fn step(&mut self, state: &mut State, dt: f64) -> Result<SolverStats, SimError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(SimError::InvalidParameter {
@@ -509,27 +481,11 @@ impl Stepper {
         self.check_start(state)?;
         self.draw_kicks(dt);
         // The common case takes no copy of the kicks; only a failed step is bridged.
-        match self.solve_step(state, dt, Solve::Plain) {
+        match self.solve_step(state, dt) {
             Ok(stats) => Ok(stats),
             Err(first) => {
                 let kicks = self.kicks.clone();
-                let (start, before) = (state.clone(), self.checkpoint());
-                match self.bridge(state, dt, &kicks, 0) {
-                    Ok(stats) => Ok(stats),
-                    Err(error) if self.env.is_some() => {
-                        // The last resort: the full step again, its root reached by continuation
-                        // in friction's regularization (see [`FRICTION_LADDER`]). What the failed
-                        // splits did is undone, their counts kept.
-                        let bridged = self.bridged;
-                        *state = start;
-                        self.restore(&before).expect("a checkpoint of this stepper fits it");
-                        self.bridged = bridged;
-                        self.kicks.copy_from_slice(&kicks);
-                        self.solve_step(state, dt, Solve::Smoothed)
-                            .map_err(|last| error.with_first_failure(dt, &first).with_last_resort(&last))
-                    }
-                    Err(error) => Err(error.with_first_failure(dt, &first)),
-                }
+                self.bridge(state, dt, &kicks, 0).map_err(|e| e.with_first_failure(dt, &first))
             }
         }
     }
@@ -553,13 +509,6 @@ impl Stepper {
         self.bridged
     }
 
-    /// Steps that failed at full size and at every split, whose root the last resort reached:
-    /// continuation in friction's regularization from the full step's start (see
-    /// [`Stepper::step`]).
-    pub fn smoothed_steps(&self) -> usize {
-        self.smoothed
-    }
-
     /// What shortened the Newton updates of the contact steps so far, failed attempts included
     /// (see [`NewtonLimits`]; all zero without an environment).
     pub fn newton_limits(&self) -> NewtonLimits {
@@ -574,7 +523,7 @@ impl Stepper {
         depth: u32,
     ) -> Result<SolverStats, SimError> {
         self.kicks.copy_from_slice(kicks);
-        match self.solve_step(state, dt, Solve::Plain) {
+        match self.solve_step(state, dt) {
             Ok(stats) => Ok(stats),
             Err(failure) if depth >= 20 => Err(failure.into_error(state.time, dt)),
             Err(_) => self.bridge(state, dt, kicks, depth),
@@ -650,7 +599,7 @@ impl Stepper {
                 continue;
             }
             self.draw_kicks(h);
-            match self.solve_step(state, h, Solve::Plain) {
+            match self.solve_step(state, h) {
                 Ok(stats) => {
                     first = None;
                     if stats.iterations <= 4 {
@@ -799,7 +748,7 @@ impl Stepper {
         Ok(())
     }
 
-    fn solve_step(&mut self, state: &mut State, dt: f64, how: Solve) -> Result<SolverStats, StepFailure> {
+    fn solve_step(&mut self, state: &mut State, dt: f64) -> Result<SolverStats, StepFailure> {
         if let (Some(env), Some(chain)) = (&self.env, &self.chain) {
             self.old_snap = Snapshot::of_state(&self.system, env, chain, state);
             // The bots see each disc where its last velocity takes it: a disc held at its old
@@ -851,13 +800,26 @@ impl Stepper {
             }
             self.start = start;
         }
-        let stats = match how {
-            Solve::Smoothed => {
-                let stats = self.friction_continuation(state, dt, &options)?;
-                self.smoothed += 1;
-                stats
+        let stats = match self.run_newton(state, dt, &options) {
+            Ok(stats) => stats,
+            Err(_) if options.reuse_jacobian || self.env.is_some() => {
+                // Retry with full Newton from the unpredicted state.
+                self.load_guess(state, dt, false);
+                self.run_newton(
+                    state,
+                    dt,
+                    &NewtonOptions { reuse_jacobian: false, use_existing_factorization: false, ..options },
+                )
+                .map_err(|e| {
+                    StepFailure::Newton(e, self.guard_scratch.borrow_mut().refused.take().unwrap_or_default())
+                })?
             }
-            Solve::Plain => self.plain_solve(state, dt, &options)?,
+            Err(e) => {
+                return Err(StepFailure::Newton(
+                    e,
+                    self.guard_scratch.borrow_mut().refused.take().unwrap_or_default(),
+                ))
+            }
         };
         let discs = if self.env.is_some() {
             match self.contact_step(state, dt) {
@@ -912,122 +874,6 @@ impl Stepper {
         }
         self.iteration_counts[n] += 1;
         Ok(stats)
-    }
-
-    /// Newton from the loaded guess; on failure, in a world or with a kept Jacobian, once more
-    /// with full Newton from the unpredicted start of the step.
-    fn plain_solve(
-        &mut self,
-        state: &State,
-        dt: f64,
-        options: &NewtonOptions,
-    ) -> Result<SolverStats, StepFailure> {
-        match self.run_newton(state, dt, options) {
-            Ok(stats) => Ok(stats),
-            Err(_) if options.reuse_jacobian || self.env.is_some() => {
-                // Retry with full Newton from the unpredicted state.
-                self.load_guess(state, dt, false);
-                self.run_newton(
-                    state,
-                    dt,
-                    &NewtonOptions { reuse_jacobian: false, use_existing_factorization: false, ..*options },
-                )
-                .map_err(|e| {
-                    StepFailure::Newton(e, self.guard_scratch.borrow_mut().refused.take().unwrap_or_default())
-                })
-            }
-            Err(e) => Err(StepFailure::Newton(
-                e,
-                self.guard_scratch.borrow_mut().refused.take().unwrap_or_default(),
-            )),
-        }
-    }
-
-    /// The step's root by continuation in friction's regularization speed: Newton solves the
-    /// step with v_ε raised by [`FRICTION_LADDER`]'s first factor that converges, then lowers it
-    /// rung by rung back to the world's v_ε, each solve starting from the last root; a rung that
-    /// fails is retried halfway (in the logarithm) from the last root, down to a ratio of 1.01.
-    /// The root returned is the step's at the world's own v_ε: only the path to it differs from
-    /// a plain solve. Raising v_ε turns the stick–slip switch of regularized Coulomb friction into
-    /// a smooth drag, whose root Newton finds where the sharp law's iteration cycles (a beam that
-    /// must reverse its slip against a microbot's cap, docs/CONTACT.md "Known failures").
-    fn friction_continuation(
-        &mut self,
-        state: &State,
-        dt: f64,
-        options: &NewtonOptions,
-    ) -> Result<SolverStats, StepFailure> {
-        let Some(nominal) = self.env.as_ref().map(|e| e.world().params.slip_velocity) else {
-            return self.plain_solve(state, dt, options);
-        };
-        let options = NewtonOptions { reuse_jacobian: false, use_existing_factorization: false, ..*options };
-        let mut total = SolverStats::default();
-        let guess = self.x.clone();
-        let result = (|| {
-            // The first rung: the smoothest law that converges from the step's guess.
-            let mut factor = None;
-            let mut last = None;
-            for &k in FRICTION_LADDER {
-                self.x.copy_from_slice(&guess);
-                match self.friction_rung(state, dt, nominal * k, &options) {
-                    Ok(stats) => {
-                        total.accumulate(&stats);
-                        factor = Some(k);
-                        break;
-                    }
-                    Err(e) => last = Some(e),
-                }
-            }
-            let Some(mut factor) = factor else { return Err(last.expect("the ladder has rungs")) };
-            let mut root = self.x.clone();
-            let mut ratio = FRICTION_RUNG;
-            while factor > 1.0 {
-                let next = (factor / ratio).max(1.0);
-                match self.friction_rung(state, dt, nominal * next, &options) {
-                    Ok(stats) => {
-                        total.accumulate(&stats);
-                        factor = next;
-                        root.copy_from_slice(&self.x);
-                        ratio = (ratio * ratio).min(FRICTION_RUNG);
-                    }
-                    Err(e) => {
-                        ratio = ratio.sqrt();
-                        if ratio < 1.01 {
-                            return Err(e);
-                        }
-                        self.x.copy_from_slice(&root);
-                    }
-                }
-            }
-            Ok(total)
-        })();
-        if let Some(env) = self.env.as_mut() {
-            env.set_slip_velocity(nominal);
-        }
-        result
-    }
-
-    /// One solve of [`Stepper::friction_continuation`] at friction's regularization speed
-    /// `slip_velocity`, from the current unknowns.
-    fn friction_rung(
-        &mut self,
-        state: &State,
-        dt: f64,
-        slip_velocity: f64,
-        options: &NewtonOptions,
-    ) -> Result<SolverStats, StepFailure> {
-        if let Some(env) = self.env.as_mut() {
-            env.set_slip_velocity(slip_velocity);
-        }
-        {
-            let mut guard = self.guard_scratch.borrow_mut();
-            guard.refused = None;
-            guard.moved = false;
-            guard.short_ready = false;
-        }
-        self.run_newton(state, dt, options).map_err(|e| {
-            StepFailure::Newton(e, self.guard_scratch.borrow_mut().refused.take().unwrap_or_default())
-        })
     }
 
     /// Whether the converged unknowns are a far root of the step from `state`: a beam whose
@@ -1357,9 +1203,6 @@ pub struct StepperCheckpoint {
     pub drift_time: f64,
     /// Steps split by their Brownian bridge.
     pub bridged: usize,
-    /// Steps solved by continuation in friction's regularization (absent in older checkpoints).
-    #[serde(default)]
-    pub smoothed: usize,
     /// Converged steps rejected as far roots.
     pub far_roots: usize,
     /// Steps rejected by the contact checks.
@@ -1400,18 +1243,6 @@ impl std::fmt::Display for StepFailure {
 }
 
 impl SimError {
-    /// A step's error with why its last resort failed too.
-    fn with_last_resort(self, last: &StepFailure) -> SimError {
-        match self {
-            SimError::StepFailed { time, dt, source, detail } => {
-                let last = format!("continuation in friction's regularization failed too: {last}");
-                let detail = if detail.is_empty() { last } else { format!("{detail}; {last}") };
-                SimError::StepFailed { time, dt, source, detail }
-            }
-            other => other,
-        }
-    }
-
     /// The error of a step that failed at every split, with why its full size failed first (the
     /// smallest splits often fail for reasons of their own, such as round-off at Δt·2⁻²⁰).
     fn with_first_failure(self, dt: f64, first: &StepFailure) -> SimError {
@@ -1512,10 +1343,6 @@ pub struct StepTally {
     pub steps: usize,
     /// Steps split by the Brownian bridge ([`Stepper::bridged_steps`]).
     pub bridged: usize,
-    /// Steps solved by the last resort, continuation in friction's regularization
-    /// ([`Stepper::smoothed_steps`]).
-    #[serde(default)]
-    pub smoothed: usize,
     /// Steps refused by the tunnelling guard ([`Stepper::contact_rejections`]).
     pub contact_rejections: usize,
     /// Converged steps rejected as far roots ([`Stepper::far_roots`]).
@@ -1534,7 +1361,6 @@ impl StepTally {
         Self {
             steps: stepper.steps,
             bridged: stepper.bridged_steps(),
-            smoothed: stepper.smoothed_steps(),
             contact_rejections: stepper.contact_rejections(),
             far_roots: stepper.far_roots(),
             iteration_counts: stepper.iteration_counts().to_vec(),
@@ -1547,7 +1373,6 @@ impl StepTally {
     pub fn merge(&mut self, other: &StepTally) {
         self.steps += other.steps;
         self.bridged += other.bridged;
-        self.smoothed += other.smoothed;
         self.contact_rejections += other.contact_rejections;
         self.far_roots += other.far_roots;
         self.failed_runs += other.failed_runs;
@@ -1593,7 +1418,6 @@ impl StepTally {
             mean_newton_iterations: finite(self.mean_iterations()),
             split_steps: self.bridged,
             split_fraction: self.split_fraction(),
-            smoothed_steps: self.smoothed,
             contact_rejections: self.contact_rejections,
             far_roots: self.far_roots,
             newton_iteration_counts: self.iteration_counts.clone(),
@@ -1624,9 +1448,6 @@ pub struct StepReport {
     pub far_roots: usize,
     /// Entry k: accepted solves that took k Newton iterations.
     pub newton_iteration_counts: Vec<u64>,
-    /// Steps solved by continuation in friction's regularization after every split failed.
-    #[serde(default)]
-    pub smoothed_steps: usize,
 }
 
 /// The median of a histogram (entry k counts the value k); the mean of the two middle values for
@@ -2410,59 +2231,6 @@ mod contact_jacobian_tests {
             DiscBody { disc: Disc::new(Vector2::new(-0.05, -0.07), 0.03), drag: 0.5, mass: 0.0 },
         ];
         (system, poses, frictional(world))
-    }
-
-    /// The last resort reaches the plain solve's root: a noisy bucklebot (𝓕 = 40) pressed into
-    /// a dead end narrower than itself, friction on every pair, each of ten steps solved both
-    /// ways from the same start and kicks: continuation in friction's regularization ends where
-    /// the plain solve ends, and the world's v_ε is put back.
-    #[test]
-    fn continuation_in_friction_reaches_the_plain_root() {
-        use bucklebot_contact::generate::dead_end;
-        let body = BodyParams::new(40.0, 0.3);
-        let mut world = World::new(LengthUnit::BeamLength).with_walls(dead_end(0.45, 2.0).expect("walls"));
-        world.params.friction.microbot_wall = 0.3;
-        let world = frictional(world);
-        let config = StepperConfig::for_contact(body.force);
-        let env = Environment::for_lambda(world, body.lambda).expect("env");
-        let placed = crate::launch::settled_bucklebot(body, config, 30.0, Vector2::new(-1.0, 0.0), 0.0)
-            .expect("settled");
-        let build = || {
-            Stepper::new(System::bucklebot(body), config, Some((3, 0)))
-                .expect("stepper")
-                .with_environment(env.clone())
-        };
-        let (mut plain, mut smooth) = (build(), build());
-        let nominal = plain.environment().expect("env").world().params.slip_velocity;
-        let mut state = plain.adopt(placed);
-        let dt = 0.01 / body.force;
-        for _ in 0..500 {
-            plain.step(&mut state, dt).expect("step");
-        }
-        let mut worst = 0.0_f64;
-        for k in 0..10 {
-            smooth.restore(&plain.checkpoint()).expect("restore");
-            let mut other = state.clone();
-            plain.draw_kicks(dt);
-            smooth.draw_kicks(dt);
-            let a = plain.solve_step(&mut state, dt, Solve::Plain).expect("plain step");
-            let b = smooth.solve_step(&mut other, dt, Solve::Smoothed).expect("smoothed step");
-            let restored = smooth.environment().expect("env").world().params.slip_velocity;
-            assert_eq!(restored.to_bits(), nominal.to_bits(), "v_ε left at {restored}, not {nominal}");
-            for (p, q) in state.poses.iter().zip(&other.poses) {
-                worst = worst.max((p.position - q.position).norm()).max((p.angle - q.angle).abs());
-            }
-            for (p, q) in state.beams.iter().zip(&other.beams) {
-                worst = p.theta.iter().zip(&q.theta).fold(worst, |w, (x, y)| w.max((x - y).abs()));
-            }
-            println!("step {k}: plain {} iterations, continuation {}", a.iterations, b.iterations);
-        }
-        // Each step's smoothed stepper was restored from the plain one (which smoothed none).
-        assert_eq!((plain.smoothed_steps(), smooth.smoothed_steps()), (0, 1));
-        let front = state.poses.iter().map(|p| p.position.x).fold(f64::NEG_INFINITY, f64::max);
-        println!("largest difference {worst:.2e}; front microbot at x = {front:.3} ℓ");
-        assert!(front > 0.0, "the bucklebot did not enter the dead end (front at {front})");
-        assert!(worst < 1e-7, "the continuation's root is {worst:e} from the plain root");
     }
 
     /// The step's Jacobian with every kind of contact active — microbots on a wall, on a wall end,
