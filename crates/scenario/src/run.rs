@@ -742,6 +742,10 @@ pub struct RunReport {
     pub contact_rejections: usize,
     /// Converged steps rejected as far roots (a beam crumpled in one step) and redone smaller.
     pub far_roots: usize,
+    /// Steps that failed at every split and that the stepper's last resort, another trust radius
+    /// for Newton, solved (`Stepper::other_path_steps`; with a `[world]`).
+    #[serde(default)]
+    pub other_path_steps: usize,
     /// Fraction of the steps that were split (`retried_steps / steps`).
     pub split_fraction: f64,
     /// Median Newton iterations of the accepted solves (NaN, `null` in JSON, for none).
@@ -803,6 +807,7 @@ fn run_one(job: &Job, run: usize, resume: Option<RunCheckpoint>) -> RunReport {
         frames: 0,
         contact_rejections: 0,
         far_roots: 0,
+        other_path_steps: 0,
         split_fraction: 0.0,
         median_newton_iterations: f64::NAN,
         newton_iteration_counts: Vec::new(),
@@ -853,6 +858,7 @@ impl RunReport {
     fn take_stats(&mut self, stepper: &Stepper) {
         self.contact_rejections = stepper.contact_rejections();
         self.far_roots = stepper.far_roots();
+        self.other_path_steps = stepper.other_path_steps();
         self.steps = stepper.steps;
         self.newton_iterations = stepper.stats.iterations;
         self.median_newton_iterations = stepper.median_iterations();
@@ -874,6 +880,7 @@ impl RunReport {
             frames: self.frames,
             contact_rejections: self.contact_rejections,
             far_roots: self.far_roots,
+            other_path_steps: self.other_path_steps,
             split_fraction: self.split_fraction,
             median_newton_iterations: self.median_newton_iterations,
             newton_iteration_counts: self.newton_iteration_counts.clone(),

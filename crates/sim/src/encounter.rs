@@ -252,6 +252,9 @@ pub struct WallEncounter {
     /// Steps rejected as far roots.
     #[serde(default)]
     pub far_roots: usize,
+    /// Steps that only the stepper's last resort solved ([`crate::Stepper::other_path_steps`]).
+    #[serde(default)]
+    pub other_path_steps: usize,
 }
 
 /// How a slit launch ended.
@@ -303,6 +306,9 @@ pub struct SlitEncounter {
     /// Steps rejected as far roots.
     #[serde(default)]
     pub far_roots: usize,
+    /// Steps that only the stepper's last resort solved ([`crate::Stepper::other_path_steps`]).
+    #[serde(default)]
+    pub other_path_steps: usize,
 }
 
 macro_rules! tally_of {
@@ -315,6 +321,7 @@ macro_rules! tally_of {
                     bridged: self.bridged_steps,
                     contact_rejections: self.contact_rejections,
                     far_roots: self.far_roots,
+                    other_paths: self.other_path_steps,
                     iteration_counts: self.newton_iteration_counts.clone(),
                     failed_runs: usize::from(self.outcome == $failed),
                     runs: 1,
@@ -375,6 +382,7 @@ struct Cost {
     iterations: usize,
     counts: Vec<u64>,
     far_roots: usize,
+    other_paths: usize,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -558,6 +566,7 @@ impl Launcher {
             newton_iterations: cost.iterations,
             newton_iteration_counts: cost.counts,
             far_roots: cost.far_roots,
+            other_path_steps: cost.other_paths,
         })
     }
 
@@ -603,6 +612,7 @@ impl Launcher {
             newton_iterations: cost.iterations,
             newton_iteration_counts: cost.counts,
             far_roots: cost.far_roots,
+            other_path_steps: cost.other_paths,
         })
     }
 
@@ -734,6 +744,7 @@ impl Launcher {
             iterations: stepper.stats.iterations,
             counts: stepper.iteration_counts().to_vec(),
             far_roots: stepper.far_roots(),
+            other_paths: stepper.other_path_steps(),
         };
         Ok((rec, cost))
     }

@@ -55,6 +55,10 @@ pub const MIN_SLIP_FRACTION: f64 = 0.01;
 /// median step is unaffected (4–5 iterations).
 pub const CONTACT_MAX_ITER: usize = 100;
 
+/// The trust radii (contact radii) of the last resort of [`Stepper::step`], tried in turn
+/// ([`Stepper::other_paths`]).
+pub const OTHER_TRUST_RADII: &[f64] = &[1.0, 4.0];
+
 /// Tuning knobs of the stepper.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct StepperConfig {
@@ -155,6 +159,8 @@ pub struct Stepper {
     drift: Vec<(Vector2<f64>, f64)>,
     drift_time: f64,
     bridged: usize,
+    /// Steps that only the last resort solved ([`Stepper::other_path_steps`]).
+    other_paths: usize,
     env: Option<Environment>,
     cum: Vec<f64>,
     layout: Layout,
@@ -210,6 +216,7 @@ impl Stepper {
             drift: vec![(Vector2::zeros(), 0.0); k],
             drift_time: f64::NAN,
             bridged: 0,
+            other_paths: 0,
             cum: contact::cumulative_matrix(&cheb),
             layout: Layout::new(config.degree + 1, system_beams, k),
             cheb,
@@ -299,6 +306,7 @@ impl Stepper {
             drift: self.drift.clone(),
             drift_time: self.drift_time,
             bridged: self.bridged,
+            other_paths: self.other_paths,
             far_roots: self.far_roots,
             contact_rejections: self.contact_rejections,
             iteration_counts: self.iteration_counts.clone(),
@@ -336,6 +344,7 @@ impl Stepper {
         self.drift.clone_from(&checkpoint.drift);
         self.drift_time = checkpoint.drift_time;
         self.bridged = checkpoint.bridged;
+        self.other_paths = checkpoint.other_paths;
         self.far_roots = checkpoint.far_roots;
         self.contact_rejections = checkpoint.contact_rejections;
         self.iteration_counts.clone_from(&checkpoint.iteration_counts);
@@ -469,6 +478,11 @@ impl Stepper {
     /// the whole: mean half the kick, variance D·Δt/2), recursively down to Δt·2⁻²⁰. The path of
     /// the noise is the same, only resolved more finely, and the extra normals come from the
     /// body's own stream, so the run stays reproducible.
+    ///
+    /// In a world, a step that fails at every split gets a last resort: the state and the
+    /// stepper go back to the step's start, and the step and its splits are tried again with
+    /// other trust radii for Newton ([`OTHER_TRUST_RADII`], [`Stepper::other_path_steps`]). Only
+    /// if those fail too is the (first) error returned.
     pub fn step(&mut self, state: &mut State, dt: f64) -> Result<SolverStats, SimError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(SimError::InvalidParameter {
@@ -485,9 +499,51 @@ impl Stepper {
             Ok(stats) => Ok(stats),
             Err(first) => {
                 let kicks = self.kicks.clone();
-                self.bridge(state, dt, &kicks, 0).map_err(|e| e.with_first_failure(dt, &first))
+                let start = self.env.is_some().then(|| (state.clone(), self.checkpoint()));
+                let error = match self.bridge(state, dt, &kicks, 0) {
+                    Ok(stats) => return Ok(stats),
+                    Err(e) => e.with_first_failure(dt, &first),
+                };
+                let Some((start, before)) = start else { return Err(error) };
+                self.other_paths(state, dt, &kicks, &start, &before).ok_or(error)
             }
         }
+    }
+
+    /// The last resort of a contact step that failed at full size and at every split: the
+    /// same step and splits again from its start, with Newton's trust radius at each of
+    /// [`OTHER_TRUST_RADII`] instead of [`guard::TRUST_RADII`]. In a wrapped or folded beam
+    /// Newton's path is erratic: which trust radius reaches a root varies from step to step
+    /// (docs/CONTACT.md, "Known failures"). The root is the same system's, checked as every
+    /// root is (guard, far roots); only the path to it differs. `None` if every path fails,
+    /// with the state and the stepper as the first failure left them.
+    fn other_paths(
+        &mut self,
+        state: &mut State,
+        dt: f64,
+        kicks: &[Kick],
+        start: &State,
+        before: &StepperCheckpoint,
+    ) -> Option<SolverStats> {
+        for &radii in OTHER_TRUST_RADII {
+            // What the failed attempts did is undone (their splits still count).
+            let bridged = self.bridged;
+            state.clone_from(start);
+            self.restore(before).ok()?;
+            self.bridged = bridged;
+            self.kicks.copy_from_slice(kicks);
+            self.guard_scratch.borrow_mut().trust_radii = Some(radii);
+            let result = match self.solve_step(state, dt) {
+                Ok(stats) => Ok(stats),
+                Err(_) => self.bridge(state, dt, kicks, 0),
+            };
+            self.guard_scratch.borrow_mut().trust_radii = None;
+            if let Ok(stats) = result {
+                self.other_paths += 1;
+                return Some(stats);
+            }
+        }
+        None
     }
 
     /// The overlap check of the first step (see [`Stepper::check_overlaps`]).
@@ -507,6 +563,12 @@ impl Stepper {
     /// Steps that had to be split by the Brownian bridge (see [`Stepper::step`]).
     pub fn bridged_steps(&self) -> usize {
         self.bridged
+    }
+
+    /// Steps that failed at full size and at every split and that the last resort solved: the
+    /// step again with another trust radius (see [`Stepper::step`]).
+    pub fn other_path_steps(&self) -> usize {
+        self.other_paths
     }
 
     /// What shortened the Newton updates of the contact steps so far, failed attempts included
@@ -1203,6 +1265,9 @@ pub struct StepperCheckpoint {
     pub drift_time: f64,
     /// Steps split by their Brownian bridge.
     pub bridged: usize,
+    /// Steps that only the last resort solved (absent in older checkpoints).
+    #[serde(default)]
+    pub other_paths: usize,
     /// Converged steps rejected as far roots.
     pub far_roots: usize,
     /// Steps rejected by the contact checks.
@@ -1343,6 +1408,9 @@ pub struct StepTally {
     pub steps: usize,
     /// Steps split by the Brownian bridge ([`Stepper::bridged_steps`]).
     pub bridged: usize,
+    /// Steps that only the last resort solved ([`Stepper::other_path_steps`]).
+    #[serde(default)]
+    pub other_paths: usize,
     /// Steps refused by the tunnelling guard ([`Stepper::contact_rejections`]).
     pub contact_rejections: usize,
     /// Converged steps rejected as far roots ([`Stepper::far_roots`]).
@@ -1361,6 +1429,7 @@ impl StepTally {
         Self {
             steps: stepper.steps,
             bridged: stepper.bridged_steps(),
+            other_paths: stepper.other_path_steps(),
             contact_rejections: stepper.contact_rejections(),
             far_roots: stepper.far_roots(),
             iteration_counts: stepper.iteration_counts().to_vec(),
@@ -1373,6 +1442,7 @@ impl StepTally {
     pub fn merge(&mut self, other: &StepTally) {
         self.steps += other.steps;
         self.bridged += other.bridged;
+        self.other_paths += other.other_paths;
         self.contact_rejections += other.contact_rejections;
         self.far_roots += other.far_roots;
         self.failed_runs += other.failed_runs;
@@ -1421,6 +1491,7 @@ impl StepTally {
             contact_rejections: self.contact_rejections,
             far_roots: self.far_roots,
             newton_iteration_counts: self.iteration_counts.clone(),
+            other_path_steps: self.other_paths,
         }
     }
 }
@@ -1448,6 +1519,9 @@ pub struct StepReport {
     pub far_roots: usize,
     /// Entry k: accepted solves that took k Newton iterations.
     pub newton_iteration_counts: Vec<u64>,
+    /// Steps that failed at every split and that the last resort (another trust radius) solved.
+    #[serde(default)]
+    pub other_path_steps: usize,
 }
 
 /// The median of a histogram (entry k counts the value k); the mean of the two middle values for
@@ -1546,6 +1620,9 @@ struct GuardScratch {
     short_ready: bool,
     /// What shortened Newton's updates so far.
     limits: NewtonLimits,
+    /// The trust radius in contact radii, if not [`guard::TRUST_RADII`] (the last resort of
+    /// [`Stepper::step`]).
+    trust_radii: Option<f64>,
 }
 
 impl GuardScratch {
@@ -1657,7 +1734,8 @@ impl<'a> StepContext<'a> {
         let scene = &frame.scene;
         let mut guard_buffers = scratch.borrow_mut();
         guard_buffers.fill_ends(self.system, frame, from, to);
-        let trust = guard::trust_limit(scene, &guard_buffers.from, &guard_buffers.to);
+        let radii = guard_buffers.trust_radii.unwrap_or(guard::TRUST_RADII);
+        let trust = guard::trust_limit(scene, &guard_buffers.from, &guard_buffers.to, radii);
         let (depth, slip) = if trust < 1.0 {
             let GuardScratch { from: a, to: b, short_x, short, short_prims, short_ready, .. } =
                 &mut *guard_buffers;

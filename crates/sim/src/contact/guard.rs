@@ -407,11 +407,11 @@ pub(crate) fn filter_limit(scene: &Scene, from: &Snapshot, to: &Snapshot, prims:
 }
 
 /// Newton's trust region in space: the fraction of the update from `from` to `to` that moves no
-/// chain point and no point of a microbot's core by more than [`TRUST_RADII`] contact radii.
+/// chain point and no point of a microbot's core by more than `radii` contact radii ([`TRUST_RADII`] by default).
 /// Contacts are resolved on the scale of r, and the beam's position is a nonlinear (trigonometric)
 /// function of its angles, so a longer update lands where neither the laws' nor the geometry's
 /// linearization holds.
-pub(crate) fn trust_limit(scene: &Scene, from: &Snapshot, to: &Snapshot) -> f64 {
+pub(crate) fn trust_limit(scene: &Scene, from: &Snapshot, to: &Snapshot, radii: f64) -> f64 {
     let mut moved_sq = 0.0_f64;
     for (a, b) in from.caps.iter().zip(&to.caps) {
         let turn = (b.angle - a.angle).abs() * b.half_length;
@@ -422,7 +422,7 @@ pub(crate) fn trust_limit(scene: &Scene, from: &Snapshot, to: &Snapshot) -> f64 
             moved_sq = moved_sq.max((q - p).norm_squared());
         }
     }
-    let reach = TRUST_RADII * scene.env.beam_radius;
+    let reach = radii * scene.env.beam_radius;
     if moved_sq > reach * reach {
         reach / moved_sq.sqrt()
     } else {
