@@ -420,19 +420,25 @@ mod tests {
         let w = setup.env.world().clone();
         setup.env = Environment::for_lambda(w, setup.beam.groups.lambda).unwrap();
         let plan = fig4cd::plan(30.0);
-        let mut stepper = Stepper::new(System::bucklebot(setup.body), setup.stepper_config(), Some((plan.seed, 1)))
-            .unwrap()
-            .with_environment(setup.env.clone());
+        let mut stepper =
+            Stepper::new(System::bucklebot(setup.body), setup.stepper_config(), Some((plan.seed, 1)))
+                .unwrap()
+                .with_environment(setup.env.clone());
         let dump = std::fs::read_to_string(
             Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/room_wrapped_step.json"),
         )
         .unwrap();
-        let (mut state, checkpoint): (State, bucklebot_sim::StepperCheckpoint) = serde_json::from_str(&dump).unwrap();
+        let (mut state, checkpoint): (State, bucklebot_sim::StepperCheckpoint) =
+            serde_json::from_str(&dump).unwrap();
         stepper.restore(&checkpoint).unwrap();
         let dt = plan.dt_s / setup.beam.groups.t_overdamped_s;
         let before = stepper.bridged_steps();
         stepper.step(&mut state, dt).unwrap();
-        assert_eq!(stepper.other_path_steps(), 1, "the default path took the step: the fixture no longer tests the resort");
+        assert_eq!(
+            stepper.other_path_steps(),
+            1,
+            "the default path took the step: the fixture no longer tests the resort"
+        );
         assert!(stepper.bridged_steps() > before + 20, "the step was not split to the bottom first");
         for k in 0..10 {
             stepper.step(&mut state, dt).unwrap_or_else(|e| panic!("step {k} after it: {e}"));
