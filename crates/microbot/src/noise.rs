@@ -29,9 +29,11 @@
 //! that follow.)
 //!
 //! What fixes the bits: the ChaCha8 key above, `rand_distr`'s sampler (its authors change a
-//! sampler's values only in a minor release, 0.6 → 0.7, which Cargo.lock and the pinned test
-//! below both catch), and the few `exp`/`ln` evaluations of the wedge and tail cases (about 1 %
-//! of draws), which `rand_distr` takes from the platform's maths library through `num-traits`:
+//! sampler's values only in a minor release, 0.6 → 0.7, which the `"0.6"` requirement keeps out
+//! and the pinned test below would catch), and the few `exp`/`ln` evaluations of the wedge and
+//! tail cases (about 1 % of draws). `rand_distr` takes them through `num-traits`, which asks for
+//! `libm`; but nalgebra's `std` feature turns on `num-traits/std` for the whole build, so they
+//! are the platform's maths library's:
 //! on a platform whose `exp` differs from glibc's in the last bit, a run can drift from ours by
 //! that bit and then, being chaotic, diverge. (Until this version the project used its own
 //! polar method with a pure-Rust logarithm for that reason; issue 11 asked for the library

@@ -55,8 +55,7 @@ pub const MIN_SLIP_FRACTION: f64 = 0.01;
 /// median step is unaffected (4–5 iterations).
 pub const CONTACT_MAX_ITER: usize = 100;
 
-/// The trust radii (contact radii) of the last resort of [`Stepper::step`], tried in turn
-/// ([`Stepper::other_paths`]).
+/// The trust radii (contact radii) of the last resort of [`Stepper::step`], tried in turn.
 pub const OTHER_TRUST_RADII: &[f64] = &[1.0, 4.0];
 
 /// Tuning knobs of the stepper.
@@ -480,9 +479,11 @@ impl Stepper {
     /// body's own stream, so the run stays reproducible.
     ///
     /// In a world, a step that fails at every split gets a last resort: the state and the
-    /// stepper go back to the step's start, and the step and its splits are tried again with
-    /// other trust radii for Newton ([`OTHER_TRUST_RADII`], [`Stepper::other_path_steps`]). Only
-    /// if those fail too is the (first) error returned.
+    /// stepper go back to the step's start (as its first, full-size attempt left the stepper:
+    /// without the last step's factorization), and the step and its splits are tried again with
+    /// other trust radii for Newton ([`OTHER_TRUST_RADII`], [`Stepper::other_path_steps`]). If
+    /// those fail too, the state is put back where the default path gave up and the error says
+    /// why the full step failed first, what the splits last met and that the resort failed.
     pub fn step(&mut self, state: &mut State, dt: f64) -> Result<SolverStats, SimError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(SimError::InvalidParameter {
@@ -505,9 +506,29 @@ impl Stepper {
                     Err(e) => e.with_first_failure(dt, &first),
                 };
                 let Some((start, before)) = start else { return Err(error) };
-                self.other_paths(state, dt, &kicks, &start, &before).ok_or(error)
+                // Where the default path gave up, for the error (a failed run's last state).
+                let (failed, after) = (state.clone(), self.checkpoint());
+                match self.other_paths(state, dt, &kicks, &start, &before) {
+                    Some(stats) => Ok(stats),
+                    None => {
+                        state.clone_from(&failed);
+                        self.restore_keeping_counts(&after);
+                        Err(error.with_last_resort())
+                    }
+                }
             }
         }
+    }
+
+    /// [`Stepper::restore`] of this stepper's own checkpoint, keeping the counts of the attempts
+    /// made since (splits, refused steps, far roots): what the last resort undoes.
+    fn restore_keeping_counts(&mut self, checkpoint: &StepperCheckpoint) {
+        let counts = (self.bridged, self.contact_rejections, self.far_roots);
+        // A checkpoint of this stepper always fits it (same streams, bodies and order).
+        if self.restore(checkpoint).is_err() {
+            unreachable!("a checkpoint of this stepper did not fit it");
+        }
+        (self.bridged, self.contact_rejections, self.far_roots) = counts;
     }
 
     /// The last resort of a contact step that failed at full size and at every split: the
@@ -515,8 +536,10 @@ impl Stepper {
     /// [`OTHER_TRUST_RADII`] instead of [`guard::TRUST_RADII`]. In a wrapped or folded beam
     /// Newton's path is erratic: which trust radius reaches a root varies from step to step
     /// (docs/CONTACT.md, "Known failures"). The root is the same system's, checked as every
-    /// root is (guard, far roots); only the path to it differs. `None` if every path fails,
-    /// with the state and the stepper as the first failure left them.
+    /// root is (guard, far roots); only the path to it differs. Each path starts from the
+    /// state and stepper after the default path's first, full-size attempt, so without the last
+    /// step's factorization (cold, from the predicted guess). `None` if every path fails; the
+    /// caller then puts back where the default path gave up.
     fn other_paths(
         &mut self,
         state: &mut State,
@@ -526,11 +549,9 @@ impl Stepper {
         before: &StepperCheckpoint,
     ) -> Option<SolverStats> {
         for &radii in OTHER_TRUST_RADII {
-            // What the failed attempts did is undone (their splits still count).
-            let bridged = self.bridged;
+            // What the failed attempts did is undone (their counts are kept).
+            self.restore_keeping_counts(before);
             state.clone_from(start);
-            self.restore(before).ok()?;
-            self.bridged = bridged;
             self.kicks.copy_from_slice(kicks);
             self.guard_scratch.borrow_mut().trust_radii = Some(radii);
             let result = match self.solve_step(state, dt) {
@@ -1308,6 +1329,20 @@ impl std::fmt::Display for StepFailure {
 }
 
 impl SimError {
+    /// A step's error once the last resort failed too.
+    fn with_last_resort(self) -> SimError {
+        match self {
+            SimError::StepFailed { time, dt, source, detail } => {
+                let last = format!(
+                    "the last resort, the step and its splits with Newton's trust radius at {OTHER_TRUST_RADII:?} contact radii, failed too"
+                );
+                let detail = if detail.is_empty() { last } else { format!("{detail}; {last}") };
+                SimError::StepFailed { time, dt, source, detail }
+            }
+            other => other,
+        }
+    }
+
     /// The error of a step that failed at every split, with why its full size failed first (the
     /// smallest splits often fail for reasons of their own, such as round-off at Δt·2⁻²⁰).
     fn with_first_failure(self, dt: f64, first: &StepFailure) -> SimError {

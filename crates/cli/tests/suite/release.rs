@@ -153,7 +153,12 @@ fn the_release_scenario_ends_on_the_arch_at_any_dt() {
 
 /// A noisy run cannot be error-controlled (its kicks are drawn per fixed step): with a step long
 /// enough to damp the buckling away it is refused with status 2 and a message naming the largest
-/// safe step, instead of reporting the straight beam as finished.
+/// safe step, instead of reporting the straight beam as finished. The run starts straight with
+/// a weak noise (D_r = 10⁻⁶/s), so that its kicks cannot throw it onto the arch in the first
+/// step: with the paper's noise (kicks of 0.55 rad per 0.2 s step) the implicit step lands on
+/// the arch's root for most draws (every one of seeds 1–8 and 2024 with `rand_distr`'s normals),
+/// and the run, stable there, is not refused: the check guards against a damped instability,
+/// not against the step's inaccuracy.
 #[test]
 fn a_noisy_run_with_a_step_too_long_is_refused() {
     let source = std::fs::read_to_string(crate::common::scenarios_dir().join("bucklebot-noisy.toml"))
@@ -170,6 +175,10 @@ fn a_noisy_run_with_a_step_too_long_is_refused() {
                 "runs = 1".to_string()
             } else if t.starts_with("sample_interval ") {
                 "sample_interval = 0.2".to_string()
+            } else if t.starts_with("tilt ") {
+                "tilt = 0.0".to_string()
+            } else if t.starts_with("rot_diffusion_per_s ") {
+                "rot_diffusion_per_s = 1e-6".to_string()
             } else {
                 l.to_string()
             }
