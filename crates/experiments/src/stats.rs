@@ -94,14 +94,18 @@ mod tests {
 
     #[test]
     fn exponent_interval_covers_the_true_exponent_at_about_its_level() {
-        // 200 synthetic experiments of y = 2 x^0.5 with lognormal scatter (σ = 0.4 in ln y), six
+        // 2000 synthetic experiments of y = 2 x^0.5 with lognormal scatter (σ = 0.4 in ln y), six
         // points over a decade and a half, six samples each (fig3ab's design): the 90 % interval
         // must hold b = 0.5 in about 90 % of them (the percentile bootstrap runs a little short
-        // with six samples; below 80 % it would be wrong), and collapse without scatter.
+        // with six samples: 82.6 % here, printed with --nocapture; below 80 % it would be wrong),
+        // and collapse without scatter. With 2000 experiments the standard error of the coverage
+        // is 0.008, so 0.80 sits three of them below it and the bound tests the interval, not
+        // the draw (with 200 experiments it was one standard error, and rand_distr's streams
+        // gave 0.78).
         let xs = [20.0f64, 40.0, 80.0, 160.0, 320.0, 640.0];
         let mut noise = NoiseStream::new(99, 0, 0);
         let mut covered = 0;
-        let trials = 200;
+        let trials: u32 = 2000;
         for t in 0..trials {
             let cells: Vec<(f64, Vec<f64>)> = xs
                 .iter()
@@ -109,13 +113,15 @@ mod tests {
                     (x, (0..6).map(|_| 2.0 * x.sqrt() * (0.4 * noise.standard_normal()).exp()).collect())
                 })
                 .collect();
-            let (lo, hi) = power_law_exponent_interval(&cells, 0.9, 400, t).unwrap_or((f64::NAN, f64::NAN));
+            let (lo, hi) =
+                power_law_exponent_interval(&cells, 0.9, 400, u64::from(t)).unwrap_or((f64::NAN, f64::NAN));
             assert!(lo <= hi, "trial {t}: [{lo}, {hi}]");
             if lo <= 0.5 && 0.5 <= hi {
                 covered += 1;
             }
         }
-        let coverage = f64::from(covered) / f64::from(trials as u32);
+        let coverage = f64::from(covered) / f64::from(trials);
+        println!("coverage of the 90 % interval: {coverage} over {trials} experiments");
         assert!((0.8..=0.97).contains(&coverage), "coverage {coverage}");
         let exact: Vec<(f64, Vec<f64>)> = xs.iter().map(|&x| (x, vec![x.powf(0.3); 4])).collect();
         let (lo, hi) = power_law_exponent_interval(&exact, 0.95, 50, 0).unwrap_or((f64::NAN, f64::NAN));
