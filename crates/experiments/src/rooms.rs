@@ -406,45 +406,6 @@ pub fn simulate(setup: &Setup, kind: Kind, run: usize, plan: &RoomPlan) -> Resul
 mod tests {
     use super::*;
 
-    /// The step of fig4cd's bucklebot run 1 at t = 26.74 s (state and stepper dumped just before
-    /// it, `tests/data/room_wrapped_step.json`): the beam wrapped round its own microbot 0. With
-    /// Newton's default trust radius it fails at full size and at every split; the stepper's
-    /// last resort (another trust radius) takes it, and the next steps follow (docs/CONTACT.md,
-    /// "Known failures"). If a change makes the default path take it, this test says so: the
-    /// fixture then no longer exercises the resort.
-    #[test]
-    fn the_wrapped_room_step_is_taken_by_the_last_resort() {
-        let world = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../worlds/room_50_discs.toml");
-        let mut setup =
-            load_setup(&world, fig4cd::TARGET_FORCE, 0.5, fig4cd::DISC_MASS, fig4cd::CLUSTER_GAP_MM).unwrap();
-        let w = setup.env.world().clone();
-        setup.env = Environment::for_lambda(w, setup.beam.groups.lambda).unwrap();
-        let plan = fig4cd::plan(30.0);
-        let mut stepper =
-            Stepper::new(System::bucklebot(setup.body), setup.stepper_config(), Some((plan.seed, 1)))
-                .unwrap()
-                .with_environment(setup.env.clone());
-        let dump = std::fs::read_to_string(
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/room_wrapped_step.json"),
-        )
-        .unwrap();
-        let (mut state, checkpoint): (State, bucklebot_sim::StepperCheckpoint) =
-            serde_json::from_str(&dump).unwrap();
-        stepper.restore(&checkpoint).unwrap();
-        let dt = plan.dt_s / setup.beam.groups.t_overdamped_s;
-        let before = stepper.bridged_steps();
-        stepper.step(&mut state, dt).unwrap();
-        assert_eq!(
-            stepper.other_path_steps(),
-            1,
-            "the default path took the step: the fixture no longer tests the resort"
-        );
-        assert!(stepper.bridged_steps() > before + 20, "the step was not split to the bottom first");
-        for k in 0..10 {
-            stepper.step(&mut state, dt).unwrap_or_else(|e| panic!("step {k} after it: {e}"));
-        }
-    }
-
     #[test]
     fn late_mean_takes_the_last_fraction_with_its_boundary_sample() {
         let t: Vec<f64> = (0..=8).map(f64::from).collect();

@@ -160,6 +160,12 @@ pub struct Stepper {
     bridged: usize,
     /// Steps that only the last resort solved ([`Stepper::other_path_steps`]).
     other_paths: usize,
+    /// Tests only: the default trust radius's solves fail (to reach the last resort), or every
+    /// solve fails.
+    #[cfg(test)]
+    fail_default_path: bool,
+    #[cfg(test)]
+    fail_every_path: bool,
     env: Option<Environment>,
     cum: Vec<f64>,
     layout: Layout,
@@ -216,6 +222,10 @@ impl Stepper {
             drift_time: f64::NAN,
             bridged: 0,
             other_paths: 0,
+            #[cfg(test)]
+            fail_default_path: false,
+            #[cfg(test)]
+            fail_every_path: false,
             cum: contact::cumulative_matrix(&cheb),
             layout: Layout::new(config.degree + 1, system_beams, k),
             cheb,
@@ -832,6 +842,12 @@ impl Stepper {
     }
 
     fn solve_step(&mut self, state: &mut State, dt: f64) -> Result<SolverStats, StepFailure> {
+        #[cfg(test)]
+        if self.fail_every_path
+            || (self.fail_default_path && self.guard_scratch.borrow().trust_radii.is_none())
+        {
+            return Err(StepFailure::Contact("the test's refusal of the default path".into()));
+        }
         if let (Some(env), Some(chain)) = (&self.env, &self.chain) {
             self.old_snap = Snapshot::of_state(&self.system, env, chain, state);
             // The bots see each disc where its last velocity takes it: a disc held at its old
@@ -1331,13 +1347,16 @@ impl std::fmt::Display for StepFailure {
 impl SimError {
     /// A step's error once the last resort failed too.
     fn with_last_resort(self) -> SimError {
+        let last = format!(
+            "the last resort, the step and its splits with Newton's trust radius at {OTHER_TRUST_RADII:?} contact radii, failed too"
+        );
         match self {
             SimError::StepFailed { time, dt, source, detail } => {
-                let last = format!(
-                    "the last resort, the step and its splits with Newton's trust radius at {OTHER_TRUST_RADII:?} contact radii, failed too"
-                );
                 let detail = if detail.is_empty() { last } else { format!("{detail}; {last}") };
                 SimError::StepFailed { time, dt, source, detail }
+            }
+            SimError::ContactFailed { time, dt, reason } => {
+                SimError::ContactFailed { time, dt, reason: format!("{reason}; {last}") }
             }
             other => other,
         }
@@ -2344,6 +2363,70 @@ mod contact_jacobian_tests {
             DiscBody { disc: Disc::new(Vector2::new(-0.05, -0.07), 0.03), drag: 0.5, mass: 0.0 },
         ];
         (system, poses, frictional(world))
+    }
+
+    /// The last resort's mechanics, with the default path made to fail (a test hook): a pressed
+    /// noisy bucklebot's step is taken by the first other trust radius and lands where a plain
+    /// step at that radius lands; the count and the restored trust radius are right; and when
+    /// every path fails, the state is where the default path left it and the error says the
+    /// resort failed too.
+    #[test]
+    fn the_last_resort_takes_a_step_the_default_path_cannot() {
+        use bucklebot_contact::generate::dead_end;
+        let body = BodyParams::new(40.0, 0.3);
+        let mut world = World::new(LengthUnit::BeamLength).with_walls(dead_end(0.45, 2.0).expect("walls"));
+        world.params.friction.microbot_wall = 0.3;
+        let env = Environment::for_lambda(frictional(world), body.lambda).expect("env");
+        let config = StepperConfig::for_contact(body.force);
+        let placed = crate::launch::settled_bucklebot(body, config, 30.0, Vector2::new(-1.0, 0.0), 0.0)
+            .expect("settled");
+        let build = || {
+            Stepper::new(System::bucklebot(body), config, Some((3, 0)))
+                .expect("stepper")
+                .with_environment(env.clone())
+        };
+        let (mut plain, mut resort) = (build(), build());
+        let mut state = plain.adopt(placed);
+        let dt = 0.01 / body.force;
+        for _ in 0..500 {
+            plain.step(&mut state, dt).expect("step");
+        }
+        // The reference: the same step at the resort's first trust radius, solved directly.
+        let mut reference = state.clone();
+        resort.restore(&plain.checkpoint()).expect("restore");
+        resort.guard_scratch.borrow_mut().trust_radii = Some(OTHER_TRUST_RADII[0]);
+        resort.step(&mut reference, dt).expect("step at the other radius");
+        resort.guard_scratch.borrow_mut().trust_radii = None;
+        // The resort, reached because every default-path solve fails.
+        resort.restore(&plain.checkpoint()).expect("restore");
+        resort.fail_default_path = true;
+        let mut taken = state.clone();
+        resort.step(&mut taken, dt).expect("the resort takes the step");
+        assert_eq!(resort.other_path_steps(), 1);
+        assert!(resort.guard_scratch.borrow().trust_radii.is_none(), "the trust radius was not put back");
+        assert_eq!(
+            resort.bridged_steps(),
+            plain.bridged_steps() + 20,
+            "the default path was not split to the bottom first"
+        );
+        // The same root (from another start: the resort's solve is cold, the reference's warm).
+        let mut worst = 0.0_f64;
+        for (p, q) in taken.poses.iter().zip(&reference.poses) {
+            worst = worst.max((p.position - q.position).norm()).max((p.angle - q.angle).abs());
+        }
+        for (p, q) in taken.beams.iter().zip(&reference.beams) {
+            worst = p.theta.iter().zip(&q.theta).fold(worst, |w, (x, y)| w.max((x - y).abs()));
+        }
+        assert!(worst < 1e-7, "the resort's step is {worst:e} from the plain step at its trust radius");
+        // Every path failing: the error names the resort, the state is the default path's.
+        resort.restore(&plain.checkpoint()).expect("restore");
+        resort.fail_every_path = true;
+        let mut failed = state.clone();
+        let before = failed.clone();
+        let error = resort.step(&mut failed, dt).expect_err("no path can pass");
+        println!("{error}");
+        assert!(error.to_string().contains("the last resort"), "{error}");
+        assert_eq!(failed, before, "the state is not where the default path gave up (it took no step)");
     }
 
     /// The step's Jacobian with every kind of contact active — microbots on a wall, on a wall end,
