@@ -1347,35 +1347,27 @@ impl std::fmt::Display for StepFailure {
 impl SimError {
     /// A step's error once the last resort failed too.
     fn with_last_resort(self) -> SimError {
-        let last = format!(
+        self.with_note(format!(
             "the last resort, the step and its splits with Newton's trust radius at {OTHER_TRUST_RADII:?} contact radii, failed too"
-        );
-        match self {
-            SimError::StepFailed { time, dt, source, detail } => {
-                let detail = if detail.is_empty() { last } else { format!("{detail}; {last}") };
-                SimError::StepFailed { time, dt, source, detail }
-            }
-            SimError::ContactFailed { time, dt, reason } => {
-                SimError::ContactFailed { time, dt, reason: format!("{reason}; {last}") }
-            }
-            other => other,
-        }
+        ))
     }
 
     /// The error of a step that failed at every split, with why its full size failed first (the
     /// smallest splits often fail for reasons of their own, such as round-off at Δt·2⁻²⁰).
     fn with_first_failure(self, dt: f64, first: &StepFailure) -> SimError {
+        self.with_note(format!("the full step (dt = {dt:e}) failed first: {first}"))
+    }
+
+    /// A step's error with `note` appended to what it says (its detail, or its reason).
+    fn with_note(self, note: String) -> SimError {
         match self {
-            SimError::StepFailed { time, dt: smallest, source, detail } => {
-                let first = format!("the full step (dt = {dt:e}) failed first: {first}");
-                let detail = if detail.is_empty() { first } else { format!("{detail}; {first}") };
-                SimError::StepFailed { time, dt: smallest, source, detail }
+            SimError::StepFailed { time, dt, source, detail } => {
+                let detail = if detail.is_empty() { note } else { format!("{detail}; {note}") };
+                SimError::StepFailed { time, dt, source, detail }
             }
-            SimError::ContactFailed { time, dt: smallest, reason } => SimError::ContactFailed {
-                time,
-                dt: smallest,
-                reason: format!("{reason}; the full step (dt = {dt:e}) failed first: {first}"),
-            },
+            SimError::ContactFailed { time, dt, reason } => {
+                SimError::ContactFailed { time, dt, reason: format!("{reason}; {note}") }
+            }
             other => other,
         }
     }
@@ -2426,6 +2418,8 @@ mod contact_jacobian_tests {
         let error = resort.step(&mut failed, dt).expect_err("no path can pass");
         println!("{error}");
         assert!(error.to_string().contains("the last resort"), "{error}");
+        // Weak: with every solve refused no split advances, so this only checks that nothing
+        // moved; a default path that gives up part way through its splits is not tested.
         assert_eq!(failed, before, "the state is not where the default path gave up (it took no step)");
     }
 

@@ -407,8 +407,8 @@ pub(crate) fn filter_limit(scene: &Scene, from: &Snapshot, to: &Snapshot, prims:
 }
 
 /// Newton's trust region in space: the fraction of the update from `from` to `to` that moves no
-/// chain point and no point of a microbot's core by more than `radii` contact radii ([`TRUST_RADII`] by default).
-/// Contacts are resolved on the scale of r, and the beam's position is a nonlinear (trigonometric)
+/// chain point and no point of a microbot's core by more than `radii` contact radii
+/// ([`TRUST_RADII`] by default). Contacts are resolved on the scale of r, and the beam's position is a nonlinear (trigonometric)
 /// function of its angles, so a longer update lands where neither the laws' nor the geometry's
 /// linearization holds.
 pub(crate) fn trust_limit(scene: &Scene, from: &Snapshot, to: &Snapshot, radii: f64) -> f64 {
