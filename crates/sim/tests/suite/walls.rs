@@ -57,10 +57,13 @@ fn a_noise_free_head_on_bucklebot_stays_pinned() {
 /// Sent at α = π/3, a noisy bucklebot follows the wall (most launches) and leaves it about
 /// perpendicular; the single microbot, with the same noise and friction, typically slides along
 /// the wall only until its heading turns away: it follows in at most half of the launches, and
-/// its median following time is under 40 % of the bucklebot's. (The median, not the mean: with
-/// the wall friction μ = 0.5 friction at its nose turns a single microbot nose-on to the wall,
-/// and one launch in a few stays there for several ℓ/V_f until the noise turns it away, as
-/// active particles gather at walls.)
+/// its following times are shorter than the bucklebot's, by a one-sided rank-sum (Mann–Whitney)
+/// test at p < 10⁻³ (z ≥ 3.09). (A rank test, not a ratio of medians: with the wall friction
+/// μ = 0.5 friction at its nose turns a single microbot nose-on to the wall, and one launch in a
+/// few stays there for several ℓ/V_f until the noise turns it away, as active particles gather
+/// at walls. That makes the single microbot's following times bimodal, and their median moved
+/// from 0.73–1.61 ℓ/V_f per seed on one normal-deviate draw to 1.72 pooled on another; a
+/// threshold on the median ratio, 0.4 until 2026-12-24, was a threshold on the draw.)
 #[test]
 fn a_bucklebot_follows_a_wall_and_leaves_it_a_single_microbot_does_not_follow() {
     use rayon::prelude::*;
@@ -69,7 +72,7 @@ fn a_bucklebot_follows_a_wall_and_leaves_it_a_single_microbot_does_not_follow() 
     // shorter than at the converged 0.002 (docs/CONTACT.md), the behaviour is the same.
     let config = EncounterConfig { max_contact: 20.0, dt: 0.004, ..EncounterConfig::default() };
     let alpha = PI / 3.0;
-    let runs = 6u64;
+    let runs = 12u64;
     // Three independent seeds, the thresholds on all their launches together: the test does
     // not rest on one chosen stream.
     let seeds = [SEED, 1, 2];
@@ -108,9 +111,16 @@ fn a_bucklebot_follows_a_wall_and_leaves_it_a_single_microbot_does_not_follow() 
     let n = bucklebot.len();
     assert!(5 * follows(&bucklebot) >= 4 * n, "bucklebot followed in {} of {n}", follows(&bucklebot));
     assert!(2 * follows(&single) <= n, "single microbot followed in {} of {n}", follows(&single));
+    let z = rank_sum_z(&following(&single), &following(&bucklebot));
+    println!(
+        "median following: single {:.2} vs bucklebot {:.2} ℓ/V_f; rank-sum z = {z:.2}",
+        median_following(&single),
+        median_following(&bucklebot)
+    );
     assert!(
-        median_following(&single) < 0.4 * median_following(&bucklebot),
-        "median following: single {} vs bucklebot {}",
+        z >= 3.09,
+        "the single microbot's following times are not shorter than the bucklebot's at p < 1e-3: z = {z:.2} \
+         (medians {} vs {})",
         median_following(&single),
         median_following(&bucklebot)
     );
@@ -130,6 +140,55 @@ fn a_bucklebot_follows_a_wall_and_leaves_it_a_single_microbot_does_not_follow() 
     assert!((median - FRAC_PI_2).abs() < PI / 6.0, "median β = {median}");
     let near = betas.iter().filter(|b| (*b - FRAC_PI_2).abs() < PI / 4.0).count();
     assert!(3 * near >= 2 * betas.len(), "β = {betas:?}");
+}
+
+/// The following times of `launches`.
+fn following(launches: &[WallEncounter]) -> Vec<f64> {
+    launches.iter().map(|e| e.following_time).collect()
+}
+
+/// The one-sided Mann–Whitney statistic that `a`'s values are smaller than `b`'s, as a normal
+/// deviate (large when they are): z = (U − n_a n_b/2)/σ_U, with U the number of pairs with
+/// a < b (ties count ½) and σ_U the tie-corrected standard deviation under the null.
+fn rank_sum_z(a: &[f64], b: &[f64]) -> f64 {
+    use std::cmp::Ordering::{Equal, Greater, Less};
+    let (na, nb) = (a.len() as f64, b.len() as f64);
+    let u: f64 = a
+        .iter()
+        .flat_map(|x| {
+            b.iter().map(move |y| match x.total_cmp(y) {
+                Less => 1.0,
+                Equal => 0.5,
+                Greater => 0.0,
+            })
+        })
+        .sum();
+    // Ties: Σ(t³ − t) over the groups of equal values of both samples together.
+    let mut all: Vec<f64> = a.iter().chain(b).copied().collect();
+    all.sort_by(f64::total_cmp);
+    let ties: f64 = all
+        .chunk_by(|x, y| x.total_cmp(y).is_eq())
+        .map(|g| {
+            let t = g.len() as f64;
+            t * t * t - t
+        })
+        .sum();
+    let n = na + nb;
+    let var = na * nb / 12.0 * ((n + 1.0) - ties / (n * (n - 1.0)));
+    (u - 0.5 * na * nb) / var.sqrt()
+}
+
+#[test]
+fn the_rank_sum_statistic_matches_hand_counts() {
+    // Fully separated samples: U = n_a n_b = 9, σ_U² = 3·3·7/12 = 5.25.
+    let z = rank_sum_z(&[1.0, 2.0, 3.0], &[4.0, 5.0, 6.0]);
+    assert!((z - 4.5 / 5.25f64.sqrt()).abs() < 1e-12, "{z}");
+    // Mirror image: the opposite sign.
+    assert!((rank_sum_z(&[4.0, 5.0, 6.0], &[1.0, 2.0, 3.0]) + z).abs() < 1e-12);
+    // Ties (the zero following times of launches that never follow): {0, 0} against {0, 1}.
+    // U = 0.5 + 0.5 + 1 + 1 = 3 = n_a n_b/2 + 1; ties Σ(t³ − t) = 24 (three zeros), so
+    // σ_U² = 4/12 (5 − 24/12) = 1.
+    assert!((rank_sum_z(&[0.0, 0.0], &[0.0, 1.0]) - 1.0).abs() < 1e-12);
 }
 
 /// The same seed gives the same launch; another seed another one.
