@@ -55,8 +55,7 @@ pub const MIN_SLIP_FRACTION: f64 = 0.01;
 /// median step is unaffected (4–5 iterations).
 pub const CONTACT_MAX_ITER: usize = 100;
 
-/// The trust radii (contact radii) of the last resort of [`Stepper::step`], tried in turn
-/// (then the default radius with the strict far-root bound, [`Stepper::other_path_steps`]).
+/// The trust radii (contact radii) of the last resort of [`Stepper::step`], tried in turn.
 pub const OTHER_TRUST_RADII: &[f64] = &[1.0, 4.0];
 
 /// Tuning knobs of the stepper.
@@ -178,9 +177,6 @@ pub struct Stepper {
     old_disc_velocities: Vec<Vector2<f64>>,
     contact_scratch: RefCell<Scratch>,
     guard_scratch: RefCell<GuardScratch>,
-    /// Whether far roots are judged by the energy budget of the step alone (the last resort's
-    /// final path; see [`Stepper::far_root`]).
-    strict_far_root: bool,
     /// Whether the start state was checked for overlaps.
     start_checked: bool,
     /// Converged steps rejected as far roots ([`Stepper::far_roots`]).
@@ -240,7 +236,6 @@ impl Stepper {
             old_disc_velocities: Vec::new(),
             contact_scratch: RefCell::new(Scratch::default()),
             guard_scratch: RefCell::new(GuardScratch::default()),
-            strict_far_root: false,
             start_checked: false,
             far_roots: 0,
             lu_dt: None,
@@ -496,8 +491,7 @@ impl Stepper {
     /// In a world, a step that fails at every split gets a last resort: the state and the
     /// stepper go back to the step's start (as its first, full-size attempt left the stepper:
     /// without the last step's factorization), and the step and its splits are tried again with
-    /// other trust radii for Newton ([`OTHER_TRUST_RADII`]), then with the strict far-root bound
-    /// ([`Stepper::other_path_steps`]). If
+    /// other trust radii for Newton ([`OTHER_TRUST_RADII`], [`Stepper::other_path_steps`]). If
     /// those fail too, the state is put back where the default path gave up and the error says
     /// why the full step failed first, what the splits last met and that the resort failed.
     pub fn step(&mut self, state: &mut State, dt: f64) -> Result<SolverStats, SimError> {
@@ -549,13 +543,10 @@ impl Stepper {
 
     /// The last resort of a contact step that failed at full size and at every split: the
     /// same step and splits again from its start, with Newton's trust radius at each of
-    /// [`OTHER_TRUST_RADII`] instead of [`guard::TRUST_RADII`], then once more at the default
-    /// radius with the strict far-root bound (see [`Stepper::far_root`]). In a wrapped or folded
-    /// beam Newton's path is erratic: which trust radius reaches a root varies from step to step
-    /// (docs/CONTACT.md, "Known failures"); and the default far-root bound can let a split step
-    /// ratchet the beam's energy up to a crumpled state from which no split finds a root. The
-    /// root is the same system's, checked as every root is (guard, far roots); only the path to
-    /// it differs. Each path starts from the
+    /// [`OTHER_TRUST_RADII`] instead of [`guard::TRUST_RADII`]. In a wrapped or folded beam
+    /// Newton's path is erratic: which trust radius reaches a root varies from step to step
+    /// (docs/CONTACT.md, "Known failures"). The root is the same system's, checked as every
+    /// root is (guard, far roots); only the path to it differs. Each path starts from the
     /// state and stepper after the default path's first, full-size attempt, so without the last
     /// step's factorization (cold, from the predicted guess). `None` if every path fails; the
     /// caller then puts back where the default path gave up.
@@ -567,20 +558,17 @@ impl Stepper {
         start: &State,
         before: &StepperCheckpoint,
     ) -> Option<SolverStats> {
-        let paths = OTHER_TRUST_RADII.iter().map(|&r| (Some(r), false)).chain([(None, true)]);
-        for (radii, strict) in paths {
+        for &radii in OTHER_TRUST_RADII {
             // What the failed attempts did is undone (their counts are kept).
             self.restore_keeping_counts(before);
             state.clone_from(start);
             self.kicks.copy_from_slice(kicks);
-            self.guard_scratch.borrow_mut().trust_radii = radii;
-            self.strict_far_root = strict;
+            self.guard_scratch.borrow_mut().trust_radii = Some(radii);
             let result = match self.solve_step(state, dt) {
                 Ok(stats) => Ok(stats),
                 Err(_) => self.bridge(state, dt, kicks, 0),
             };
             self.guard_scratch.borrow_mut().trust_radii = None;
-            self.strict_far_root = false;
             if let Ok(stats) = result {
                 self.other_paths += 1;
                 return Some(stats);
@@ -609,7 +597,7 @@ impl Stepper {
     }
 
     /// Steps that failed at full size and at every split and that the last resort solved: the
-    /// step again with another trust radius or the strict far-root bound (see [`Stepper::step`]).
+    /// step again with another trust radius (see [`Stepper::step`]).
     pub fn other_path_steps(&self) -> usize {
         self.other_paths
     }
@@ -988,29 +976,12 @@ impl Stepper {
     }
 
     /// Whether the converged unknowns are a far root of the step from `state`: a beam whose
-    /// bending energy E = ½∫θ'² ds grew by more than the step can have put into it. A crumpled
-    /// beam found in one step (seen at 𝓕 ≈ 560 in a corridor: E from 7.9 to 397 in one step of
-    /// 9·10⁻⁶ T_o) is a spurious root of the nonlinear system.
-    ///
-    /// The step is a backward Euler step of a dissipative system (drag, beam drag, friction), so
-    /// the beam's energy can only come from
-    ///
-    /// * the drive: a microbot's power 𝓕ᵢ e·v − |v|² is at most 𝓕ᵢ²/4 (B/ℓ per T_o), bounded
-    ///   here by Σᵢ 𝓕ᵢ² per T_o;
-    /// * the noise's (and bias's) kicks, which move the clamps kinematically: a kick (Δx, Δψ)
-    ///   of the microbot at a clamp does at most (|m| + |n| λ/2)|Δψ| + |n||Δx| on the beam, with
-    ///   m = θ' the clamp's moment and n the beam's force at the step's start;
-    /// * the contact laws' stored energy Σ E(δ) and the microbots' kinetic energy, where the
-    ///   step released them.
-    ///
-    /// The default bound is 2Δt Σᵢ 𝓕ᵢ² + E/2 + 1 (B/ℓ): twice the drive's work, half the stored
-    /// energy standing in for the kicks, and a floor for a nearly straight beam. The strict bound
-    /// (the last resort's final path, [`Stepper::other_paths`]) is the budget above: twice the
-    /// drive's and the kicks' work, plus what was released, plus the floor. The default one lets
-    /// the split steps of a folded bucklebot ratchet E up by half of itself per split (from 23 to
-    /// 104 B/ℓ in 10⁻⁸ T_o, docs/CONTACT.md "Known failures"); the strict one stops that, but as
-    /// the default it refuses roots that the folded runs need (8 of the 48 known-failure runs
-    /// failed with it, 2 with the default).
+    /// bending energy E = ½∫θ'² ds grew by more than the microbots can have put into it. The
+    /// drive's power is at most Σᵢ 𝓕ᵢ|vᵢ| ≤ Σᵢ 𝓕ᵢ² (a microbot is never faster than free), so
+    /// E may grow by at most 2Δt Σᵢ 𝓕ᵢ² + E/2 + 1 (B/ℓ units) — twice the drive's work, half the
+    /// stored energy for the noise's torques at the clamps, and a floor for a straight beam. A
+    /// crumpled beam found in one step (seen at 𝓕 ≈ 560 in a corridor: E from 7.9 to 397 in one
+    /// step of 9·10⁻⁶ T_o, where the bound is 10) is a spurious root of the nonlinear system.
     fn far_root(&self, state: &State, dt: f64) -> Option<String> {
         let np = self.cheb.degree + 1;
         let power: f64 = self.system.bodies.iter().map(|b| b.force * b.force).sum();
@@ -1022,92 +993,17 @@ impl Stepper {
                 })
                 .sum()
         };
-        let mut released: Option<f64> = None;
         for (b, beam) in state.beams.iter().enumerate() {
             let o = self.layout.beam(b);
             let (before, after) = (energy(&beam.theta), energy(&self.x[o..o + np]));
-            let budget = if self.strict_far_root {
-                2.0 * (dt * power + self.kick_work(b, &beam.theta, beam.n)) + 1.0
-            } else {
-                2.0 * dt * power + 0.5 * before + 1.0
-            };
-            if after - before <= budget {
-                continue;
-            }
-            if !self.strict_far_root {
+            let bound = 2.0 * dt * power + 0.5 * before + 1.0;
+            if after - before > bound {
                 return Some(format!(
-                    "far root: beam {b}'s bending energy jumped from {before:.3} to {after:.3} (bound {budget:.3})"
-                ));
-            }
-            let released = *released.get_or_insert_with(|| self.energy_released(state, dt));
-            if after - before > budget + released {
-                return Some(format!(
-                    "far root: beam {b}'s bending energy jumped from {before:.3} to {after:.3} (bound {:.3})",
-                    budget + released
+                    "far root: beam {b}'s bending energy jumped from {before:.3} to {after:.3} (bound {bound:.3})"
                 ));
             }
         }
         None
-    }
-
-    /// The most work this step's kicks (noise and bias) can do on beam `b` through its clamps,
-    /// with θ and n of the step's start: Σ over clamped ends of (|m| + |n| λ/2)|Δψ| + |n||Δx|.
-    fn kick_work(&self, b: usize, theta: &[f64], n: Vector2<f64>) -> f64 {
-        let link = &self.system.beams[b];
-        let last = self.cheb.degree;
-        [(link.start, 0), (link.end, last)]
-            .into_iter()
-            .map(|(anchor, node)| match anchor {
-                Anchor::Body(i) => {
-                    let moment = dot(self.cheb.d1_row(node), theta).abs();
-                    let (kick, arm) = (self.kicks[i], 0.5 * self.system.bodies[i].lambda);
-                    (moment + n.norm() * arm) * kick.dpsi.abs() + n.norm() * kick.dx.norm()
-                }
-                Anchor::Fixed { .. } => 0.0,
-            })
-            .sum()
-    }
-
-    /// The stored energy the step from `state` to the converged unknowns released, where it fell:
-    /// the contact laws' Σ E(δ) over the contacts at each end, and the microbots' kinetic energy
-    /// ½ζ⁻²(|v|² + (λ²/12)ω²) (0 when overdamped).
-    fn energy_released(&self, state: &State, dt: f64) -> f64 {
-        let mut kinetic = 0.0;
-        for (i, (body, pose)) in self.system.bodies.iter().zip(&state.poses).enumerate() {
-            if body.inertia > 0.0 {
-                let o = self.layout.body(i);
-                let rot = body.lambda * body.lambda / 12.0;
-                let v = (Vector2::new(self.x[o], self.x[o + 1]) - pose.position) / dt;
-                let w = (self.x[o + 2] - pose.angle) / dt;
-                let k = |v: Vector2<f64>, w: f64| 0.5 * body.inertia * (v.norm_squared() + rot * w * w);
-                kinetic += k(state.velocities[i], state.angular_velocities[i]) - k(v, w);
-            }
-        }
-        let contact = match (&self.env, &self.chain) {
-            (Some(env), Some(chain)) => {
-                let laws = env.laws();
-                let mut new_snap = Snapshot::default();
-                new_snap.fill(&self.system, env, chain, &self.layout, &self.x);
-                let scene = Scene {
-                    env,
-                    system: &self.system,
-                    chain,
-                    laws: &laws,
-                    old: &self.old_snap,
-                    discs: &self.old_discs,
-                    disc_velocities: &self.old_disc_velocities,
-                    dt,
-                };
-                let mut prims = Vec::new();
-                let mut stored = |snap: &Snapshot| -> f64 {
-                    scene.collect(snap, &mut prims);
-                    prims.iter().map(|prim| scene.law(prim).0.energy(scene.kinematics(prim, snap).0)).sum()
-                };
-                stored(&self.old_snap) - stored(&new_snap)
-            }
-            _ => 0.0,
-        };
-        kinetic.max(0.0) + contact.max(0.0)
     }
 
     /// The step's context for `state` and `dt` (outside Newton, which also needs `&mut self.lu`).
@@ -1452,7 +1348,7 @@ impl SimError {
     /// A step's error once the last resort failed too.
     fn with_last_resort(self) -> SimError {
         self.with_note(format!(
-            "the last resort, the step and its splits with Newton's trust radius at {OTHER_TRUST_RADII:?} contact radii and with the strict far-root bound, failed too"
+            "the last resort, the step and its splits with Newton's trust radius at {OTHER_TRUST_RADII:?} contact radii, failed too"
         ))
     }
 
@@ -2525,85 +2421,6 @@ mod contact_jacobian_tests {
         // Weak: with every solve refused no split advances, so this only checks that nothing
         // moved; a default path that gives up part way through its splits is not tested.
         assert_eq!(failed, before, "the state is not where the default path gave up (it took no step)");
-    }
-
-    /// The far-root test's two budgets on a bucklebot far from every wall (nothing stored in
-    /// contact, overdamped: nothing released): a beam whose energy grows by a little more than
-    /// the strict budget 2(Δt Σ𝓕ᵢ² + W_kicks) + 1 is a far root for the strict bound and not
-    /// for the default one (2Δt Σ𝓕ᵢ² + E/2 + 1), one a little under it is for neither, and one
-    /// past the default budget is for both; W_kicks is (|m| + |n|λ/2)|Δψ| + |n||Δx| per clamp,
-    /// counted here by hand.
-    #[test]
-    fn the_far_root_budgets_are_the_drive_and_the_kicks() {
-        use bucklebot_contact::generate::dead_end;
-        let body = BodyParams::new(40.0, 0.3);
-        let world = World::new(LengthUnit::BeamLength).with_walls(dead_end(0.45, 2.0).expect("walls"));
-        let env = Environment::for_lambda(frictional(world), body.lambda).expect("env");
-        let config = StepperConfig::for_contact(body.force);
-        let placed = crate::launch::settled_bucklebot(body, config, 30.0, Vector2::new(-5.0, 0.0), 0.0)
-            .expect("settled");
-        let mut stepper =
-            Stepper::new(System::bucklebot(body), config, None).expect("stepper").with_environment(env);
-        let state = stepper.adopt(placed);
-        let dt = 0.01 / body.force;
-        let (env, chain) = (stepper.env.as_ref().expect("env"), stepper.chain.as_ref().expect("chain"));
-        stepper.old_snap = Snapshot::of_state(&stepper.system, env, chain, &state);
-        stepper.kicks = vec![
-            Kick { dx: Vector2::new(1e-3, -2e-3), dpsi: 3e-3 },
-            Kick { dx: Vector2::new(-4e-3, 1e-3), dpsi: -2e-3 },
-        ];
-        let cheb = stepper.cheb.clone();
-        let np = cheb.degree + 1;
-        let beam = &state.beams[0];
-        let energy = |theta: &[f64]| -> f64 {
-            (0..np).map(|i| 0.5 * cheb.weights[i] * dot(cheb.d1_row(i), theta).powi(2)).sum()
-        };
-        let e0 = energy(&beam.theta);
-        let moments = [dot(cheb.d1_row(0), &beam.theta).abs(), dot(cheb.d1_row(np - 1), &beam.theta).abs()];
-        let n = beam.n.norm();
-        let work: f64 = (0..2)
-            .map(|i| {
-                let k = stepper.kicks[i];
-                (moments[i] + n * 0.15) * k.dpsi.abs() + n * k.dx.norm()
-            })
-            .sum();
-        let strict = 2.0 * (dt * 2.0 * 1600.0 + work) + 1.0;
-        let default = 2.0 * dt * 2.0 * 1600.0 + 0.5 * e0 + 1.0;
-        assert!(strict < default, "the case does not separate the bounds: {strict} vs {default}");
-        // θ + c·sin(πs) raises E by a c-dependent amount; find c for a target rise by bisection.
-        let bump = |c: f64| -> Vec<f64> {
-            beam.theta.iter().zip(&cheb.nodes).map(|(t, s)| t + c * (PI * s).sin()).collect()
-        };
-        let with_rise = |rise: f64| -> Vec<f64> {
-            let (mut lo, mut hi) = (0.0, 1.0);
-            while energy(&bump(hi)) - e0 < rise {
-                hi *= 2.0;
-            }
-            for _ in 0..100 {
-                let mid = 0.5 * (lo + hi);
-                if energy(&bump(mid)) - e0 < rise {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-            bump(hi)
-        };
-        stepper.load_guess(&state, dt, false);
-        let o = stepper.layout.beam(0);
-        let mut verdicts = Vec::new();
-        for rise in [0.99 * strict, 1.01 * strict, 1.01 * default] {
-            let theta = with_rise(rise);
-            stepper.x[o..o + np].copy_from_slice(&theta);
-            let mut verdict = [false; 2];
-            for (k, strict) in [false, true].into_iter().enumerate() {
-                stepper.strict_far_root = strict;
-                verdict[k] = stepper.far_root(&state, dt).is_some();
-            }
-            verdicts.push(verdict);
-        }
-        stepper.strict_far_root = false;
-        assert_eq!(verdicts, [[false, false], [false, true], [true, true]], "(default, strict) per rise");
     }
 
     /// The step's Jacobian with every kind of contact active — microbots on a wall, on a wall end,
