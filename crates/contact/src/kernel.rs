@@ -135,145 +135,18 @@ pub fn point_segment_load(
     law: &NormalLaw,
     friction: &Friction,
 ) -> Option<ContactLoad> {
-    let l = b - a;
-    let ll = l.norm_squared();
-    let (t, interior) = if ll > 0.0 {
-        let t = (p - a).dot(&l) / ll;
-        if t <= 0.0 {
-            (0.0, false)
-        } else if t >= 1.0 {
-            (1.0, false)
-        } else {
-            (t, true)
-        }
-    } else {
-        (0.0, false)
-    };
-    let delta = p - a - t * l;
-    let d = delta.norm();
-    let depth = r_p + r_s - d;
-    if depth <= 0.0 || depth.is_nan() {
-        return None;
-    }
-    let scale = p.amax().max(a.amax()).max(b.amax()).max(r_p + r_s);
-    let degenerate = d <= CORE_TOUCH * scale;
-    let n = if !degenerate {
-        delta / d
-    } else if ll > 0.0 {
-        perp(l) / ll.sqrt()
-    } else {
-        Vec2::x()
-    };
+    let geo = Proximity::of(p, r_p, a, b, r_s)?;
+    let maps = BodyMaps::of(side_p, side_s, p, a, b, geo.point, geo.t);
+    let (t, n, depth) = (geo.t, geo.n, geo.depth);
 
-    // Δ_z for z = (p, a, b) with t frozen: C = [I, −(1−t)I, −tI].
-    let mut cz = Matrix2x6::zeros();
-    cz.fixed_view_mut::<2, 2>(0, 0).copy_from(&Matrix2::identity());
-    cz.fixed_view_mut::<2, 2>(0, 2).copy_from(&(-(1.0 - t) * Matrix2::identity()));
-    cz.fixed_view_mut::<2, 2>(0, 4).copy_from(&(-t * Matrix2::identity()));
-    let gz: Vector6 = cz.transpose() * n;
-
-    let mut hz = Matrix6::zeros();
-    let mut dtdz = Vector6::zeros();
-    let mut dndz = Matrix2x6::zeros();
-    if !degenerate {
-        let pm = Matrix2::identity() - n * n.transpose();
-        hz = cz.transpose() * pm * cz / d;
-        if interior {
-            let mut gzt: Vector6 = -(cz.transpose() * (pm * l)) / d;
-            {
-                let mut v = gzt.fixed_rows_mut::<2>(2);
-                v += n;
-            }
-            {
-                let mut v = gzt.fixed_rows_mut::<2>(4);
-                v -= n;
-            }
-            let gtt = l.dot(&(pm * l)) / d;
-            if gtt > 0.0 {
-                hz -= gzt * gzt.transpose() / gtt;
-                dtdz = -gzt / gtt;
-            }
-        }
-        let dmat = cz - l * dtdz.transpose();
-        dndz = pm * dmat / d;
+    let gq: Vector7 = maps.jz.transpose() * geo.gz;
+    let mut hq: Matrix7 = maps.jz.transpose() * geo.hz * maps.jz;
+    for &(row, slot, arm) in &maps.rot[..maps.nrot] {
+        hq[(slot, slot)] -= geo.gz.fixed_rows::<2>(row).dot(&arm);
     }
-    let dmat = cz - l * dtdz.transpose();
-    let point = p - 0.5 * delta + 0.5 * (r_s - r_p) * n;
-    let mut dcdz = -0.5 * dmat + 0.5 * (r_s - r_p) * dndz;
-    {
-        let mut v = dcdz.fixed_view_mut::<2, 2>(0, 0);
-        v += Matrix2::identity();
-    }
-
-    // Chain rule to the body coordinates q (7 slots).
-    let mut jz = Matrix6x7::zeros();
-    // Second-order rotation terms: (row of z, slot, arm).
-    let mut rot: [(usize, usize, Vec2); 3] = [(0, 0, Vec2::zeros()); 3];
-    let mut nrot = 0;
-    let mut qdot = Vector7::zeros();
-    let mut g = Matrix2x7::zeros();
-    let mut e_p = Matrix2x7::zeros();
-    let mut e_s = Matrix2x7::zeros();
-    let eye = Matrix2::identity();
-    match side_p {
-        PointSide::Fixed => {}
-        PointSide::Point { velocity } => {
-            jz.fixed_view_mut::<2, 2>(0, 0).copy_from(&eye);
-            g.fixed_view_mut::<2, 2>(0, 0).copy_from(&eye);
-            qdot.fixed_rows_mut::<2>(0).copy_from(&velocity);
-        }
-        PointSide::Rigid { center, velocity, angular_velocity } => {
-            jz.fixed_view_mut::<2, 2>(0, 0).copy_from(&eye);
-            jz.fixed_view_mut::<2, 1>(0, 2).copy_from(&perp(p - center));
-            rot[nrot] = (0, 2, p - center);
-            nrot += 1;
-            g.fixed_view_mut::<2, 2>(0, 0).copy_from(&eye);
-            g.fixed_view_mut::<2, 1>(0, 2).copy_from(&perp(point - center));
-            e_p.fixed_view_mut::<2, 2>(0, 0).copy_from(&eye);
-            qdot.fixed_rows_mut::<2>(0).copy_from(&velocity);
-            qdot[2] = angular_velocity;
-        }
-    }
-    match side_s {
-        SegmentSide::Fixed => {}
-        SegmentSide::Point { velocity } => {
-            jz.fixed_view_mut::<2, 2>(2, 3).copy_from(&eye);
-            jz.fixed_view_mut::<2, 2>(4, 3).copy_from(&eye);
-            g.fixed_view_mut::<2, 2>(0, 3).copy_from(&(-eye));
-            qdot.fixed_rows_mut::<2>(3).copy_from(&velocity);
-        }
-        SegmentSide::Rigid { center, velocity, angular_velocity } => {
-            jz.fixed_view_mut::<2, 2>(2, 3).copy_from(&eye);
-            jz.fixed_view_mut::<2, 1>(2, 5).copy_from(&perp(a - center));
-            jz.fixed_view_mut::<2, 2>(4, 3).copy_from(&eye);
-            jz.fixed_view_mut::<2, 1>(4, 5).copy_from(&perp(b - center));
-            rot[nrot] = (2, 5, a - center);
-            rot[nrot + 1] = (4, 5, b - center);
-            nrot += 2;
-            g.fixed_view_mut::<2, 2>(0, 3).copy_from(&(-eye));
-            g.fixed_view_mut::<2, 1>(0, 5).copy_from(&(-perp(point - center)));
-            e_s.fixed_view_mut::<2, 2>(0, 3).copy_from(&eye);
-            qdot.fixed_rows_mut::<2>(3).copy_from(&velocity);
-            qdot[5] = angular_velocity;
-        }
-        SegmentSide::Nodes { velocity_a, velocity_b } => {
-            jz.fixed_view_mut::<2, 2>(2, 3).copy_from(&eye);
-            jz.fixed_view_mut::<2, 2>(4, 5).copy_from(&eye);
-            g.fixed_view_mut::<2, 2>(0, 3).copy_from(&(-(1.0 - t) * eye));
-            g.fixed_view_mut::<2, 2>(0, 5).copy_from(&(-t * eye));
-            qdot.fixed_rows_mut::<2>(3).copy_from(&velocity_a);
-            qdot.fixed_rows_mut::<2>(5).copy_from(&velocity_b);
-        }
-    }
-
-    let gq: Vector7 = jz.transpose() * gz;
-    let mut hq: Matrix7 = jz.transpose() * hz * jz;
-    for &(row, slot, arm) in &rot[..nrot] {
-        hq[(slot, slot)] -= gz.fixed_rows::<2>(row).dot(&arm);
-    }
-    let dndq: Matrix2x7 = dndz * jz;
-    let dcdq: Matrix2x7 = dcdz * jz;
-    let dtdq: Vector7 = jz.transpose() * dtdz;
+    let dndq: Matrix2x7 = geo.dndz * maps.jz;
+    let dcdq: Matrix2x7 = geo.dcdz * maps.jz;
+    let dtdq: Vector7 = maps.jz.transpose() * geo.dtdz;
 
     let f_n = law.force(depth);
     let df_n = law.derivative(depth);
@@ -282,46 +155,16 @@ pub fn point_segment_load(
     let mut d_velocity = Matrix7::zeros();
 
     let tau = perp(n);
-    let v_rel = g * qdot;
+    let v_rel = maps.g * maps.qdot;
     let slip = tau.dot(&v_rel);
     let mut f_t = 0.0;
     if friction.mu > 0.0 {
         f_t = friction.force(f_n, slip);
         let dft_du = friction.d_slip(f_n, slip);
         let dft_dfn = friction.d_normal(slip);
-        let w: Vector7 = g.transpose() * tau;
+        let w: Vector7 = maps.g.transpose() * tau;
         let dtau: Matrix2x7 = rp() * dndq;
-
-        let mut dv = Matrix2x7::zeros();
-        let mut dw: Matrix7 = g.transpose() * dtau;
-        // τᵀ·rp = nᵀ.
-        if let PointSide::Rigid { angular_velocity, .. } = side_p {
-            let m = dcdq - e_p;
-            dv += angular_velocity * rp() * m;
-            let extra = n.transpose() * m;
-            let mut r = dw.row_mut(2);
-            r += extra;
-        }
-        match side_s {
-            SegmentSide::Rigid { angular_velocity, .. } => {
-                let m = dcdq - e_s;
-                dv -= angular_velocity * rp() * m;
-                let extra = n.transpose() * m;
-                let mut r = dw.row_mut(5);
-                r -= extra;
-            }
-            SegmentSide::Nodes { velocity_a, velocity_b } => {
-                dv += (velocity_a - velocity_b) * dtdq.transpose();
-                let extra: Matrix2x7 = tau * dtdq.transpose();
-                {
-                    let mut v = dw.fixed_view_mut::<2, 7>(3, 0);
-                    v += extra;
-                }
-                let mut v = dw.fixed_view_mut::<2, 7>(5, 0);
-                v -= extra;
-            }
-            _ => {}
-        }
+        let (dv, dw) = slip_derivatives(side_p, side_s, &maps, n, tau, dtau, dcdq, dtdq);
         let dudq: Vector7 = dtau.transpose() * v_rel + dv.transpose() * tau;
         let dftdq: Vector7 = dft_dfn * (-df_n * gq) + dft_du * dudq;
         force += f_t * w;
@@ -330,7 +173,7 @@ pub fn point_segment_load(
     }
 
     Some(ContactLoad {
-        contact: Contact { normal: n, depth, point },
+        contact: Contact { normal: n, depth, point: geo.point },
         t,
         normal_force: f_n,
         friction_force: f_t,
@@ -339,4 +182,224 @@ pub fn point_segment_load(
         d_position,
         d_velocity,
     })
+}
+
+/// The closest points of a point and a segment that overlap, and their derivatives in the
+/// stacked coordinates z = (p, a, b) with the segment parameter t eliminated: the distance's
+/// gradient (gz = Cᵀn), its Hessian (hz), dt/dz, dn/dz and the contact point's dc/dz.
+struct Proximity {
+    t: f64,
+    n: Vec2,
+    depth: f64,
+    point: Vec2,
+    gz: Vector6,
+    hz: Matrix6,
+    dtdz: Vector6,
+    dndz: Matrix2x6,
+    dcdz: Matrix2x6,
+}
+
+impl Proximity {
+    /// `None` if the shapes do not overlap (or the depth is NaN).
+    #[inline]
+    fn of(p: Vec2, r_p: f64, a: Vec2, b: Vec2, r_s: f64) -> Option<Self> {
+        let l = b - a;
+        let ll = l.norm_squared();
+        let (t, interior) = if ll > 0.0 {
+            let t = (p - a).dot(&l) / ll;
+            if t <= 0.0 {
+                (0.0, false)
+            } else if t >= 1.0 {
+                (1.0, false)
+            } else {
+                (t, true)
+            }
+        } else {
+            (0.0, false)
+        };
+        let delta = p - a - t * l;
+        let d = delta.norm();
+        let depth = r_p + r_s - d;
+        if depth <= 0.0 || depth.is_nan() {
+            return None;
+        }
+        let scale = p.amax().max(a.amax()).max(b.amax()).max(r_p + r_s);
+        let degenerate = d <= CORE_TOUCH * scale;
+        let n = if !degenerate {
+            delta / d
+        } else if ll > 0.0 {
+            perp(l) / ll.sqrt()
+        } else {
+            Vec2::x()
+        };
+
+        // Δ_z for z = (p, a, b) with t frozen: C = [I, −(1−t)I, −tI].
+        let mut cz = Matrix2x6::zeros();
+        cz.fixed_view_mut::<2, 2>(0, 0).copy_from(&Matrix2::identity());
+        cz.fixed_view_mut::<2, 2>(0, 2).copy_from(&(-(1.0 - t) * Matrix2::identity()));
+        cz.fixed_view_mut::<2, 2>(0, 4).copy_from(&(-t * Matrix2::identity()));
+        let gz: Vector6 = cz.transpose() * n;
+
+        let mut hz = Matrix6::zeros();
+        let mut dtdz = Vector6::zeros();
+        let mut dndz = Matrix2x6::zeros();
+        if !degenerate {
+            let pm = Matrix2::identity() - n * n.transpose();
+            hz = cz.transpose() * pm * cz / d;
+            if interior {
+                let mut gzt: Vector6 = -(cz.transpose() * (pm * l)) / d;
+                {
+                    let mut v = gzt.fixed_rows_mut::<2>(2);
+                    v += n;
+                }
+                {
+                    let mut v = gzt.fixed_rows_mut::<2>(4);
+                    v -= n;
+                }
+                let gtt = l.dot(&(pm * l)) / d;
+                if gtt > 0.0 {
+                    hz -= gzt * gzt.transpose() / gtt;
+                    dtdz = -gzt / gtt;
+                }
+            }
+            let dmat = cz - l * dtdz.transpose();
+            dndz = pm * dmat / d;
+        }
+        let dmat = cz - l * dtdz.transpose();
+        let point = p - 0.5 * delta + 0.5 * (r_s - r_p) * n;
+        let mut dcdz = -0.5 * dmat + 0.5 * (r_s - r_p) * dndz;
+        {
+            let mut v = dcdz.fixed_view_mut::<2, 2>(0, 0);
+            v += Matrix2::identity();
+        }
+        Some(Self { t, n, depth, point, gz, hz, dtdz, dndz, dcdz })
+    }
+}
+
+/// The chain rule from z = (p, a, b) to the bodies' coordinates q (7 slots: the point side's
+/// x, y, angle, then the segment side's four), with the second-order rotation terms (row of z,
+/// slot, arm), the sides' velocities q̇, the relative velocity's map g (v_rel = g q̇) and the
+/// contact point's rigid maps e_p, e_s.
+struct BodyMaps {
+    jz: Matrix6x7,
+    rot: [(usize, usize, Vec2); 3],
+    nrot: usize,
+    qdot: Vector7,
+    g: Matrix2x7,
+    e_p: Matrix2x7,
+    e_s: Matrix2x7,
+}
+
+impl BodyMaps {
+    #[inline]
+    fn of(side_p: PointSide, side_s: SegmentSide, p: Vec2, a: Vec2, b: Vec2, point: Vec2, t: f64) -> Self {
+        let mut m = Self {
+            jz: Matrix6x7::zeros(),
+            rot: [(0, 0, Vec2::zeros()); 3],
+            nrot: 0,
+            qdot: Vector7::zeros(),
+            g: Matrix2x7::zeros(),
+            e_p: Matrix2x7::zeros(),
+            e_s: Matrix2x7::zeros(),
+        };
+        let eye = Matrix2::identity();
+        match side_p {
+            PointSide::Fixed => {}
+            PointSide::Point { velocity } => {
+                m.jz.fixed_view_mut::<2, 2>(0, 0).copy_from(&eye);
+                m.g.fixed_view_mut::<2, 2>(0, 0).copy_from(&eye);
+                m.qdot.fixed_rows_mut::<2>(0).copy_from(&velocity);
+            }
+            PointSide::Rigid { center, velocity, angular_velocity } => {
+                m.jz.fixed_view_mut::<2, 2>(0, 0).copy_from(&eye);
+                m.jz.fixed_view_mut::<2, 1>(0, 2).copy_from(&perp(p - center));
+                m.rot[m.nrot] = (0, 2, p - center);
+                m.nrot += 1;
+                m.g.fixed_view_mut::<2, 2>(0, 0).copy_from(&eye);
+                m.g.fixed_view_mut::<2, 1>(0, 2).copy_from(&perp(point - center));
+                m.e_p.fixed_view_mut::<2, 2>(0, 0).copy_from(&eye);
+                m.qdot.fixed_rows_mut::<2>(0).copy_from(&velocity);
+                m.qdot[2] = angular_velocity;
+            }
+        }
+        match side_s {
+            SegmentSide::Fixed => {}
+            SegmentSide::Point { velocity } => {
+                m.jz.fixed_view_mut::<2, 2>(2, 3).copy_from(&eye);
+                m.jz.fixed_view_mut::<2, 2>(4, 3).copy_from(&eye);
+                m.g.fixed_view_mut::<2, 2>(0, 3).copy_from(&(-eye));
+                m.qdot.fixed_rows_mut::<2>(3).copy_from(&velocity);
+            }
+            SegmentSide::Rigid { center, velocity, angular_velocity } => {
+                m.jz.fixed_view_mut::<2, 2>(2, 3).copy_from(&eye);
+                m.jz.fixed_view_mut::<2, 1>(2, 5).copy_from(&perp(a - center));
+                m.jz.fixed_view_mut::<2, 2>(4, 3).copy_from(&eye);
+                m.jz.fixed_view_mut::<2, 1>(4, 5).copy_from(&perp(b - center));
+                m.rot[m.nrot] = (2, 5, a - center);
+                m.rot[m.nrot + 1] = (4, 5, b - center);
+                m.nrot += 2;
+                m.g.fixed_view_mut::<2, 2>(0, 3).copy_from(&(-eye));
+                m.g.fixed_view_mut::<2, 1>(0, 5).copy_from(&(-perp(point - center)));
+                m.e_s.fixed_view_mut::<2, 2>(0, 3).copy_from(&eye);
+                m.qdot.fixed_rows_mut::<2>(3).copy_from(&velocity);
+                m.qdot[5] = angular_velocity;
+            }
+            SegmentSide::Nodes { velocity_a, velocity_b } => {
+                m.jz.fixed_view_mut::<2, 2>(2, 3).copy_from(&eye);
+                m.jz.fixed_view_mut::<2, 2>(4, 5).copy_from(&eye);
+                m.g.fixed_view_mut::<2, 2>(0, 3).copy_from(&(-(1.0 - t) * eye));
+                m.g.fixed_view_mut::<2, 2>(0, 5).copy_from(&(-t * eye));
+                m.qdot.fixed_rows_mut::<2>(3).copy_from(&velocity_a);
+                m.qdot.fixed_rows_mut::<2>(5).copy_from(&velocity_b);
+            }
+        }
+        m
+    }
+}
+
+/// The slip's derivatives beyond dτ/dq · v_rel: (dv, dw), with dv the change of v_rel through
+/// the sides' motions (dv/dq, 2 × 7) and dw the change of w = gᵀτ (7 × 7).
+#[allow(clippy::too_many_arguments)] // the pieces of one kernel's friction terms
+#[inline]
+fn slip_derivatives(
+    side_p: PointSide,
+    side_s: SegmentSide,
+    maps: &BodyMaps,
+    n: Vec2,
+    tau: Vec2,
+    dtau: Matrix2x7,
+    dcdq: Matrix2x7,
+    dtdq: Vector7,
+) -> (Matrix2x7, Matrix7) {
+    let mut dv = Matrix2x7::zeros();
+    let mut dw: Matrix7 = maps.g.transpose() * dtau;
+    // τᵀ·rp = nᵀ.
+    if let PointSide::Rigid { angular_velocity, .. } = side_p {
+        let m = dcdq - maps.e_p;
+        dv += angular_velocity * rp() * m;
+        let extra = n.transpose() * m;
+        let mut r = dw.row_mut(2);
+        r += extra;
+    }
+    match side_s {
+        SegmentSide::Rigid { angular_velocity, .. } => {
+            let m = dcdq - maps.e_s;
+            dv -= angular_velocity * rp() * m;
+            let extra = n.transpose() * m;
+            let mut r = dw.row_mut(5);
+            r -= extra;
+        }
+        SegmentSide::Nodes { velocity_a, velocity_b } => {
+            dv += (velocity_a - velocity_b) * dtdq.transpose();
+            let extra: Matrix2x7 = tau * dtdq.transpose();
+            {
+                let mut v = dw.fixed_view_mut::<2, 7>(3, 0);
+                v += extra;
+            }
+            let mut v = dw.fixed_view_mut::<2, 7>(5, 0);
+            v -= extra;
+        }
+        _ => {}
+    }
+    (dv, dw)
 }

@@ -16,8 +16,7 @@
 //! stored fraction 1 − N∞/N(0), N∞ the mean of N over the last quarter (as fig4cd). WORLD (a
 //! world file in mm, default the shipped room) tries another room.
 
-use bucklebot_experiments::rooms::{fig4cd, late_mean, load_setup, simulate, Kind};
-use bucklebot_sim::clusters::fit_coagulation;
+use bucklebot_experiments::rooms::{fig4cd, fit_series, load_setup, simulate, Kind};
 use bucklebot_sim::Environment;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -30,11 +29,10 @@ fn arg<T: std::str::FromStr>(args: &[String], i: usize, name: &str) -> Result<T,
     s.parse().map_err(|_| format!("{name} = {s:?} is not a number").into())
 }
 
-/// Stored fraction (late-quarter mean) and τ_c of one series.
+/// Stored fraction (late-quarter mean) and τ_c of one series ([`fit_series`], as fig4cd).
 fn summary(t: &[f64], n: &[f64]) -> Result<(f64, f64), Failure> {
-    let fit = fit_coagulation(t, n)?;
-    let n_inf = late_mean(t, n, fig4cd::LATE_FRACTION);
-    Ok((1.0 - n_inf / n[0], fit.tau))
+    let fit = fit_series(t, n)?;
+    Ok((fit.stored_fraction, fit.coagulation.tau))
 }
 
 fn main() -> Result<(), Failure> {

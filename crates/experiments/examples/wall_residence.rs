@@ -72,31 +72,8 @@ fn main() -> Result<(), Failure> {
             }
         }
     }
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<WallEncounter>>> = Mutex::new((0..tasks.len()).map(|_| None).collect());
     let start = std::time::Instant::now();
-    std::thread::scope(|s| {
-        for _ in 0..threads.max(1) {
-            s.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                let Some(t) = tasks.get(i) else { break };
-                match launchers[t.force].wall(ALPHAS[t.alpha].0, Some((SEED, t.run))) {
-                    Ok(e) => {
-                        if let Ok(mut r) = results.lock() {
-                            r[i] = Some(e);
-                        }
-                    }
-                    Err(e) => {
-                        eprintln!(
-                            "launch {} (𝓕 = {:.0}, α = {}): {e}",
-                            t.run, beams[t.force].groups.force, ALPHAS[t.alpha].1
-                        )
-                    }
-                }
-            });
-        }
-    });
-    let results = results.into_inner().map_err(|_| "a launch thread panicked")?;
+    let results = launch_all(&tasks, &launchers, &beams, threads)?;
     eprintln!("{} launches in {:.1} s", tasks.len(), start.elapsed().as_secs_f64());
     let errors = |force: usize, alpha: usize| {
         tasks
@@ -161,6 +138,52 @@ fn main() -> Result<(), Failure> {
             }
         }
     }
+    print_exponents(&beams, &cell);
+    println!("ordered at {ordered} of {compared} forces compared");
+    println!(
+        "departures within pi/2 +- pi/6: {near} of {betas} ({:.0} %)",
+        100.0 * near as f64 / betas.max(1) as f64
+    );
+    Ok(())
+}
+
+/// Every task's launch on `threads` threads, in task order; `None` where the launch returned an
+/// error (printed).
+fn launch_all(
+    tasks: &[Task],
+    launchers: &[Launcher],
+    beams: &[PhysicalBeam],
+    threads: usize,
+) -> Result<Vec<Option<WallEncounter>>, Failure> {
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<WallEncounter>>> = Mutex::new((0..tasks.len()).map(|_| None).collect());
+    std::thread::scope(|s| {
+        for _ in 0..threads.max(1) {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(t) = tasks.get(i) else { break };
+                match launchers[t.force].wall(ALPHAS[t.alpha].0, Some((SEED, t.run))) {
+                    Ok(e) => {
+                        if let Ok(mut r) = results.lock() {
+                            r[i] = Some(e);
+                        }
+                    }
+                    Err(e) => {
+                        eprintln!(
+                            "launch {} (𝓕 = {:.0}, α = {}): {e}",
+                            t.run, beams[t.force].groups.force, ALPHAS[t.alpha].1
+                        )
+                    }
+                }
+            });
+        }
+    });
+    Ok(results.into_inner().map_err(|_| "a launch thread panicked")?)
+}
+
+/// Per α, b of τ_r ∝ 𝓕^b in seconds and in ℓ/V_f with its 95 % bootstrap interval, over the
+/// cells (`cell(force, alpha)`) with at least two launches that left.
+fn print_exponents<'a>(beams: &[PhysicalBeam], cell: &dyn Fn(usize, usize) -> Vec<&'a WallEncounter>) {
     for (a, (_, label)) in ALPHAS.iter().enumerate() {
         for (unit, scale) in [("s", true), ("l/V_f", false)] {
             let cells: Vec<(f64, Vec<f64>)> = beams
@@ -188,10 +211,4 @@ fn main() -> Result<(), Failure> {
             );
         }
     }
-    println!("ordered at {ordered} of {compared} forces compared");
-    println!(
-        "departures within pi/2 +- pi/6: {near} of {betas} ({:.0} %)",
-        100.0 * near as f64 / betas.max(1) as f64
-    );
-    Ok(())
 }

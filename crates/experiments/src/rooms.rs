@@ -11,7 +11,7 @@ use crate::paper::{self, PhysicalBeam};
 use bucklebot_contact::rng::SplitMix64;
 use bucklebot_contact::World;
 use bucklebot_microbot::Pose;
-use bucklebot_sim::clusters::{clusters, disc_overlaps, Clusters};
+use bucklebot_sim::clusters::{clusters, disc_overlaps, fit_coagulation, Clusters, CoagulationFit};
 use bucklebot_sim::driver::{self, drive, Outcome, Schedule, StepMode};
 use bucklebot_sim::launch::settled_bucklebot;
 use bucklebot_sim::observables::center_of_mass;
@@ -275,6 +275,35 @@ pub fn late_mean(t: &[f64], n: &[f64], fraction: f64) -> f64 {
         return f64::NAN;
     }
     late.iter().sum::<f64>() / late.len() as f64
+}
+
+/// Fig. 4d's numbers of one N(t) series (times in any unit, the fit's τ_c in the same): the
+/// coagulation fit N₀/(1 + t/τ_c) over the whole series, N(0), the late-time level N∞ (the mean
+/// over the last [`fig4cd::LATE_FRACTION`], [`late_mean`]) and the stored fraction 1 − N∞/N(0).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SeriesFit {
+    /// The coagulation fit.
+    pub coagulation: CoagulationFit,
+    /// N at the first sample (NaN for an empty series).
+    pub n_initial: f64,
+    /// N∞, the late-time mean.
+    pub n_inf_late_mean: f64,
+    /// 1 − N∞/N(0).
+    pub stored_fraction: f64,
+}
+
+/// The [`SeriesFit`] of the series (t, n): fig4cd's per-curve and per-run numbers, and
+/// `room_sweep`'s.
+pub fn fit_series(t: &[f64], n: &[f64]) -> Result<SeriesFit> {
+    let coagulation = fit_coagulation(t, n)?;
+    let n_inf_late_mean = late_mean(t, n, fig4cd::LATE_FRACTION);
+    let n_initial = n.first().copied().unwrap_or(f64::NAN);
+    Ok(SeriesFit {
+        coagulation,
+        n_initial,
+        n_inf_late_mean,
+        stored_fraction: 1.0 - n_inf_late_mean / n_initial,
+    })
 }
 
 /// How a room is run.

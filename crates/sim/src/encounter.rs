@@ -385,6 +385,31 @@ struct Cost {
     other_paths: usize,
 }
 
+impl Cost {
+    /// What `stepper`'s launch cost so far.
+    fn of(stepper: &Stepper) -> Self {
+        Cost {
+            steps: stepper.steps,
+            rejections: stepper.contact_rejections(),
+            bridged: stepper.bridged_steps(),
+            iterations: stepper.stats.iterations,
+            counts: stepper.iteration_counts().to_vec(),
+            far_roots: stepper.far_roots(),
+            other_paths: stepper.other_path_steps(),
+        }
+    }
+}
+
+/// A launch's state at one step, as its decision sees it: the time (ℓ/V_f), the centre of mass,
+/// whether it touches a wall, and how long it has been folded (ℓ/V_f).
+#[derive(Debug, Clone, Copy)]
+struct Now {
+    t: f64,
+    com: Vec2,
+    touching: bool,
+    folded_for: f64,
+}
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Decision {
     Running,
@@ -616,6 +641,29 @@ impl Launcher {
         })
     }
 
+    /// What the launch's state `now` decides, given the record so far (`beyond` says whether
+    /// the structure is past a slit's line).
+    fn decision(&self, task: Task, rec: &Record, now: &Now, beyond: impl Fn() -> bool) -> Decision {
+        let c = &self.config;
+        let Now { t, com, touching, folded_for } = *now;
+        let quiet = rec.last_contact.map_or(0.0, |t1| t - t1);
+        match (task, rec.first_contact) {
+            _ if folded_for >= c.fold_time => Decision::Folded,
+            (Task::Slit(_), _) if beyond() => Decision::Passed,
+            (Task::Wall, None) if t >= c.max_approach => Decision::Missed,
+            (Task::Slit(_), None) if t >= c.max_approach => Decision::Stuck,
+            (_, None) => Decision::Running,
+            (Task::Wall, Some(_)) if !touching && (-com.y >= c.leave_distance || quiet >= c.leave_time) => {
+                Decision::Left(com)
+            }
+            (Task::Slit(_), Some(_)) if !touching && com.y < 0.0 && com.norm() >= c.leave_distance => {
+                Decision::Bounced
+            }
+            (_, Some(t0)) if t - t0 >= c.max_contact => Decision::Stuck,
+            _ => Decision::Running,
+        }
+    }
+
     fn run(
         &self,
         world: World,
@@ -696,25 +744,8 @@ impl Launcher {
             } else {
                 folded_for = 0.0;
             }
-            let quiet = rec.last_contact.map_or(0.0, |t1| t - t1);
-            let decided = match (task, rec.first_contact) {
-                _ if folded_for >= c.fold_time => Decision::Folded,
-                (Task::Slit(_), _) if self.beyond_line(stepper, state) => Decision::Passed,
-                (Task::Wall, None) if t >= c.max_approach => Decision::Missed,
-                (Task::Slit(_), None) if t >= c.max_approach => Decision::Stuck,
-                (_, None) => Decision::Running,
-                (Task::Wall, Some(_))
-                    if !touching && (-com.y >= c.leave_distance || quiet >= c.leave_time) =>
-                {
-                    Decision::Left(com)
-                }
-                (Task::Slit(_), Some(_)) if !touching && com.y < 0.0 && com.norm() >= c.leave_distance => {
-                    Decision::Bounced
-                }
-                (_, Some(t0)) if t - t0 >= c.max_contact => Decision::Stuck,
-                _ => Decision::Running,
-            };
-            match decided {
+            let now = Now { t, com, touching, folded_for };
+            match self.decision(task, &rec, &now, || self.beyond_line(stepper, state)) {
                 Decision::Running => ControlFlow::Continue(()),
                 decided => ControlFlow::Break(decided),
             }
@@ -737,16 +768,7 @@ impl Launcher {
         }
         let until = rec.last_contact.map_or(f64::NEG_INFINITY, |t1| t1 + sample);
         rec.following = following.iter().filter(|&&t| t <= until + 1e-9).count() as f64 * sample;
-        let cost = Cost {
-            steps: stepper.steps,
-            rejections: stepper.contact_rejections(),
-            bridged: stepper.bridged_steps(),
-            iterations: stepper.stats.iterations,
-            counts: stepper.iteration_counts().to_vec(),
-            far_roots: stepper.far_roots(),
-            other_paths: stepper.other_path_steps(),
-        };
-        Ok((rec, cost))
+        Ok((rec, Cost::of(&stepper)))
     }
 
     /// Whether a capsule or the beam (with its contact radius) is within the contact tolerance

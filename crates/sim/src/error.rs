@@ -74,6 +74,13 @@ pub enum SimError {
         /// faer's error, e.g. `NoConvergence`.
         faer: String,
     },
+    /// A linearised system with no dynamic unknowns left once its constraints are eliminated,
+    /// whose spectrum is therefore empty: it has no leading eigenvalue.
+    #[error("{what} has no dynamic unknowns, so no eigenvalues")]
+    EmptySpectrum {
+        /// The linearised system (`the straight tail's reduced system`).
+        what: &'static str,
+    },
     /// An error of the elastica solver.
     #[error(transparent)]
     Elastica(#[from] ElasticaError),

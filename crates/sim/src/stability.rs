@@ -585,11 +585,9 @@ pub fn tail_leading(
 ) -> Result<Eigenvalue, SimError> {
     let stepper = Stepper::new(System::tail(BodyParams::new(force, lambda)), config, None)?;
     let state = straight_tail(&stepper)?;
-    spectrum(&stepper, &state, Motion::REST, model)?.leading_eigenvalue().ok_or(SimError::InvalidParameter {
-        name: "spectrum size",
-        value: 0.0,
-        reason: "the straight tail's reduced system has no dynamic unknowns, so no leading eigenvalue",
-    })
+    spectrum(&stepper, &state, Motion::REST, model)?
+        .leading_eigenvalue()
+        .ok_or(SimError::EmptySpectrum { what: "the straight tail's reduced system" })
 }
 
 /// The onset of the tail's beating (a Hopf bifurcation of the straight tail).

@@ -29,7 +29,7 @@ use crate::contact::prims::{Prim, Scene, Snapshot};
 use crate::contact::{self, ContactLaws, Environment, JacAdd};
 use crate::error::SimError;
 use crate::layout::Layout;
-use crate::system::{Anchor, State, System};
+use crate::system::{Anchor, BeamLink, State, System};
 use bucklebot_contact::geometry::{Aabb, Capsule, Disc};
 use bucklebot_contact::loads::Motion;
 use bucklebot_elastica::cheb::Cheb;
@@ -57,6 +57,9 @@ pub const CONTACT_MAX_ITER: usize = 100;
 
 /// The trust radii (contact radii) of the last resort of [`Stepper::step`], tried in turn.
 pub const OTHER_TRUST_RADII: &[f64] = &[1.0, 4.0];
+
+/// The discs' positions and velocities at the end of a step.
+type DiscMotion = (Vec<Vector2<f64>>, Vec<Vector2<f64>>);
 
 /// Tuning knobs of the stepper.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -848,18 +851,7 @@ impl Stepper {
         {
             return Err(StepFailure::Contact("the test's refusal of the default path".into()));
         }
-        if let (Some(env), Some(chain)) = (&self.env, &self.chain) {
-            self.old_snap = Snapshot::of_state(&self.system, env, chain, state);
-            // The bots see each disc where its last velocity takes it: a disc held at its old
-            // position would stall a bot pushing it (the penalty force balances the drive and the
-            // disc then moves by the penetration only). With the prediction a steady push runs at
-            // 𝓕/(1 + γ_d).
-            self.old_discs = env.discs(state);
-            for (d, v) in self.old_discs.iter_mut().zip(&state.disc_velocities) {
-                d.center += dt * v;
-            }
-            self.old_disc_velocities.clone_from(&state.disc_velocities);
-        }
+        self.begin_contact_step(state, dt);
         // In a world, a step of the same size as the last converged one starts from the start of
         // the step with the last solve's factorization: its first update is the linearized
         // response to this step's drive and kicks, contacts included (a far better predictor
@@ -937,6 +929,32 @@ impl Stepper {
                 return Err(StepFailure::Contact(reason));
             }
         }
+        self.accept(state, dt, discs, &stats);
+        Ok(stats)
+    }
+
+    /// The contact frame of a new step from `state`: the start's snapshot and the discs where
+    /// their last velocities take them (nothing without an environment).
+    fn begin_contact_step(&mut self, state: &State, dt: f64) {
+        if let (Some(env), Some(chain)) = (&self.env, &self.chain) {
+            self.old_snap = Snapshot::of_state(&self.system, env, chain, state);
+            // The bots see each disc where its last velocity takes it: a disc held at its old
+            // position would stall a bot pushing it (the penalty force balances the drive and the
+            // disc then moves by the penetration only). With the prediction a steady push runs at
+            // 𝓕/(1 + γ_d).
+            self.old_discs = env.discs(state);
+            for (d, v) in self.old_discs.iter_mut().zip(&state.disc_velocities) {
+                d.center += dt * v;
+            }
+            self.old_disc_velocities.clone_from(&state.disc_velocities);
+        }
+    }
+
+    /// Writes the converged unknowns (and the discs' new positions and velocities) into `state`,
+    /// advances its time, keeps the bodies' drift (for the next predictor) and, in a world, the
+    /// step size whose factorization the next step may reuse, and counts the step and its
+    /// iterations.
+    fn accept(&mut self, state: &mut State, dt: f64, discs: Option<DiscMotion>, stats: &SolverStats) {
         if let Some((pos, vel)) = discs {
             state.discs = pos;
             state.disc_velocities = vel;
@@ -966,13 +984,12 @@ impl Stepper {
             self.lu_dt = Some(dt);
         }
         self.steps += 1;
-        self.stats.accumulate(&stats);
+        self.stats.accumulate(stats);
         let n = stats.iterations;
         if self.iteration_counts.len() <= n {
             self.iteration_counts.resize(n + 1, 0);
         }
         self.iteration_counts[n] += 1;
-        Ok(stats)
     }
 
     /// Whether the converged unknowns are a far root of the step from `state`: a beam whose
@@ -1038,7 +1055,7 @@ impl Stepper {
     /// After the bots' solve: the tunnelling guard over the whole step, the far-root test, then
     /// the discs' step.
     #[allow(clippy::type_complexity)]
-    fn contact_step(&self, state: &State, dt: f64) -> Result<(Vec<Vector2<f64>>, Vec<Vector2<f64>>), String> {
+    fn contact_step(&self, state: &State, dt: f64) -> Result<DiscMotion, String> {
         let (Some(env), Some(chain)) = (&self.env, &self.chain) else { return Ok((Vec::new(), Vec::new())) };
         let laws = env.laws();
         let mut new_snap = Snapshot::default();
@@ -1849,10 +1866,18 @@ impl<'a> StepContext<'a> {
         if let Some(a) = j.a.as_deref_mut() {
             a.fill(0.0);
         }
+        self.body_rows(x, r, &mut j);
+        for (b, beam) in self.system.beams.iter().enumerate() {
+            self.beam_rows(b, beam, x, r, &mut j);
+        }
+        if let Some(frame) = &self.contact {
+            frame.add_terms(x, r, &mut j);
+        }
+    }
+
+    /// The microbots' rows: drive, drag, inertia and the noise's kicks.
+    fn body_rows(&self, x: &[f64], r: &mut [f64], j: &mut Jac) {
         let dt = self.dt;
-        let n_deg = self.cheb.degree;
-        let np = n_deg + 1;
-        // Body rows: drive, drag and noise.
         for (i, body) in self.system.bodies.iter().enumerate() {
             let o = self.body_offset(i);
             let (s, c) = x[o + 2].sin_cos();
@@ -1875,103 +1900,106 @@ impl<'a> StepContext<'a> {
             j.add(o + 1, o + 2, -dt * body.force * c);
             j.add(o + 2, o + 2, rot * (1.0 + m / dt));
         }
+    }
+
+    /// Beam `b`'s rows (clamp angles, interior collocation with the beam drag, closure) and its
+    /// loads on the microbots it is clamped to.
+    fn beam_rows(&self, b: usize, beam: &BeamLink, x: &[f64], r: &mut [f64], j: &mut Jac) {
+        let dt = self.dt;
+        let n_deg = self.cheb.degree;
+        let np = n_deg + 1;
         let poses_angle = |i: usize| x[self.body_offset(i) + 2];
-        for (b, beam) in self.system.beams.iter().enumerate() {
-            let ob = b * (np + 2);
-            let theta = &x[ob..ob + np];
-            let (nx, ny) = (x[ob + np], x[ob + np + 1]);
-            let theta_old = &self.old.beams[b].theta;
-            // Clamp angles.
-            match beam.start {
-                Anchor::Body(a) => {
-                    r[ob] = theta[0] - poses_angle(a);
-                    j.add(ob, self.body_offset(a) + 2, -1.0);
+        let ob = b * (np + 2);
+        let theta = &x[ob..ob + np];
+        let (nx, ny) = (x[ob + np], x[ob + np + 1]);
+        let theta_old = &self.old.beams[b].theta;
+        // Clamp angles.
+        match beam.start {
+            Anchor::Body(a) => {
+                r[ob] = theta[0] - poses_angle(a);
+                j.add(ob, self.body_offset(a) + 2, -1.0);
+            }
+            Anchor::Fixed { angle, .. } => r[ob] = theta[0] - angle,
+        }
+        j.add(ob, ob, 1.0);
+        match beam.end {
+            Anchor::Body(e) => {
+                r[ob + n_deg] = theta[n_deg] - (poses_angle(e) - PI);
+                j.add(ob + n_deg, self.body_offset(e) + 2, -1.0);
+            }
+            Anchor::Fixed { angle, .. } => r[ob + n_deg] = theta[n_deg] - angle,
+        }
+        j.add(ob + n_deg, ob + n_deg, 1.0);
+        // Interior collocation with beam drag.
+        let drag = self.drag / dt;
+        let mut sc = [(0.0, 0.0); 257];
+        for (k, t) in theta.iter().enumerate() {
+            sc[k] = t.sin_cos();
+        }
+        for i in 1..n_deg {
+            let row = self.cheb.d2_row(i);
+            let (s, c) = sc[i];
+            r[ob + i] = dot(row, theta) - nx * s + ny * c - drag * (theta[i] - theta_old[i]);
+            for (k, d) in row.iter().enumerate() {
+                j.add(ob + i, ob + k, *d);
+            }
+            j.add(ob + i, ob + i, -nx * c - ny * s - drag);
+            j.add(ob + i, ob + np, -s);
+            j.add(ob + i, ob + np + 1, c);
+        }
+        // Closure ∫ e_t ds = r(1) − r(0).
+        let (cx_row, cy_row) = (ob + np, ob + np + 1);
+        let (mut cx, mut cy) = (0.0, 0.0);
+        for k in 0..np {
+            let (s, c) = sc[k];
+            let w = self.cheb.weights[k];
+            cx += w * c;
+            cy += w * s;
+            j.add(cx_row, ob + k, -w * s);
+            j.add(cy_row, ob + k, w * c);
+        }
+        for (anchor, sign) in [(beam.end, -1.0), (beam.start, 1.0)] {
+            match anchor {
+                Anchor::Body(i) => {
+                    let o = self.body_offset(i);
+                    let half = 0.5 * self.system.bodies[i].lambda;
+                    let (s, c) = x[o + 2].sin_cos();
+                    cx += sign * (x[o] + half * c);
+                    cy += sign * (x[o + 1] + half * s);
+                    j.add(cx_row, o, sign);
+                    j.add(cx_row, o + 2, -sign * half * s);
+                    j.add(cy_row, o + 1, sign);
+                    j.add(cy_row, o + 2, sign * half * c);
                 }
-                Anchor::Fixed { angle, .. } => r[ob] = theta[0] - angle,
-            }
-            j.add(ob, ob, 1.0);
-            match beam.end {
-                Anchor::Body(e) => {
-                    r[ob + n_deg] = theta[n_deg] - (poses_angle(e) - PI);
-                    j.add(ob + n_deg, self.body_offset(e) + 2, -1.0);
-                }
-                Anchor::Fixed { angle, .. } => r[ob + n_deg] = theta[n_deg] - angle,
-            }
-            j.add(ob + n_deg, ob + n_deg, 1.0);
-            // Interior collocation with beam drag.
-            let drag = self.drag / dt;
-            let mut sc = [(0.0, 0.0); 257];
-            for (k, t) in theta.iter().enumerate() {
-                sc[k] = t.sin_cos();
-            }
-            for i in 1..n_deg {
-                let row = self.cheb.d2_row(i);
-                let (s, c) = sc[i];
-                r[ob + i] = dot(row, theta) - nx * s + ny * c - drag * (theta[i] - theta_old[i]);
-                for (k, d) in row.iter().enumerate() {
-                    j.add(ob + i, ob + k, *d);
-                }
-                j.add(ob + i, ob + i, -nx * c - ny * s - drag);
-                j.add(ob + i, ob + np, -s);
-                j.add(ob + i, ob + np + 1, c);
-            }
-            // Closure ∫ e_t ds = r(1) − r(0).
-            let (cx_row, cy_row) = (ob + np, ob + np + 1);
-            let (mut cx, mut cy) = (0.0, 0.0);
-            for k in 0..np {
-                let (s, c) = sc[k];
-                let w = self.cheb.weights[k];
-                cx += w * c;
-                cy += w * s;
-                j.add(cx_row, ob + k, -w * s);
-                j.add(cy_row, ob + k, w * c);
-            }
-            for (anchor, sign) in [(beam.end, -1.0), (beam.start, 1.0)] {
-                match anchor {
-                    Anchor::Body(i) => {
-                        let o = self.body_offset(i);
-                        let half = 0.5 * self.system.bodies[i].lambda;
-                        let (s, c) = x[o + 2].sin_cos();
-                        cx += sign * (x[o] + half * c);
-                        cy += sign * (x[o + 1] + half * s);
-                        j.add(cx_row, o, sign);
-                        j.add(cx_row, o + 2, -sign * half * s);
-                        j.add(cy_row, o + 1, sign);
-                        j.add(cy_row, o + 2, sign * half * c);
-                    }
-                    Anchor::Fixed { position, .. } => {
-                        cx += sign * position.x;
-                        cy += sign * position.y;
-                    }
-                }
-            }
-            r[cx_row] = cx;
-            r[cy_row] = cy;
-            // Loads on the bodies: R = n, Q = m(0) at a start; R = −n, Q = −m(1) at an end.
-            for (anchor, sign, node) in [(beam.start, 1.0, 0usize), (beam.end, -1.0, n_deg)] {
-                let Anchor::Body(i) = anchor else { continue };
-                let o = self.body_offset(i);
-                let half = 0.5 * self.system.bodies[i].lambda;
-                let (s, c) = x[o + 2].sin_cos();
-                let (rx, ry) = (sign * nx, sign * ny);
-                let d1 = self.cheb.d1_row(node);
-                let q = sign * dot(d1, theta);
-                r[o] -= dt * rx;
-                r[o + 1] -= dt * ry;
-                j.add(o, ob + np, -dt * sign);
-                j.add(o + 1, ob + np + 1, -dt * sign);
-                let torque = half * (c * ry - s * rx) + q;
-                r[o + 2] -= dt * torque;
-                j.add(o + 2, o + 2, -dt * half * (-s * ry - c * rx));
-                j.add(o + 2, ob + np, -dt * half * (-s) * sign);
-                j.add(o + 2, ob + np + 1, -dt * half * c * sign);
-                for (k, d) in d1.iter().enumerate() {
-                    j.add(o + 2, ob + k, -dt * sign * d);
+                Anchor::Fixed { position, .. } => {
+                    cx += sign * position.x;
+                    cy += sign * position.y;
                 }
             }
         }
-        if let Some(frame) = &self.contact {
-            frame.add_terms(x, r, &mut j);
+        r[cx_row] = cx;
+        r[cy_row] = cy;
+        // Loads on the bodies: R = n, Q = m(0) at a start; R = −n, Q = −m(1) at an end.
+        for (anchor, sign, node) in [(beam.start, 1.0, 0usize), (beam.end, -1.0, n_deg)] {
+            let Anchor::Body(i) = anchor else { continue };
+            let o = self.body_offset(i);
+            let half = 0.5 * self.system.bodies[i].lambda;
+            let (s, c) = x[o + 2].sin_cos();
+            let (rx, ry) = (sign * nx, sign * ny);
+            let d1 = self.cheb.d1_row(node);
+            let q = sign * dot(d1, theta);
+            r[o] -= dt * rx;
+            r[o + 1] -= dt * ry;
+            j.add(o, ob + np, -dt * sign);
+            j.add(o + 1, ob + np + 1, -dt * sign);
+            let torque = half * (c * ry - s * rx) + q;
+            r[o + 2] -= dt * torque;
+            j.add(o + 2, o + 2, -dt * half * (-s * ry - c * rx));
+            j.add(o + 2, ob + np, -dt * half * (-s) * sign);
+            j.add(o + 2, ob + np + 1, -dt * half * c * sign);
+            for (k, d) in d1.iter().enumerate() {
+                j.add(o + 2, ob + k, -dt * sign * d);
+            }
         }
     }
 }

@@ -470,20 +470,10 @@ fn exponent_of(exponents: &[serde_json::Value], label: &str) -> f64 {
     exponents.iter().find(|e| e["alpha"] == label).and_then(|e| e["seconds"].as_f64()).unwrap_or(f64::NAN)
 }
 
-fn analyse(launches: &Launches, summaries: &Summaries, model: &[ModelRow]) -> Analysis {
-    let (rows, residence) = (&launches.rows, &summaries.residence);
-    // Fits τ_r ∝ 𝓕^b per α (means of the launches that left, points with ≥ 2 of them).
-    // The snap regime: forces where at least 75 % of the departures (all α) lie within π/2 ± π/6.
-    let snap_forces: Vec<f64> = launches
-        .residence_forces
-        .iter()
-        .copied()
-        .filter(|&f| {
-            let betas = residence_betas(rows, f);
-            let near = betas.iter().filter(|b| (*b - FRAC_PI_2).abs() <= PI / 6.0).count();
-            !betas.is_empty() && near as f64 >= 0.75 * betas.len() as f64
-        })
-        .collect();
+/// The fits τ_r ∝ 𝓕^b per α, in seconds and in ℓ/V_f, over every force and over the snap
+/// regime's, each with its 95 % bootstrap interval.
+fn fit_exponents(launches: &Launches, residence: &[Summary], snap_forces: &[f64]) -> Vec<serde_json::Value> {
+    let rows = &launches.rows;
     let fit = |label: &str, unit: fn(&Summary) -> f64, only_snap: bool| -> (usize, f64) {
         let (x, y): (Vec<f64>, Vec<f64>) = residence
             .iter()
@@ -512,7 +502,7 @@ fn analyse(launches: &Launches, summaries: &Summaries, model: &[ModelRow]) -> An
         power_law_exponent_interval(&cells, 0.95, BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED)
             .map_or(serde_json::Value::Null, |(lo, hi)| json!([lo, hi]))
     };
-    let exponents: Vec<serde_json::Value> = fig3b_model::ALPHAS
+    fig3b_model::ALPHAS
         .iter()
         .map(|&(_, l)| {
             let (n, b_s) = fit(l, |s| s.residence_mean_s, false);
@@ -524,8 +514,12 @@ fn analyse(launches: &Launches, summaries: &Summaries, model: &[ModelRow]) -> An
                     "l_over_vf_interval_95": interval(l, |s| s.residence_mean_l_over_vf, |r| r.residence_l_over_vf),
                     "snap_points": n_snap, "snap_seconds": b_snap, "snap_l_over_vf": b_snap_u })
         })
-        .collect();
+        .collect()
+}
 
+/// The forces where τ(π/6) > τ(π/3) > τ(4π/9) (censored means), of the forces where all three
+/// are known: (ordered, compared).
+fn ordering(launches: &Launches, residence: &[Summary]) -> (usize, usize) {
     // Ordering τ(π/6) > τ(π/3) > τ(4π/9) at each force.
     let (mut ordered, mut compared) = (0usize, 0usize);
     for &f in &launches.residence_forces {
@@ -545,7 +539,25 @@ fn analyse(launches: &Launches, summaries: &Summaries, model: &[ModelRow]) -> An
             }
         }
     }
+    (ordered, compared)
+}
 
+fn analyse(launches: &Launches, summaries: &Summaries, model: &[ModelRow]) -> Analysis {
+    let (rows, residence) = (&launches.rows, &summaries.residence);
+    // Fits τ_r ∝ 𝓕^b per α (means of the launches that left, points with ≥ 2 of them).
+    // The snap regime: forces where at least 75 % of the departures (all α) lie within π/2 ± π/6.
+    let snap_forces: Vec<f64> = launches
+        .residence_forces
+        .iter()
+        .copied()
+        .filter(|&f| {
+            let betas = residence_betas(rows, f);
+            let near = betas.iter().filter(|b| (*b - FRAC_PI_2).abs() <= PI / 6.0).count();
+            !betas.is_empty() && near as f64 >= 0.75 * betas.len() as f64
+        })
+        .collect();
+    let exponents = fit_exponents(launches, residence, &snap_forces);
+    let (ordered, compared) = ordering(launches, residence);
     // Simulation over tail model (seconds), on the same beams (the model grid holds the forces).
     let mut ratios = Vec::new();
     for s in residence {

@@ -51,7 +51,7 @@ use bucklebot_experiments::rooms::fig4cd::{
     CLUSTER_GAP_MM, DISC_DRAG, DISC_MASS, DT_S, LATE_FRACTION, MICROBOT_OFFSET_MM, SAMPLE_EVERY, SEED, TARGET_FORCE,
 };
 use bucklebot_experiments::stats::mean_sd;
-use bucklebot_experiments::rooms::{cluster_spacing_mm, late_mean, load_setup, simulate, Kind, Record, RoomPlan, Sample, Setup};
+use bucklebot_experiments::rooms::{cluster_spacing_mm, fit_series, load_setup, simulate, Kind, Record, RoomPlan, Sample, Setup};
 use bucklebot_sim::clusters::{fit_coagulation, fit_saturating};
 use bucklebot_sim::observables::beam_shape;
 use bucklebot_sim::{Stepper, System};
@@ -141,19 +141,17 @@ struct Curve {
 }
 
 fn fit_row(kind: Kind, run: Option<usize>, t: &[f64], n: &[f64], largest: usize) -> Result<FitRow> {
-    let pure = fit_coagulation(t, n)?;
+    let fit = fit_series(t, n)?;
     let sat = fit_saturating(t, n)?;
-    let n_inf = late_mean(t, n, LATE_FRACTION);
-    let n_initial = n.first().copied().unwrap_or(f64::NAN);
     Ok(FitRow {
         curve: kind.label(),
         run,
-        n_initial,
-        n0_fit: pure.n0,
-        tau_c_s: pure.tau,
-        fit_rms: pure.rms,
-        n_inf_late_mean: n_inf,
-        stored_fraction: 1.0 - n_inf / n_initial,
+        n_initial: fit.n_initial,
+        n0_fit: fit.coagulation.n0,
+        tau_c_s: fit.coagulation.tau,
+        fit_rms: fit.coagulation.rms,
+        n_inf_late_mean: fit.n_inf_late_mean,
+        stored_fraction: fit.stored_fraction,
         saturating_n0: sat.n0,
         saturating_n_inf: sat.n_inf,
         saturating_tau_s: sat.tau,

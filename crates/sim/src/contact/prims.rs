@@ -232,121 +232,62 @@ impl Scene<'_> {
             SegmentSide::Rigid { center, velocity, angular_velocity }
         };
         let end = |cap: &Capsule, e: u8| if e == 0 { cap.rear() } else { cap.front() };
+        // A point side against a segment (a, b) of radius r_s, or against a capsule's core.
+        let on =
+            |p: Vec2, r_p: f64, side_p: PointSide, (a, b): (Vec2, Vec2), r_s: f64, side_s: SegmentSide| {
+                Sides { p, r_p, side_p, a, b, r_s, side_s }
+            };
+        let core = |cap: &Capsule| (cap.rear(), cap.front());
+        let beam_point = |beam: u32, point: u32| {
+            let (p, v) = self.point_motion(snap, beam as usize, point as usize);
+            (p, PointSide::Point { velocity: v })
+        };
         match *prim {
             Prim::BodyEndWall { body, end: e, wall } => {
                 let cap = &snap.caps[body as usize];
                 let w = self.env.wall(wall as usize);
-                Sides {
-                    p: end(cap, e),
-                    r_p: cap.radius,
-                    side_p: rigid_p(body as usize),
-                    a: w.a,
-                    b: w.b,
-                    r_s: 0.0,
-                    side_s: SegmentSide::Fixed,
-                }
+                on(end(cap, e), cap.radius, rigid_p(body as usize), (w.a, w.b), 0.0, SegmentSide::Fixed)
             }
             Prim::VertexBody { vertex, body } => {
                 let cap = &snap.caps[body as usize];
-                Sides {
-                    p: self.env.vertex(vertex as usize),
-                    r_p: 0.0,
-                    side_p: PointSide::Fixed,
-                    a: cap.rear(),
-                    b: cap.front(),
-                    r_s: cap.radius,
-                    side_s: rigid_s(body as usize),
-                }
+                let v = self.env.vertex(vertex as usize);
+                on(v, 0.0, PointSide::Fixed, core(cap), cap.radius, rigid_s(body as usize))
             }
             Prim::BodyEndBody { a, end: e, b } => {
                 let (ca, cb) = (&snap.caps[a as usize], &snap.caps[b as usize]);
-                Sides {
-                    p: end(ca, e),
-                    r_p: ca.radius,
-                    side_p: rigid_p(a as usize),
-                    a: cb.rear(),
-                    b: cb.front(),
-                    r_s: cb.radius,
-                    side_s: rigid_s(b as usize),
-                }
+                on(end(ca, e), ca.radius, rigid_p(a as usize), core(cb), cb.radius, rigid_s(b as usize))
             }
             Prim::DiscBody { disc, body } => {
                 let d = &self.discs[disc as usize];
                 let cap = &snap.caps[body as usize];
-                Sides {
-                    p: d.center,
-                    r_p: d.radius,
-                    side_p: PointSide::Point { velocity: self.disc_velocities[disc as usize] },
-                    a: cap.rear(),
-                    b: cap.front(),
-                    r_s: cap.radius,
-                    side_s: rigid_s(body as usize),
-                }
+                let side_p = PointSide::Point { velocity: self.disc_velocities[disc as usize] };
+                on(d.center, d.radius, side_p, core(cap), cap.radius, rigid_s(body as usize))
             }
             Prim::PointWall { beam, point, wall } => {
-                let (p, v) = self.point_motion(snap, beam as usize, point as usize);
+                let (p, side_p) = beam_point(beam, point);
                 let w = self.env.wall(wall as usize);
-                Sides {
-                    p,
-                    r_p: r,
-                    side_p: PointSide::Point { velocity: v },
-                    a: w.a,
-                    b: w.b,
-                    r_s: 0.0,
-                    side_s: SegmentSide::Fixed,
-                }
+                on(p, r, side_p, (w.a, w.b), 0.0, SegmentSide::Fixed)
             }
             Prim::PointPoint { beam, point, beam2, point2 } => {
-                let (p, v) = self.point_motion(snap, beam as usize, point as usize);
+                let (p, side_p) = beam_point(beam, point);
                 let (q, w) = self.point_motion(snap, beam2 as usize, point2 as usize);
-                Sides {
-                    p,
-                    r_p: r,
-                    side_p: PointSide::Point { velocity: v },
-                    a: q,
-                    b: q,
-                    r_s: r,
-                    side_s: SegmentSide::Point { velocity: w },
-                }
+                on(p, r, side_p, (q, q), r, SegmentSide::Point { velocity: w })
             }
             Prim::PointBody { beam, point, body } => {
-                let (p, v) = self.point_motion(snap, beam as usize, point as usize);
+                let (p, side_p) = beam_point(beam, point);
                 let cap = &snap.caps[body as usize];
-                Sides {
-                    p,
-                    r_p: r,
-                    side_p: PointSide::Point { velocity: v },
-                    a: cap.rear(),
-                    b: cap.front(),
-                    r_s: cap.radius,
-                    side_s: rigid_s(body as usize),
-                }
+                on(p, r, side_p, core(cap), cap.radius, rigid_s(body as usize))
             }
             Prim::VertexPoint { vertex, beam, point } => {
-                let (p, v) = self.point_motion(snap, beam as usize, point as usize);
+                let (p, side_p) = beam_point(beam, point);
                 let q = self.env.vertex(vertex as usize);
-                Sides {
-                    p,
-                    r_p: r,
-                    side_p: PointSide::Point { velocity: v },
-                    a: q,
-                    b: q,
-                    r_s: WALL_END_RADIUS * r,
-                    side_s: SegmentSide::Fixed,
-                }
+                on(p, r, side_p, (q, q), WALL_END_RADIUS * r, SegmentSide::Fixed)
             }
             Prim::PointDisc { beam, point, disc } => {
-                let (p, v) = self.point_motion(snap, beam as usize, point as usize);
+                let (p, side_p) = beam_point(beam, point);
                 let d = &self.discs[disc as usize];
-                Sides {
-                    p,
-                    r_p: r,
-                    side_p: PointSide::Point { velocity: v },
-                    a: d.center,
-                    b: d.center,
-                    r_s: d.radius,
-                    side_s: SegmentSide::Point { velocity: self.disc_velocities[disc as usize] },
-                }
+                let side_s = SegmentSide::Point { velocity: self.disc_velocities[disc as usize] };
+                on(p, r, side_p, (d.center, d.center), d.radius, side_s)
             }
         }
     }
