@@ -15,22 +15,20 @@
 //! and a larger LAUNCHES keeps the streams' numbering, not their runs. 𝓕 is each beam's own
 //! (the target rounded by the whole-millimetre ℓ), as in the figure. Prints
 //! one line per (𝓕, α) and, per α, b with its 95 % bootstrap interval
-//! ([`power_law_exponent_interval`]) in seconds and in ℓ/V_f; then the forces ordered
-//! τ_r(π/6) > τ_r(π/3) > τ_r(4π/9) (censored means, as the figure) and the departures within
-//! π/2 ± π/6. Each (𝓕, α) line counts the launches' outcomes (left, stuck, folded, failed,
+//! ([`fit_exponents`]) in seconds and in ℓ/V_f; then the forces ordered τ_r(π/6) > τ_r(π/3) >
+//! τ_r(4π/9) ([`ordering`], censored means) and the departures within π/2 ± π/6: the figure's
+//! own functions (`bucklebot_experiments::walls`), over this run's launches. Each (𝓕, α) line counts the launches' outcomes (left, stuck, folded, failed,
 //! missed) and, as `errors`, the launches whose encounter returned an error (printed with it;
 //! they stop fig3ab, here they only leave the cell's means).
 
-use bucklebot_analytic::fit::power_law;
 use bucklebot_elastica::continuation::log_space;
 use bucklebot_experiments::paper::{self, PhysicalBeam};
-use bucklebot_experiments::stats::{mean_sd, power_law_exponent_interval};
 use bucklebot_experiments::walls::{
-    ALPHAS, BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED, FORCE_RANGE, MAX_CONTACT, SEED,
+    fit_exponents, near_normal, ordering, summarize, LaunchRow, Set, Summary, ALPHAS, FORCE_RANGE,
+    MAX_CONTACT, SEED,
 };
 use bucklebot_sim::encounter::{EncounterConfig, Launcher, Structure, WallEncounter, WallOutcome};
 use bucklebot_sim::BodyParams;
-use std::f64::consts::{FRAC_PI_2, PI};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
@@ -82,67 +80,72 @@ fn main() -> Result<(), Failure> {
             .filter(|(t, e)| t.force == force && t.alpha == alpha && e.is_none())
             .count()
     };
-
-    // Per (𝓕, α): the launches that left (τ_r in s and ℓ/V_f, β) and the censored mean.
-    let cell = |force: usize, alpha: usize| -> Vec<&WallEncounter> {
-        tasks
-            .iter()
-            .zip(&results)
-            .filter(|(t, _)| t.force == force && t.alpha == alpha)
-            .filter_map(|(_, e)| e.as_ref())
-            .collect()
-    };
+    // The launches as the figure's rows, and their summaries per (𝓕, α) (`walls::summarize`).
+    let rows: Vec<LaunchRow> = tasks
+        .iter()
+        .zip(&results)
+        .filter_map(|(t, e)| {
+            let (alpha, label) = ALPHAS[t.alpha];
+            e.as_ref().map(|e| LaunchRow::new(Set::Residence, alpha, label, t.run, &beams[t.force], e))
+        })
+        .collect();
+    let mut residence: Vec<Summary> = Vec::new();
     println!(
         "force lambda alpha left/launches stuck folded failed missed errors tau_s_mean tau_s_sd tau_censored_s beta_deg_mean"
     );
-    let (mut ordered, mut compared) = (0, 0);
-    let (mut near, mut betas) = (0usize, 0usize);
     for (k, beam) in beams.iter().enumerate() {
-        let mut censored = Vec::new();
         for (a, (_, label)) in ALPHAS.iter().enumerate() {
-            let runs = cell(k, a);
-            let left: Vec<&&WallEncounter> = runs.iter().filter(|e| e.outcome == WallOutcome::Left).collect();
-            let tau: Vec<f64> =
-                left.iter().filter_map(|e| e.residence_time).map(|r| r * beam.travel_time_s).collect();
-            let all: Vec<f64> = runs
-                .iter()
-                .filter(|e| matches!(e.outcome, WallOutcome::Left | WallOutcome::Stuck))
-                .filter_map(|e| e.residence_time)
-                .map(|r| r * beam.travel_time_s)
-                .collect();
-            let beta: Vec<f64> = left.iter().filter_map(|e| e.beta).collect();
-            near += beta.iter().filter(|b| (*b - FRAC_PI_2).abs() <= PI / 6.0).count();
-            betas += beta.len();
-            let (m, sd) = mean_sd(&tau);
-            censored.push(mean_sd(&all).0);
-            let count = |o: WallOutcome| runs.iter().filter(|e| e.outcome == o).count();
+            let f = beam.groups.force;
+            let cell: Vec<&LaunchRow> =
+                rows.iter().filter(|r| r.force.to_bits() == f.to_bits() && r.alpha_label == *label).collect();
             let failed = errors(k, a);
+            let Some(s) = summarize(Set::Residence, &cell) else {
+                println!(
+                    "{f:.1} {:.3} {label} 0/{failed} 0 0 0 0 {failed} NaN NaN NaN NaN",
+                    beam.groups.lambda
+                );
+                continue;
+            };
             println!(
-                "{:.1} {:.3} {label} {}/{} {} {} {} {} {failed} {m:.2} {sd:.2} {:.2} {:.0}",
-                beam.groups.force,
+                "{:.1} {:.3} {label} {}/{} {} {} {} {} {failed} {:.2} {:.2} {:.2} {:.0}",
+                f,
                 beam.groups.lambda,
-                left.len(),
-                runs.len() + failed,
-                count(WallOutcome::Stuck),
-                count(WallOutcome::Folded),
-                count(WallOutcome::Failed),
-                count(WallOutcome::Missed),
-                censored[a],
-                mean_sd(&beta).0.to_degrees()
+                s.left,
+                s.launches + failed,
+                s.stuck,
+                s.folded,
+                s.failed,
+                s.missed,
+                s.residence_mean_s,
+                s.residence_sd_s,
+                s.residence_censored_mean_s,
+                s.beta_mean.to_degrees()
             );
-        }
-        if censored.iter().all(|t| t.is_finite()) {
-            compared += 1;
-            if censored[0] > censored[1] && censored[1] > censored[2] {
-                ordered += 1;
-            }
+            residence.push(s);
         }
     }
-    print_exponents(&beams, &cell);
+    let forces: Vec<f64> = beams.iter().map(|b| b.groups.force).collect();
+    for e in fit_exponents(&rows, &residence, &[]) {
+        let label = &e.alpha;
+        for (unit, b, interval) in
+            [("s", e.seconds, e.seconds_interval_95), ("l/V_f", e.l_over_vf, e.l_over_vf_interval_95)]
+        {
+            let (lo, hi) = interval.unwrap_or((f64::NAN, f64::NAN));
+            println!(
+                "alpha {label}: b = {b:.2} in {unit} (95 % bootstrap [{lo:.2}, {hi:.2}], {} points)",
+                e.points
+            );
+        }
+    }
+    let (ordered, compared) = ordering(&forces, &residence);
     println!("ordered at {ordered} of {compared} forces compared");
+    let betas: Vec<f64> =
+        rows.iter().filter(|r| r.outcome == WallOutcome::Left).filter_map(|r| r.beta).collect();
+    let near = betas.iter().filter(|b| near_normal(**b)).count();
     println!(
-        "departures within pi/2 +- pi/6: {near} of {betas} ({:.0} %)",
-        100.0 * near as f64 / betas.max(1) as f64
+        "departures within pi/2 +- pi/6: {near} of {} ({:.0} %)",
+        betas.len(),
+        100.0 * near as f64 / betas.len().max(1) as f64
     );
     Ok(())
 }
@@ -179,36 +182,4 @@ fn launch_all(
         }
     });
     Ok(results.into_inner().map_err(|_| "a launch thread panicked")?)
-}
-
-/// Per α, b of τ_r ∝ 𝓕^b in seconds and in ℓ/V_f with its 95 % bootstrap interval, over the
-/// cells (`cell(force, alpha)`) with at least two launches that left.
-fn print_exponents<'a>(beams: &[PhysicalBeam], cell: &dyn Fn(usize, usize) -> Vec<&'a WallEncounter>) {
-    for (a, (_, label)) in ALPHAS.iter().enumerate() {
-        for (unit, scale) in [("s", true), ("l/V_f", false)] {
-            let cells: Vec<(f64, Vec<f64>)> = beams
-                .iter()
-                .enumerate()
-                .map(|(k, beam)| {
-                    let factor = if scale { beam.travel_time_s } else { 1.0 };
-                    let tau = cell(k, a)
-                        .iter()
-                        .filter(|e| e.outcome == WallOutcome::Left)
-                        .filter_map(|e| e.residence_time)
-                        .map(|r| r * factor)
-                        .collect();
-                    (beam.groups.force, tau)
-                })
-                .filter(|(_, v): &(f64, Vec<f64>)| v.len() >= 2)
-                .collect();
-            let (x, y): (Vec<f64>, Vec<f64>) = cells.iter().map(|(f, v)| (*f, mean_sd(v).0)).unzip();
-            let b = power_law(&x, &y).map_or(f64::NAN, |(_, b)| b);
-            let (lo, hi) = power_law_exponent_interval(&cells, 0.95, BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED)
-                .unwrap_or((f64::NAN, f64::NAN));
-            println!(
-                "alpha {label}: b = {b:.2} in {unit} (95 % bootstrap [{lo:.2}, {hi:.2}], {} points)",
-                x.len()
-            );
-        }
-    }
 }

@@ -32,10 +32,9 @@ use super::{fig3b_model, Comparison, Ctx, Figure, FigureReport};
 use crate::output::{logspace, Result};
 use crate::paper::{self, PhysicalBeam};
 use crate::plot::{self, Axis, LegendPosition, Panel, Series, Style, PALETTE, REFERENCE};
-use bucklebot_analytic::fit::power_law;
-use bucklebot_experiments::stats::{mean_sd, median, power_law_exponent_interval};
+use bucklebot_experiments::stats::{mean_sd, median};
 use bucklebot_experiments::walls::{
-    BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED, FORCE_RANGE, MAX_CONTACT, SEED, SWEEP_FORCE,
+    self, residence_betas, summarize, LaunchRow, Set, Summary, FORCE_RANGE, MAX_CONTACT, SEED, SWEEP_FORCE,
 };
 use bucklebot_sim::encounter::{
     EncounterConfig, Launcher, Structure, WallEncounter, WallOutcome, DEFAULT_MICROBOT_WALL,
@@ -99,17 +98,6 @@ impl Plan {
     }
 }
 
-/// Which set a launch belongs to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-enum Set {
-    /// τ_r versus 𝓕 at the three α.
-    Residence,
-    /// β versus α at [`SWEEP_FORCE`].
-    Reflection,
-    /// A single microbot at [`SWEEP_FORCE`]'s microbot, α = π/3.
-    Single,
-}
-
 /// One launch to run.
 #[derive(Debug, Clone)]
 struct Task {
@@ -118,61 +106,6 @@ struct Task {
     alpha: f64,
     alpha_label: String,
     run: u64,
-}
-
-/// One row of `launches.csv`.
-#[derive(Debug, Clone, Serialize)]
-struct LaunchRow {
-    set: Set,
-    force: f64,
-    lambda: f64,
-    length_mm: f64,
-    travel_time_s: f64,
-    alpha: f64,
-    alpha_label: String,
-    run: u64,
-    outcome: WallOutcome,
-    first_contact_l_over_vf: Option<f64>,
-    residence_l_over_vf: Option<f64>,
-    residence_s: Option<f64>,
-    beta: Option<f64>,
-    following_l_over_vf: f64,
-    follow_distance: f64,
-    min_bending_angle: f64,
-    final_bending_angle: f64,
-    duration_l_over_vf: f64,
-    steps: usize,
-    bridged_steps: usize,
-    contact_rejections: usize,
-    failure: Option<String>,
-}
-
-/// One row of `residence.csv` (and `reflection.csv`).
-#[derive(Debug, Clone, Serialize)]
-struct Summary {
-    set: Set,
-    force: f64,
-    lambda: f64,
-    length_mm: f64,
-    alpha: f64,
-    alpha_label: String,
-    launches: usize,
-    left: usize,
-    stuck: usize,
-    folded: usize,
-    failed: usize,
-    missed: usize,
-    residence_mean_s: f64,
-    residence_sd_s: f64,
-    residence_median_s: f64,
-    residence_mean_l_over_vf: f64,
-    residence_sd_l_over_vf: f64,
-    /// Mean over left and stuck launches, the stuck ones at their censored time (a lower bound).
-    residence_censored_mean_s: f64,
-    beta_mean: f64,
-    beta_sd: f64,
-    /// Σ following time / Σ residence time over the launches that left.
-    following_fraction: f64,
 }
 
 /// One row of `tail_model.csv`.
@@ -185,48 +118,6 @@ struct ModelRow {
     length_mm: f64,
     time_l_over_vf: Option<f64>,
     time_s: Option<f64>,
-}
-
-fn summarize(set: Set, rows: &[&LaunchRow]) -> Option<Summary> {
-    let first = rows.first()?;
-    let count = |o: WallOutcome| rows.iter().filter(|r| r.outcome == o).count();
-    let left: Vec<&&LaunchRow> = rows.iter().filter(|r| r.outcome == WallOutcome::Left).collect();
-    let tau_s: Vec<f64> = left.iter().filter_map(|r| r.residence_s).collect();
-    let tau_u: Vec<f64> = left.iter().filter_map(|r| r.residence_l_over_vf).collect();
-    let censored: Vec<f64> = rows
-        .iter()
-        .filter(|r| matches!(r.outcome, WallOutcome::Left | WallOutcome::Stuck))
-        .filter_map(|r| r.residence_s)
-        .collect();
-    let betas: Vec<f64> = left.iter().filter_map(|r| r.beta).collect();
-    let (tm, tsd) = mean_sd(&tau_s);
-    let (um, usd) = mean_sd(&tau_u);
-    let (bm, bsd) = mean_sd(&betas);
-    let follow: f64 = left.iter().map(|r| r.following_l_over_vf).sum();
-    let resid: f64 = tau_u.iter().sum();
-    Some(Summary {
-        set,
-        force: first.force,
-        lambda: first.lambda,
-        length_mm: first.length_mm,
-        alpha: first.alpha,
-        alpha_label: first.alpha_label.clone(),
-        launches: rows.len(),
-        left: left.len(),
-        stuck: count(WallOutcome::Stuck),
-        folded: count(WallOutcome::Folded),
-        failed: count(WallOutcome::Failed),
-        missed: count(WallOutcome::Missed),
-        residence_mean_s: tm,
-        residence_sd_s: tsd,
-        residence_median_s: median(&tau_s),
-        residence_mean_l_over_vf: um,
-        residence_sd_l_over_vf: usd,
-        residence_censored_mean_s: mean_sd(&censored).0,
-        beta_mean: bm,
-        beta_sd: bsd,
-        following_fraction: if resid > 0.0 { follow / resid } else { f64::NAN },
-    })
 }
 
 /// The launches of the figure and the beams they were made on.
@@ -292,30 +183,7 @@ fn tasks(plan: &Plan, sweep: usize, single: usize) -> Vec<Task> {
 
 /// The row of `launches.csv` of launch `t`, made on `beam`.
 fn launch_row(t: &Task, beam: &PhysicalBeam, e: &WallEncounter) -> LaunchRow {
-    LaunchRow {
-        set: t.set,
-        force: beam.groups.force,
-        lambda: beam.groups.lambda,
-        length_mm: beam.length_m * 1e3,
-        travel_time_s: beam.travel_time_s,
-        alpha: t.alpha,
-        alpha_label: t.alpha_label.clone(),
-        run: t.run,
-        outcome: e.outcome,
-        first_contact_l_over_vf: e.first_contact,
-        residence_l_over_vf: e.residence_time,
-        residence_s: e.residence_time.map(|r| r * beam.travel_time_s),
-        beta: e.beta,
-        following_l_over_vf: e.following_time,
-        follow_distance: e.follow_distance,
-        min_bending_angle: e.min_bending_angle,
-        final_bending_angle: e.final_bending_angle,
-        duration_l_over_vf: e.duration,
-        steps: e.steps,
-        bridged_steps: e.bridged_steps,
-        contact_rejections: e.contact_rejections,
-        failure: e.failure.clone(),
-    }
+    LaunchRow::new(t.set, t.alpha, &t.alpha_label, t.run, beam, e)
 }
 
 /// Beams and launchers (the force grid, the sweep force's bucklebot and single microbot), every
@@ -435,14 +303,6 @@ fn tail_model(ctx: &Ctx, plan: &Plan, opts: &bucklebot_sim::tail::TailOptions) -
     Ok((model, model_start.elapsed().as_secs_f64()))
 }
 
-/// The β of every residence launch at `force` that left.
-fn residence_betas(rows: &[LaunchRow], force: f64) -> Vec<f64> {
-    rows.iter()
-        .filter(|r| r.set == Set::Residence && r.outcome == WallOutcome::Left && r.force.to_bits() == force.to_bits())
-        .filter_map(|r| r.beta)
-        .collect()
-}
-
 /// The numbers of the figure's results and comparison.
 struct Analysis {
     /// Forces where at least 75 % of the departures (all α) lie within π/2 ± π/6.
@@ -470,94 +330,22 @@ fn exponent_of(exponents: &[serde_json::Value], label: &str) -> f64 {
     exponents.iter().find(|e| e["alpha"] == label).and_then(|e| e["seconds"].as_f64()).unwrap_or(f64::NAN)
 }
 
-/// The fits τ_r ∝ 𝓕^b per α, in seconds and in ℓ/V_f, over every force and over the snap
-/// regime's, each with its 95 % bootstrap interval.
-fn fit_exponents(launches: &Launches, residence: &[Summary], snap_forces: &[f64]) -> Vec<serde_json::Value> {
-    let rows = &launches.rows;
-    let fit = |label: &str, unit: fn(&Summary) -> f64, only_snap: bool| -> (usize, f64) {
-        let (x, y): (Vec<f64>, Vec<f64>) = residence
-            .iter()
-            .filter(|s| s.alpha_label == label && s.left >= 2 && unit(s).is_finite())
-            .filter(|s| !only_snap || snap_forces.iter().any(|f| f.to_bits() == s.force.to_bits()))
-            .map(|s| (s.force, unit(s)))
-            .unzip();
-        (x.len(), power_law(&x, &y).map_or(f64::NAN, |(_, b)| b))
-    };
-    // The same fit's 95 % bootstrap interval over the launches' scatter: the residence times of
-    // the launches that left, redrawn within each (𝓕, α) point that enters the fit.
-    let interval = |label: &str, mean: fn(&Summary) -> f64, unit: fn(&LaunchRow) -> Option<f64>| {
-        let cells: Vec<(f64, Vec<f64>)> = residence
-            .iter()
-            .filter(|s| s.alpha_label == label && s.left >= 2 && mean(s).is_finite())
-            .map(|s| {
-                let at = |r: &&LaunchRow| {
-                    r.set == Set::Residence
-                        && r.outcome == WallOutcome::Left
-                        && r.alpha_label == label
-                        && r.force.to_bits() == s.force.to_bits()
-                };
-                (s.force, rows.iter().filter(at).filter_map(unit).collect())
-            })
-            .collect();
-        power_law_exponent_interval(&cells, 0.95, BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED)
-            .map_or(serde_json::Value::Null, |(lo, hi)| json!([lo, hi]))
-    };
-    fig3b_model::ALPHAS
-        .iter()
-        .map(|&(_, l)| {
-            let (n, b_s) = fit(l, |s| s.residence_mean_s, false);
-            let (_, b_u) = fit(l, |s| s.residence_mean_l_over_vf, false);
-            let (n_snap, b_snap) = fit(l, |s| s.residence_mean_s, true);
-            let (_, b_snap_u) = fit(l, |s| s.residence_mean_l_over_vf, true);
-            json!({ "alpha": l, "points": n, "seconds": b_s, "l_over_vf": b_u,
-                    "seconds_interval_95": interval(l, |s| s.residence_mean_s, |r| r.residence_s),
-                    "l_over_vf_interval_95": interval(l, |s| s.residence_mean_l_over_vf, |r| r.residence_l_over_vf),
-                    "snap_points": n_snap, "snap_seconds": b_snap, "snap_l_over_vf": b_snap_u })
-        })
-        .collect()
-}
-
-/// The forces where τ(π/6) > τ(π/3) > τ(4π/9) (censored means), of the forces where all three
-/// are known: (ordered, compared).
-fn ordering(launches: &Launches, residence: &[Summary]) -> (usize, usize) {
-    // Ordering τ(π/6) > τ(π/3) > τ(4π/9) at each force.
-    let (mut ordered, mut compared) = (0usize, 0usize);
-    for &f in &launches.residence_forces {
-        let t: Vec<f64> = fig3b_model::ALPHAS
-            .iter()
-            .map(|&(_, l)| {
-                residence
-                    .iter()
-                    .find(|s| s.force.to_bits() == f.to_bits() && s.alpha_label == l)
-                    .map_or(f64::NAN, |s| s.residence_censored_mean_s)
-            })
-            .collect();
-        if t.iter().all(|v| v.is_finite()) {
-            compared += 1;
-            if t[0] > t[1] && t[1] > t[2] {
-                ordered += 1;
-            }
-        }
-    }
-    (ordered, compared)
-}
-
 fn analyse(launches: &Launches, summaries: &Summaries, model: &[ModelRow]) -> Analysis {
     let (rows, residence) = (&launches.rows, &summaries.residence);
-    // Fits τ_r ∝ 𝓕^b per α (means of the launches that left, points with ≥ 2 of them).
-    // The snap regime: forces where at least 75 % of the departures (all α) lie within π/2 ± π/6.
-    let snap_forces: Vec<f64> = launches
-        .residence_forces
-        .iter()
-        .copied()
-        .filter(|&f| {
-            let betas = residence_betas(rows, f);
-            let near = betas.iter().filter(|b| (*b - FRAC_PI_2).abs() <= PI / 6.0).count();
-            !betas.is_empty() && near as f64 >= 0.75 * betas.len() as f64
+    // Fits τ_r ∝ 𝓕^b per α (means of the launches that left, points with ≥ 2 of them), over
+    // every force and over the snap regime's (walls::snap_forces).
+    let snap_forces = walls::snap_forces(&launches.residence_forces, rows);
+    let interval = |i: Option<(f64, f64)>| i.map_or(serde_json::Value::Null, |(lo, hi)| json!([lo, hi]));
+    let exponents: Vec<serde_json::Value> = walls::fit_exponents(rows, residence, &snap_forces)
+        .into_iter()
+        .map(|e| {
+            json!({ "alpha": e.alpha, "points": e.points, "seconds": e.seconds, "l_over_vf": e.l_over_vf,
+                    "seconds_interval_95": interval(e.seconds_interval_95),
+                    "l_over_vf_interval_95": interval(e.l_over_vf_interval_95),
+                    "snap_points": e.snap_points, "snap_seconds": e.snap_seconds, "snap_l_over_vf": e.snap_l_over_vf })
         })
         .collect();
-    let exponents = fit_exponents(launches, residence, &snap_forces);
-    let (ordered, compared) = ordering(launches, residence);
+    let (ordered, compared) = walls::ordering(&launches.residence_forces, residence);
     // Simulation over tail model (seconds), on the same beams (the model grid holds the forces).
     let mut ratios = Vec::new();
     for s in residence {
@@ -579,7 +367,7 @@ fn analyse(launches: &Launches, summaries: &Summaries, model: &[ModelRow]) -> An
         .map(|&f| {
             let betas = residence_betas(rows, f);
             let (m, sd) = mean_sd(&betas);
-            let near = betas.iter().filter(|b| (*b - FRAC_PI_2).abs() <= PI / 6.0).count();
+            let near = betas.iter().filter(|b| walls::near_normal(**b)).count();
             json!({ "force": f, "launches": betas.len(), "beta_mean": m, "beta_sd": sd,
                     "fraction_within_30_deg_of_normal": if betas.is_empty() { f64::NAN } else { near as f64 / betas.len() as f64 } })
         })
@@ -595,7 +383,7 @@ fn analyse(launches: &Launches, summaries: &Summaries, model: &[ModelRow]) -> An
         .filter(|r| r.set == Set::Residence && r.outcome == WallOutcome::Left)
         .filter_map(|r| r.beta)
         .collect();
-    let near_fraction = near_all.iter().filter(|b| (*b - FRAC_PI_2).abs() <= PI / 6.0).count() as f64
+    let near_fraction = near_all.iter().filter(|b| walls::near_normal(**b)).count() as f64
         / near_all.len().max(1) as f64;
     let bucklebot_rows: Vec<&LaunchRow> = rows.iter().filter(|r| r.set != Set::Single).collect();
     let outcome_totals = json!({
