@@ -2084,18 +2084,32 @@ mod tests {
     /// The worst relative error |J − J_fd| / (1 + |J|) of the step's Jacobian at `x` against
     /// central differences of step `h`, with its entry (row, column).
     pub(super) fn jacobian_error(ctx: &StepContext, x: &[f64], h: f64) -> (f64, usize, usize) {
+        jacobian_error_of(ctx, x, h, |_| {})
+    }
+
+    /// [`jacobian_error`] of the analytic Jacobian as `alter` leaves it (a test of the test).
+    pub(super) fn jacobian_error_of(
+        ctx: &StepContext,
+        x: &[f64],
+        h: f64,
+        alter: impl Fn(&mut [f64]),
+    ) -> (f64, usize, usize) {
         let m = x.len();
         let mut jac = vec![0.0; m * m];
         let mut r = vec![0.0; m];
         ctx.eval(x, &mut r, Some(&mut jac));
+        alter(&mut jac);
         // Fourth-order central differences at h and h/2. Their difference estimates the
         // difference quotient's own error (truncation, round-off, and the O(h) error of a stencil
         // straddling a kink of the C¹ contact laws); an entry counts as wrong by what exceeds four
-        // times that estimate. The same for the pairs (4h, 2h) and (2h, h), and an entry's error
-        // is the smallest of the three: round-off grows as h shrinks, truncation as it grows, and
-        // a stencil straddles a switch of the contact set (a primitive turning on, the closest
-        // element changing, stick turning to slip) at some h and not at others, while a wrong
-        // entry differs by the same amount at every h.
+        // times that estimate. The same for the pairs (8h, 4h), (4h, 2h), (2h, h) and (h/2, h/4),
+        // and an entry's error is the smallest of the five: round-off grows as h shrinks,
+        // truncation as it grows, and a stencil straddles a switch of the contact set (a
+        // primitive turning on, the closest element changing, stick turning to slip) at some h
+        // and not at others, while a wrong entry differs by the same amount at every h. (With
+        // the three pairs (4h, 2h), (2h, h), (h, h/2) alone, the proptest found a configuration,
+        // recorded in proptest-regressions/stepper.txt, whose stencils straddled a switch in all
+        // three at h = 1e-5, relative error 5.3e-5, and in none at h = 1e-4, 3e-5, 3e-6 or 1e-6.)
         // Round-off alone: a residual of size |r| resolves differences down to ≈ ε|r|/h (the
         // barrier past its cutoff makes |r| large); 100 ε|r|/h is counted as noise too.
         let difference = |k: usize, h: f64, out: &mut (Vec<f64>, Vec<f64>)| {
@@ -2115,9 +2129,9 @@ mod tests {
             );
         };
         let mut worst = (0.0, 0, 0);
-        let mut d: [(Vec<f64>, Vec<f64>); 4] = Default::default();
+        let mut d: [(Vec<f64>, Vec<f64>); 6] = Default::default();
         for k in 0..m {
-            for (out, scale) in d.iter_mut().zip([4.0, 2.0, 1.0, 0.5]) {
+            for (out, scale) in d.iter_mut().zip([8.0, 4.0, 2.0, 1.0, 0.5, 0.25]) {
                 difference(k, scale * h, out);
             }
             for i in 0..m {
@@ -2524,6 +2538,37 @@ mod contact_jacobian_tests {
         );
         assert!(own > 0, "no self-contact in the coiled beam ({} active)", active.len());
         assert!(worst < 1e-5, "J[{i},{k}]: relative error {worst:e}");
+    }
+
+    /// The checker finds a wrong entry: the contact Jacobian of a generic two-beam case with one
+    /// entry of a contact row off by 10⁻³ (relative to 1 + |J|) is reported there, by about that.
+    #[test]
+    fn the_jacobian_check_finds_a_wrong_entry() {
+        let (system, poses, world) = two_beams(0.015, 0.003, 0.004, 40.0, 0.3);
+        let config = StepperConfig { degree: 10, beam_drag: 1e-2, ..Default::default() };
+        let env = Environment::with_shapes(world, 0.1, 0.01).expect("env");
+        let mut stepper = Stepper::new(system.clone(), config, None).expect("stepper").with_environment(env);
+        let state = stepper.initial_state(poses).expect("state");
+        let dt = 0.01;
+        let (env, chain) = (stepper.env.as_ref().expect("env"), stepper.chain.as_ref().expect("chain"));
+        stepper.old_snap = Snapshot::of_state(&system, env, chain, &state);
+        stepper.old_discs = env.discs(&state);
+        stepper.old_disc_velocities.clone_from(&state.disc_velocities);
+        stepper.load_guess(&state, dt, false);
+        let x = stepper.x.clone();
+        let laws = stepper.env.as_ref().map(|e| e.laws());
+        let ctx = stepper.context(&state, dt, laws.as_ref());
+        let m = x.len();
+        let (clean, ..) = super::tests::jacobian_error(&ctx, &x, 1e-5);
+        assert!(clean < 1e-5, "the unaltered Jacobian fails: {clean:e}");
+        // Row 0 (microbot 0's x) against column 2 (its angle): the drive's dt·𝓕·sin ψ term.
+        let (i, k) = (0, 2);
+        let (worst, wi, wk) = super::tests::jacobian_error_of(&ctx, &x, 1e-5, |jac| {
+            let v = jac[i + k * m];
+            jac[i + k * m] = v + 1e-3 * (1.0 + v.abs());
+        });
+        assert_eq!((wi, wk), (i, k));
+        assert!((worst - 1e-3).abs() < 1e-4, "reported {worst:e} for an error of 1e-3");
     }
 
     proptest! {
