@@ -6,7 +6,10 @@
 //! (yellow, at their last disc frame), the centre's trace (grey), the beam at its last frame
 //! (orange) and each microbot's capsule (blue) with a tick along its heading. Drawn without
 //! anti-aliasing in a fixed palette of eight colours, so that every frame is exact in GIF's 256
-//! colours and compresses well. No text: the page (`movie.html`) and the docs name the panels.
+//! colours and compresses well. Each panel names its run (top left) and gives the time shown
+//! (bottom left), in the public-domain 8×8 bitmap font of the `font8x8` crate (Basic Latin,
+//! Latin-1 and Greek; other characters drawn as `?`, 𝓕 as `F`), twice its size in panels of 240
+//! pixels or more.
 
 use crate::error::{Result, ScenarioError};
 use crate::view::{RunView, ViewData};
@@ -232,6 +235,59 @@ fn draw(pixmap: &mut Pixmap, run: &RunView, shapes: &Shapes, view: &View, index:
     }
 }
 
+/// The 8×8 glyph of `c` (bit k of row r: pixel (k, r)); `?` for a character the font lacks.
+fn glyph(c: char) -> [u8; 8] {
+    use font8x8::{UnicodeFonts, BASIC_FONTS, GREEK_FONTS, LATIN_FONTS};
+    let c = match c {
+        '𝓕' => 'F',
+        '−' => '-',
+        c => c,
+    };
+    BASIC_FONTS
+        .get(c)
+        .or_else(|| LATIN_FONTS.get(c))
+        .or_else(|| GREEK_FONTS.get(c))
+        .or_else(|| BASIC_FONTS.get('?'))
+        .unwrap_or([0; 8])
+}
+
+/// Writes `text` into `pixmap` in palette colour `colour` with its top left corner at pixel
+/// (`x`, `y`), each font pixel `scale` × `scale` pixels; what falls outside is clipped.
+fn draw_text(pixmap: &mut Pixmap, x: u32, y: u32, text: &str, colour: usize, scale: u32) {
+    let (width, height) = (pixmap.width(), pixmap.height());
+    let [r, g, b] = PALETTE[colour];
+    let data = pixmap.data_mut();
+    for (i, c) in text.chars().enumerate() {
+        let left = x + 8 * scale * i as u32;
+        if left >= width {
+            break;
+        }
+        for (row, bits) in glyph(c).iter().enumerate() {
+            for col in 0..8u32 {
+                if bits & (1 << col) == 0 {
+                    continue;
+                }
+                for (dy, dx) in (0..scale).flat_map(|dy| (0..scale).map(move |dx| (dy, dx))) {
+                    let (px, py) = (left + col * scale + dx, y + row as u32 * scale + dy);
+                    if px < width && py < height {
+                        let k = 4 * (py * width + px) as usize;
+                        data[k..k + 4].copy_from_slice(&[r, g, b, 255]);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The panel's two lines of text: the run's name at the top, the time shown at the bottom.
+fn label(panel: &mut Pixmap, run: &RunView, t: f64) {
+    let scale = if panel.width() >= 240 { 2 } else { 1 };
+    let margin = 2 * scale;
+    draw_text(panel, margin, margin, &run.name, 1, scale);
+    let time = format!("t = {t:.1} {}", run.time_unit);
+    draw_text(panel, margin, panel.height().saturating_sub(8 * scale + margin), &time, 1, scale);
+}
+
 /// Each pixel's palette index (the nearest colour; drawing uses only palette colours).
 fn indexed(pixmap: &Pixmap) -> Vec<u8> {
     pixmap
@@ -279,6 +335,7 @@ pub(crate) fn gif(data: &ViewData, options: &GifOptions) -> Result<Vec<u8>> {
                 // Each run is drawn in a panel of its own (nothing spills into its neighbours).
                 panel.fill(Color::WHITE);
                 draw(&mut panel, run, shapes, &view, index);
+                label(&mut panel, run, run.t[index]);
                 let x = i32::try_from(side as usize * r).map_err(|_| bad("too wide".into()))?;
                 pixmap.draw_pixmap(
                     x,
@@ -301,4 +358,40 @@ pub(crate) fn gif(data: &ViewData, options: &GifOptions) -> Result<Vec<u8>> {
         }
     }
     Ok(bytes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn black_pixels(p: &Pixmap) -> usize {
+        let [r, g, b] = PALETTE[1];
+        p.data().chunks(4).filter(|px| px == &[r, g, b, 255]).count()
+    }
+
+    fn lit(c: char) -> usize {
+        glyph(c).iter().map(|row| row.count_ones() as usize).sum()
+    }
+
+    /// Each character is its font glyph, pixel for pixel (four pixels per font pixel at scale
+    /// 2); a character the font lacks is `?`, 𝓕 is `F`; text past the edge is clipped.
+    #[test]
+    fn text_is_drawn_glyph_for_glyph_and_clipped() {
+        let mut p = Pixmap::new(40, 20).expect("pixmap");
+        p.fill(Color::WHITE);
+        draw_text(&mut p, 1, 1, "Aψ", 1, 1);
+        assert!(lit('A') > 0 && lit('ψ') > 0 && glyph('ψ') != glyph('?'), "Greek is in the font");
+        assert_eq!(black_pixels(&p), lit('A') + lit('ψ'));
+        assert_eq!(glyph('€'), glyph('?'));
+        assert_eq!(glyph('𝓕'), glyph('F'));
+        p.fill(Color::WHITE);
+        draw_text(&mut p, 0, 0, "F", 1, 2);
+        assert_eq!(black_pixels(&p), 4 * lit('F'));
+        // Only the first two columns of the glyph's 8 fall inside a 2-pixel-wide strip.
+        let mut strip = Pixmap::new(2, 8).expect("pixmap");
+        strip.fill(Color::WHITE);
+        draw_text(&mut strip, 0, 0, "FFFF", 1, 1);
+        let first_two: usize = glyph('F').iter().map(|row| (row & 0b11).count_ones() as usize).sum();
+        assert_eq!(black_pixels(&strip), first_two);
+    }
 }
