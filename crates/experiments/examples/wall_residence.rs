@@ -17,9 +17,10 @@
 //! one line per (𝓕, α) and, per α, b with its 95 % bootstrap interval
 //! ([`fit_exponents`]) in seconds and in ℓ/V_f; then the forces ordered τ_r(π/6) > τ_r(π/3) >
 //! τ_r(4π/9) ([`ordering`], censored means) and the departures within π/2 ± π/6: the figure's
-//! own functions (`bucklebot_experiments::walls`), over this run's launches. Each (𝓕, α) line counts the launches' outcomes (left, stuck, folded, failed,
-//! missed) and, as `errors`, the launches whose encounter returned an error (printed with it;
-//! they stop fig3ab, here they only leave the cell's means).
+//! own functions (`bucklebot_experiments::walls`), over this run's launches. Each (𝓕, α) line
+//! counts the launches' outcomes (left, stuck, folded, failed, missed) and, as `errors`, the
+//! launches whose encounter returned an error (printed with it; they stop fig3ab, here they only
+//! leave the cell's means).
 
 use bucklebot_elastica::continuation::log_space;
 use bucklebot_experiments::paper::{self, PhysicalBeam};

@@ -273,9 +273,9 @@ pub struct Exponent {
 
 /// Per α of [`ALPHAS`]: the fits τ_r ∝ 𝓕^b of the cells' means (cells with at least 2
 /// launches that left), in seconds and in ℓ/V_f, over every force and over `snap` (the snap
-/// regime's), each over all forces with its 95 % bootstrap interval: the residence times of the
-/// launches that left redrawn within each cell ([`power_law_exponent_interval`], seeded by
-/// [`BOOTSTRAP_SEED`]).
+/// regime's forces); the fits over every force get a 95 % bootstrap interval, the residence
+/// times of the launches that left redrawn within each cell ([`power_law_exponent_interval`],
+/// seeded by [`BOOTSTRAP_SEED`]).
 pub fn fit_exponents(rows: &[LaunchRow], residence: &[Summary], snap: &[f64]) -> Vec<Exponent> {
     let fit = |label: &str, unit: fn(&Summary) -> f64, only_snap: bool| -> (usize, f64) {
         let (x, y): (Vec<f64>, Vec<f64>) = residence

@@ -2102,14 +2102,17 @@ mod tests {
         // Fourth-order central differences at h and h/2. Their difference estimates the
         // difference quotient's own error (truncation, round-off, and the O(h) error of a stencil
         // straddling a kink of the C¹ contact laws); an entry counts as wrong by what exceeds four
-        // times that estimate. The same for the pairs (8h, 4h), (4h, 2h), (2h, h) and (h/2, h/4),
-        // and an entry's error is the smallest of the five: round-off grows as h shrinks,
-        // truncation as it grows, and a stencil straddles a switch of the contact set (a
-        // primitive turning on, the closest element changing, stick turning to slip) at some h
-        // and not at others, while a wrong entry differs by the same amount at every h. (With
-        // the three pairs (4h, 2h), (2h, h), (h, h/2) alone, the proptest found a configuration,
-        // recorded in proptest-regressions/stepper.txt, whose stencils straddled a switch in all
-        // three at h = 1e-5, relative error 5.3e-5, and in none at h = 1e-4, 3e-5, 3e-6 or 1e-6.)
+        // times that estimate. The same for the pairs (4h, 2h) and (2h, h), and an entry's error
+        // is the smallest of the three: round-off grows as h shrinks, truncation as it grows, and
+        // a stencil straddles a switch of the contact set (a primitive turning on, the closest
+        // element changing, stick turning to slip) at some h and not at others, while a wrong
+        // entry differs by the same amount at every h. The three pairs are taken at h and again
+        // at h/3, and the entry's error is the smaller of the two: the proptest once found a
+        // configuration (kept in proptest-regressions/stepper.txt) whose stencils straddled a
+        // switch in all three pairs at h = 1e-5 (relative error 5.3e-5) and in none at 1e-4,
+        // 3e-5, 3e-6 or 1e-6. (Five pairs at one base, 8h to h/4, hid an entry of a microbot's
+        // row off by 3e-5 behind the widest stencil's noise; the two bases do not:
+        // `the_jacobian_check_finds_a_wrong_entry`.)
         // Round-off alone: a residual of size |r| resolves differences down to ≈ ε|r|/h (the
         // barrier past its cutoff makes |r| large); 100 ε|r|/h is counted as noise too.
         let difference = |k: usize, h: f64, out: &mut (Vec<f64>, Vec<f64>)| {
@@ -2129,10 +2132,16 @@ mod tests {
             );
         };
         let mut worst = (0.0, 0, 0);
-        let mut d: [(Vec<f64>, Vec<f64>); 6] = Default::default();
+        let mut d: [(Vec<f64>, Vec<f64>); 4] = Default::default();
+        let mut e: [(Vec<f64>, Vec<f64>); 4] = Default::default();
         for k in 0..m {
-            for (out, scale) in d.iter_mut().zip([8.0, 4.0, 2.0, 1.0, 0.5, 0.25]) {
+            for (out, scale) in d.iter_mut().zip([4.0, 2.0, 1.0, 0.5]) {
                 difference(k, scale * h, out);
+            }
+            // The same stencils at a second base step, h/3, each entry's error being the smaller
+            // of the two.
+            for (out, scale) in e.iter_mut().zip([4.0, 2.0, 1.0, 0.5]) {
+                difference(k, scale * h / 3.0, out);
             }
             for i in 0..m {
                 let exact = jac[i + k * m];
@@ -2140,7 +2149,10 @@ mod tests {
                     let noise = 4.0 * (coarse.0[i] - fine.0[i]).abs() + fine.1[i];
                     ((fine.0[i] - exact).abs() - noise).max(0.0) / (1.0 + exact.abs())
                 };
-                let err = d.windows(2).map(|w| excess(&w[0], &w[1])).fold(f64::INFINITY, f64::min);
+                let at = |d: &[(Vec<f64>, Vec<f64>)]| {
+                    d.windows(2).map(|w| excess(&w[0], &w[1])).fold(f64::INFINITY, f64::min)
+                };
+                let err = at(&d).min(at(&e));
                 if err > worst.0 {
                     worst = (err, i, k);
                 }
@@ -2540,8 +2552,11 @@ mod contact_jacobian_tests {
         assert!(worst < 1e-5, "J[{i},{k}]: relative error {worst:e}");
     }
 
-    /// The checker finds a wrong entry: the contact Jacobian of a generic two-beam case with one
-    /// entry of a contact row off by 10⁻³ (relative to 1 + |J|) is reported there, by about that.
+    /// The checker finds a wrong entry three times its tolerance: in the two-beam case with every
+    /// kind of contact active (microbots on a wall, a wall end, each other and a disc), each of
+    /// the microbots' rows against their own position and angle (the drive's dt·𝓕·sin ψ term,
+    /// the drag, and the contacts' stiffness) in turn off by 3·10⁻⁵ relative is reported at its
+    /// place, by at least 10⁻⁵; the unaltered Jacobian passes.
     #[test]
     fn the_jacobian_check_finds_a_wrong_entry() {
         let (system, poses, world) = two_beams(0.015, 0.003, 0.004, 40.0, 0.3);
@@ -2561,14 +2576,21 @@ mod contact_jacobian_tests {
         let m = x.len();
         let (clean, ..) = super::tests::jacobian_error(&ctx, &x, 1e-5);
         assert!(clean < 1e-5, "the unaltered Jacobian fails: {clean:e}");
-        // Row 0 (microbot 0's x) against column 2 (its angle): the drive's dt·𝓕·sin ψ term.
-        let (i, k) = (0, 2);
-        let (worst, wi, wk) = super::tests::jacobian_error_of(&ctx, &x, 1e-5, |jac| {
-            let v = jac[i + k * m];
-            jac[i + k * m] = v + 1e-3 * (1.0 + v.abs());
-        });
-        assert_eq!((wi, wk), (i, k));
-        assert!((worst - 1e-3).abs() < 1e-4, "reported {worst:e} for an error of 1e-3");
+        let mut entries = Vec::new();
+        for i in 0..system.bodies.len() {
+            let o = stepper.layout.body(i);
+            entries.extend([(o, o), (o, o + 2), (o + 1, o + 1), (o + 1, o + 2), (o + 2, o + 2)]);
+        }
+        for (i, k) in entries {
+            let (worst, wi, wk) = super::tests::jacobian_error_of(&ctx, &x, 1e-5, |jac| {
+                let v = jac[i + k * m];
+                jac[i + k * m] = v + 3e-5 * (1.0 + v.abs());
+            });
+            assert!(
+                (wi, wk) == (i, k) && worst >= 1e-5,
+                "J[{i},{k}] off by 3e-5: reported {worst:e} at J[{wi},{wk}]"
+            );
+        }
     }
 
     proptest! {
