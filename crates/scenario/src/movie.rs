@@ -394,4 +394,35 @@ mod tests {
         let first_two: usize = glyph('F').iter().map(|row| (row & 0b11).count_ones() as usize).sum();
         assert_eq!(black_pixels(&strip), first_two);
     }
+
+    /// A panel's label: the run's name in the top rows, the time in the bottom rows, each glyph
+    /// once (scale 1 below 240 pixels, 2 from 240 on), nothing in between.
+    #[test]
+    fn a_panel_is_labelled_with_its_name_at_the_top_and_its_time_at_the_bottom() {
+        let run = RunView { name: "AB".into(), time_unit: "s".into(), ..RunView::default() };
+        let time = "t = 1.5 s";
+        let lit_text = |text: &str| text.chars().map(lit).sum::<usize>();
+        for (side, scale) in [(96u32, 1u32), (240, 2)] {
+            let mut panel = Pixmap::new(side, side).expect("pixmap");
+            panel.fill(Color::WHITE);
+            label(&mut panel, &run, 1.5);
+            let [r, g, b] = PALETTE[1];
+            let rows_with_text: Vec<u32> = (0..side)
+                .filter(|y| {
+                    (0..side).any(|x| {
+                        let k = 4 * (y * side + x) as usize;
+                        panel.data()[k..k + 4] == [r, g, b, 255]
+                    })
+                })
+                .collect();
+            let (margin, tall) = (2 * scale, 8 * scale);
+            assert!(
+                rows_with_text.iter().all(|&y| (margin..margin + tall).contains(&y)
+                    || (side - tall - margin..side - margin).contains(&y)),
+                "side {side}: text rows {rows_with_text:?}"
+            );
+            let area = (scale * scale) as usize;
+            assert_eq!(black_pixels(&panel), area * (lit_text("AB") + lit_text(time)), "side {side}");
+        }
+    }
 }
