@@ -376,27 +376,16 @@ struct Record {
 
 /// What a run cost.
 struct Cost {
-    steps: usize,
-    rejections: usize,
-    bridged: usize,
+    /// The launch's steps, splits, refusals, far roots and iteration histogram.
+    tally: StepTally,
+    /// Newton iterations over the launch (accepted solves).
     iterations: usize,
-    counts: Vec<u64>,
-    far_roots: usize,
-    other_paths: usize,
 }
 
 impl Cost {
     /// What `stepper`'s launch cost so far.
     fn of(stepper: &Stepper) -> Self {
-        Cost {
-            steps: stepper.steps,
-            rejections: stepper.contact_rejections(),
-            bridged: stepper.bridged_steps(),
-            iterations: stepper.stats.iterations,
-            counts: stepper.iteration_counts().to_vec(),
-            far_roots: stepper.far_roots(),
-            other_paths: stepper.other_path_steps(),
-        }
+        Cost { tally: StepTally::of(stepper), iterations: stepper.stats.iterations }
     }
 }
 
@@ -585,13 +574,13 @@ impl Launcher {
             min_bending_angle: rec.min_psi,
             final_bending_angle: rec.final_psi,
             duration: rec.duration,
-            steps: cost.steps,
-            contact_rejections: cost.rejections,
-            bridged_steps: cost.bridged,
+            steps: cost.tally.steps,
+            contact_rejections: cost.tally.contact_rejections,
+            bridged_steps: cost.tally.bridged,
             newton_iterations: cost.iterations,
-            newton_iteration_counts: cost.counts,
-            far_roots: cost.far_roots,
-            other_path_steps: cost.other_paths,
+            newton_iteration_counts: cost.tally.iteration_counts,
+            far_roots: cost.tally.far_roots,
+            other_path_steps: cost.tally.other_paths,
         })
     }
 
@@ -631,13 +620,13 @@ impl Launcher {
             duration: rec.duration,
             min_bending_angle: rec.min_psi,
             final_bending_angle: rec.final_psi,
-            steps: cost.steps,
-            contact_rejections: cost.rejections,
-            bridged_steps: cost.bridged,
+            steps: cost.tally.steps,
+            contact_rejections: cost.tally.contact_rejections,
+            bridged_steps: cost.tally.bridged,
             newton_iterations: cost.iterations,
-            newton_iteration_counts: cost.counts,
-            far_roots: cost.far_roots,
-            other_path_steps: cost.other_paths,
+            newton_iteration_counts: cost.tally.iteration_counts,
+            far_roots: cost.tally.far_roots,
+            other_path_steps: cost.tally.other_paths,
         })
     }
 
