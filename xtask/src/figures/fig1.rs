@@ -511,13 +511,11 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             "noise": "each microbot: random torque giving a free microbot D_r = 1/τ, τ = 1.3 s (BodyParams::from_groups)",
             "friction_microbot_wall": world.params.friction.microbot_wall,
         }),
-        solver: json!({
-            "stepper_config": bucklebot_sim::StepperConfig::for_contact(bucklebot.beam.groups.force),
-            "step_report": tally,
-            "method": "as fig4a (arena: Stepper::step with contact of the beam with walls, microbots and itself; a run whose step fails is reported as failed)",
-            "threads": rayon::current_num_threads(),
-            "build_profile": if cfg!(debug_assertions) { "debug" } else { "release" },
-        }),
+        solver: super::arena_solver(
+            bucklebot_sim::StepperConfig::for_contact(bucklebot.beam.groups.force),
+            &tally,
+            "as fig4a (arena: Stepper::step with contact of the beam with walls, microbots and itself; a run whose step fails is reported as failed)",
+        ),
         results: json!({
             "maze_check": maze_check,
             "summary": summaries,

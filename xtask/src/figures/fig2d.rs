@@ -791,7 +791,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             "dt_s": plan.dt_s,
             "dt_choice": "2 ms (checked once during development, not recomputed here): 1 ms gives the same MSD at 𝓕 ≈ 1000 within the statistical error (64 runs × 20 s: MSD(10 s) 1.43 ± 0.04 vs 1.41 ± 0.04 m², same heading correlation); 𝓕 ≈ 40 is insensitive even at 5 ms",
             "threads": rayon::current_num_threads(),
-            "build_profile": if cfg!(debug_assertions) { "debug" } else { "release" },
+            "build_profile": super::build_profile(),
         }),
         results: json!({
             "curves": rows,

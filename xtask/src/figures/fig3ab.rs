@@ -768,7 +768,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             "method": "Stepper::step (backward Euler, fixed step, fresh noise per step, failed Newton solves split by the Brownian bridge) with the contact environment",
             "tail_options": opts,
             "threads": rayon::current_num_threads(),
-            "build_profile": if cfg!(debug_assertions) { "debug" } else { "release" },
+            "build_profile": super::build_profile(),
         }),
         results: json!({
             "exponents": analysis.exponents,

@@ -517,7 +517,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             "dt_l_over_vf": config.dt,
             "method": "Stepper::step (backward Euler, fixed step, fresh noise per step) with the slit as contact environment",
             "threads": rayon::current_num_threads(),
-            "build_profile": if cfg!(debug_assertions) { "debug" } else { "release" },
+            "build_profile": super::build_profile(),
         }),
         results: json!({
             "success_above_width": above_w.0,

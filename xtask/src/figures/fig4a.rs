@@ -562,13 +562,11 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             "noise": "each microbot: random torque giving a free microbot D_r = 1/τ, τ = 1.3 s (BodyParams::from_groups)",
             "friction_microbot_wall": world.params.friction.microbot_wall,
         }),
-        solver: json!({
-            "stepper_config": "StepperConfig::for_contact(𝓕) (the beam's degree raised to contact_degree(𝓕))",
-            "step_report": tally,
-            "method": "Stepper::step at a fixed step: contact of the beam with walls, microbots and itself in the step, the stepper's tunnelling guard and Brownian-bridge splitting of steps it cannot solve; the arena checks that the beam never crosses itself",
-            "threads": rayon::current_num_threads(),
-            "build_profile": if cfg!(debug_assertions) { "debug" } else { "release" },
-        }),
+        solver: super::arena_solver(
+            "StepperConfig::for_contact(𝓕) (the beam's degree raised to contact_degree(𝓕))",
+            &tally,
+            "Stepper::step at a fixed step: contact of the beam with walls, microbots and itself in the step, the stepper's tunnelling guard and Brownian-bridge splitting of steps it cannot solve; the arena checks that the beam never crosses itself",
+        ),
         results: json!({
             "summary": summary,
             "setup_time_s": setup_s,

@@ -461,13 +461,11 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             "noise": "each microbot: random torque giving a free microbot D_r = 1/τ, τ = 1.3 s (BodyParams::from_groups)",
             "return_time": "from the centre entering (crossing x = 0 inward through the path's mouth) to its being back at x ≤ 0, having come within end_reach_mm of the closed end (arena::Trip)",
         }),
-        solver: json!({
-            "stepper_config": "StepperConfig::for_contact(𝓕) (the beam's degree raised to contact_degree(𝓕))",
-            "step_report": tally,
-            "method": "as fig4a (arena: Stepper::step with contact of the beam with walls, microbots and itself; a run whose step fails is reported as failed)",
-            "threads": rayon::current_num_threads(),
-            "build_profile": if cfg!(debug_assertions) { "debug" } else { "release" },
-        }),
+        solver: super::arena_solver(
+            "StepperConfig::for_contact(𝓕) (the beam's degree raised to contact_degree(𝓕))",
+            &tally,
+            "as fig4a (arena: Stepper::step with contact of the beam with walls, microbots and itself; a run whose step fails is reported as failed)",
+        ),
         results: json!({
             "summary": summary,
             "simulation_time_s": simulation_s,

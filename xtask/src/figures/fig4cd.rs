@@ -569,7 +569,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             "dt_s": plan.dt_s,
             "dt_t_o": plan.dt_s / g.t_overdamped_s,
             "threads": rayon::current_num_threads(),
-            "build_profile": if cfg!(debug_assertions) { "debug" } else { "release" },
+            "build_profile": super::build_profile(),
         }),
         results: json!({
             "fits": fit_rows,

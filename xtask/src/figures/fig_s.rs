@@ -263,7 +263,7 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
             "method": "bucklebot_elastica steady solver (Chebyshev collocation on the half beam, Newton, dense LU)",
             "grid": "one continuation in 𝓕 per λ row (Continuation::step; restarted after a failed point), rows in parallel with rayon",
             "threads": rayon::current_num_threads(),
-            "build_profile": if cfg!(debug_assertions) { "debug" } else { "release" },
+            "build_profile": super::build_profile(),
         }),
         results: json!({
             "grid_solve_time_s": grid_solve_time_s,

@@ -242,6 +242,31 @@ pub struct FigureReport {
     pub comparison: Vec<Comparison>,
 }
 
+/// The build profile a figure ran in, for its `meta.json` (`"debug"` or `"release"`).
+pub fn build_profile() -> &'static str {
+    if cfg!(debug_assertions) {
+        "debug"
+    } else {
+        "release"
+    }
+}
+
+/// The `solver` object of an arena figure's `meta.json` (fig1, fig4a, fig4b): the stepper's
+/// settings, the runs' merged step report, how the runs step, the threads and the build profile.
+pub fn arena_solver(
+    stepper_config: impl Serialize,
+    step_report: &bucklebot_sim::StepReport,
+    method: &str,
+) -> serde_json::Value {
+    serde_json::json!({
+        "stepper_config": stepper_config,
+        "step_report": step_report,
+        "method": method,
+        "threads": rayon::current_num_threads(),
+        "build_profile": build_profile(),
+    })
+}
+
 /// Declares the figure modules and the table [`FIGURES`] (in this order).
 macro_rules! registry {
     ($($module:ident),* $(,)?) => {
