@@ -13,6 +13,13 @@
 //! dense storage keeps the matrix itself, so [`DenseLu::factors`] of a large system holds the
 //! matrix, and [`DenseLu::set_factors`] factors it again (the same matrix gives the same factors
 //! bit for bit, as a resumed run needs).
+//!
+//! **Filling a large system without touching all of it.** [`DenseLu::fill`] hands out a
+//! [`MatrixFill`] that remembers which entries it wrote. The next fill zeroes only those, and the
+//! sparse factorization reads its pattern from them, so neither costs the n² of the dense storage
+//! (a chain of 64 microbots spent about 60 % of its step zeroing and scanning the matrix before:
+//! docs/PERFORMANCE.md, "Scaling"). The pattern and the values are the same as a full scan's, so
+//! the factors are bit for bit those of filling through [`DenseLu::data_mut`].
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::lu::partial_pivoting::{factor, solve};
@@ -33,6 +40,53 @@ pub struct DenseLu {
     /// From [`SPARSE_MIN`] up: the sparse factorization of `data` and its pattern (the
     /// column-major positions of the nonzeros).
     sparse: Option<(Vec<usize>, crate::sparse::SparseLu)>,
+    /// From [`SPARSE_MIN`] up, after a [`DenseLu::fill`] and until [`DenseLu::data_mut`] or
+    /// [`DenseLu::set_factors`]: the entries written since the matrix was last zero (every other
+    /// entry of `data` is 0).
+    written: Option<Written>,
+}
+
+/// The entries of a large matrix written since it was last zero.
+#[derive(Debug, Clone)]
+struct Written {
+    /// Whether each column-major position is in `list`.
+    mark: Vec<bool>,
+    /// The positions written, each once, in the order of their first write.
+    list: Vec<usize>,
+}
+
+/// A matrix being filled entry by entry ([`DenseLu::fill`], or over a plain column-major slice by
+/// [`MatrixFill::zeroed`]): entries add up, and a large [`DenseLu`]'s fill records where it
+/// wrote.
+pub struct MatrixFill<'a> {
+    data: &'a mut [f64],
+    n: usize,
+    written: Option<&'a mut Written>,
+}
+
+impl<'a> MatrixFill<'a> {
+    /// Fills the column-major `n × n` matrix `data` (`data[i + j n] = A_ij`), zeroed first.
+    ///
+    /// # Panics
+    /// If `data` does not hold n² entries.
+    pub fn zeroed(data: &'a mut [f64], n: usize) -> Self {
+        assert_eq!(data.len(), n * n, "a {n} × {n} matrix");
+        data.fill(0.0);
+        Self { data, n, written: None }
+    }
+
+    /// Adds `v` to entry (`row`, `col`).
+    #[inline]
+    pub fn add(&mut self, row: usize, col: usize, v: f64) {
+        let k = row + col * self.n;
+        self.data[k] += v;
+        if let Some(w) = self.written.as_deref_mut() {
+            if !w.mark[k] {
+                w.mark[k] = true;
+                w.list.push(k);
+            }
+        }
+    }
 }
 
 impl std::fmt::Debug for DenseLu {
@@ -80,6 +134,7 @@ impl DenseLu {
             && factors.perm_inv.len() == n
             && factors.perm.iter().chain(&factors.perm_inv).all(|&i| i < n);
         if ok {
+            self.written = None;
             self.data.copy_from_slice(&factors.data);
             self.perm.copy_from_slice(&factors.perm);
             self.perm_inv.copy_from_slice(&factors.perm_inv);
@@ -105,13 +160,40 @@ impl DenseLu {
             buffer: MemBuffer::new(req),
             n,
             sparse: None,
+            written: None,
         }
     }
 
     /// The matrix to fill before [`DenseLu::factor`], column-major (`a[i + j n] = A_ij`);
     /// overwritten by the factors.
     pub fn data_mut(&mut self) -> &mut [f64] {
+        // The caller may write anywhere: the next factorization scans the whole matrix.
+        self.written = None;
         &mut self.data
+    }
+
+    /// The matrix, zeroed, to fill entry by entry before [`DenseLu::factor`]. From
+    /// [`SPARSE_MIN`] up only the entries the last fill wrote are zeroed (all of them the first
+    /// time), and the fill records what it writes.
+    pub fn fill(&mut self) -> MatrixFill<'_> {
+        let n = self.n;
+        if !self.is_sparse() {
+            return MatrixFill::zeroed(&mut self.data, n);
+        }
+        match &mut self.written {
+            Some(w) => {
+                for &k in &w.list {
+                    self.data[k] = 0.0;
+                    w.mark[k] = false;
+                }
+                w.list.clear();
+            }
+            None => {
+                self.data.fill(0.0);
+                self.written = Some(Written { mark: vec![false; n * n], list: Vec::new() });
+            }
+        }
+        MatrixFill { data: &mut self.data, n, written: self.written.as_mut() }
     }
 
     /// Factorizes the matrix (in place, below [`SPARSE_MIN`]; sparsely, keeping the matrix, from
@@ -144,13 +226,20 @@ impl DenseLu {
         let n = self.n;
         // The pattern is exactly the nonzeros of this matrix (a function of the matrix alone, so
         // that a restored workspace analyses the same pattern); compared without allocating.
+        // After a fill, only the entries it wrote can be nonzero: they are scanned in order
+        // instead of the whole matrix.
+        let data = &self.data;
+        let written = self.written.as_mut().map(|w| {
+            w.list.sort_unstable();
+            &w.list
+        });
+        let nonzeros = || nonzero_positions(data, written.map(Vec::as_slice));
         let same = self.sparse.as_ref().is_some_and(|(p, _)| {
             let mut expected = p.iter();
-            self.data.iter().enumerate().filter(|(_, v)| **v != 0.0).all(|(k, _)| expected.next() == Some(&k))
-                && expected.next().is_none()
+            nonzeros().all(|k| expected.next() == Some(&k)) && expected.next().is_none()
         });
         if !same {
-            let pattern: Vec<usize> = (0..n * n).filter(|&k| self.data[k] != 0.0).collect();
+            let pattern: Vec<usize> = nonzeros().collect();
             let entries: Vec<(usize, usize)> = pattern.iter().map(|&k| (k % n, k / n)).collect();
             match crate::sparse::SparseLu::new(n, &entries) {
                 Some(lu) => self.sparse = Some((pattern, lu)),
@@ -181,6 +270,16 @@ impl DenseLu {
         solve::solve_in_place(lu, lu, perm, rhs_mat.as_mut(), Par::Seq, stack);
         rhs.iter().all(|v| v.is_finite())
     }
+}
+
+/// The positions of the nonzeros of `data`, in order, among `written` (sorted; every other entry
+/// is 0) or among all entries.
+fn nonzero_positions<'a>(data: &'a [f64], written: Option<&'a [usize]>) -> impl Iterator<Item = usize> + 'a {
+    let (listed, all) = match written {
+        Some(list) => (Some(list.iter().copied()), None),
+        None => (None, Some(0..data.len())),
+    };
+    listed.into_iter().flatten().chain(all.into_iter().flatten()).filter(move |&k| data[k] != 0.0)
 }
 
 fn perm_ref<'a>(perm: &'a [usize], perm_inv: &'a [usize]) -> faer::perm::PermRef<'a, usize> {
@@ -249,6 +348,73 @@ mod tests {
         lu.data_mut().copy_from_slice(&singular);
         let mut z = b.clone();
         assert!(!lu.factor() || !lu.solve(&mut z));
+    }
+
+    /// Fills `lu` with `a` entry by entry through [`DenseLu::fill`] (the nonzeros only, in
+    /// the order a residual would write them: rows first).
+    fn fill_entries(lu: &mut DenseLu, a: &[f64], n: usize) {
+        let mut fill = lu.fill();
+        for i in 0..n {
+            for j in 0..n {
+                if a[i + j * n] != 0.0 {
+                    fill.add(i, j, a[i + j * n]);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_tracked_fill_factors_as_the_full_matrix_does_while_its_pattern_changes() {
+        let n = SPARSE_MIN + 40;
+        let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.61).cos()).collect();
+        let mut tracked = DenseLu::new(n);
+        let mut full = DenseLu::new(n);
+        // Patterns that grow, shrink and move (some entries leave, others arrive), then an entry
+        // written twice that cancels to 0 (a full scan leaves it out of the pattern too).
+        for seed in [3, 3, 5, 4, 4] {
+            let mut a = blocky(n, seed);
+            if seed == 5 {
+                for k in (0..n * n).step_by(11) {
+                    a[k] = 0.0;
+                }
+                for i in 0..n {
+                    a[i + i * n] = 9.0;
+                }
+            }
+            fill_entries(&mut tracked, &a, n);
+            if seed == 4 {
+                let mut fill = tracked.fill();
+                for i in 0..n {
+                    for j in 0..n {
+                        fill.add(i, j, a[i + j * n]);
+                    }
+                }
+                fill.add(1, 2, 0.5);
+                fill.add(1, 2, -0.5 - a[1 + 2 * n]);
+                a[1 + 2 * n] = 0.0;
+            }
+            full.data_mut().copy_from_slice(&a);
+            assert!(tracked.factor() && full.factor());
+            assert_eq!(tracked.data, full.data, "the matrix, seed {seed}");
+            assert_eq!(tracked.sparse.as_ref().map(|s| &s.0), full.sparse.as_ref().map(|s| &s.0));
+            let (mut x, mut y) = (b.clone(), b.clone());
+            assert!(tracked.solve(&mut x) && full.solve(&mut y));
+            assert_eq!(x, y, "seed {seed}");
+        }
+        // After the matrix was handed out whole, or restored, a fill starts from a zero matrix.
+        tracked.data_mut()[7] = 1e3;
+        let a = blocky(n, 6);
+        fill_entries(&mut tracked, &a, n);
+        assert_eq!(tracked.data, a);
+        let saved = full.factors();
+        assert!(tracked.set_factors(&saved));
+        fill_entries(&mut tracked, &a, n);
+        assert_eq!(tracked.data, a);
+        // Below SPARSE_MIN the fill zeroes the whole matrix (the factors overwrote it).
+        let mut small = DenseLu::new(3);
+        small.data_mut().fill(4.0);
+        small.fill().add(0, 0, 2.0);
+        assert_eq!(small.data, [2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     }
 
     #[test]

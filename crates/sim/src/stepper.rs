@@ -33,7 +33,7 @@ use crate::system::{Anchor, BeamLink, State, System};
 use bucklebot_contact::geometry::{Aabb, Capsule, Disc};
 use bucklebot_contact::loads::Motion;
 use bucklebot_elastica::cheb::Cheb;
-use bucklebot_elastica::dense::{DenseLu, LuFactors};
+use bucklebot_elastica::dense::{DenseLu, LuFactors, MatrixFill};
 use bucklebot_elastica::newton::{newton_with, trial_point, NewtonOptions, NewtonScratch, NewtonSystem};
 use bucklebot_elastica::SolverStats;
 use bucklebot_microbot::noise::{NoiseStream, StreamPosition};
@@ -1200,7 +1200,7 @@ impl Stepper {
         let ctx = StepContext::new(&self.system, &self.cheb, state, 1.0, self.config.beam_drag, &kicks, None);
         let mut r = vec![0.0; m];
         let mut jac = with_jacobian.then(|| vec![0.0; m * m]);
-        ctx.eval(q, &mut r, jac.as_deref_mut());
+        ctx.eval(q, &mut r, jac.as_deref_mut().map(|a| MatrixFill::zeroed(a, m)));
         let mass = self.mass_diagonal();
         let kinds = self.row_kinds();
         let mut rate = vec![0.0; m];
@@ -1738,17 +1738,16 @@ impl GuardScratch {
     }
 }
 
-/// Column-major accumulator that ignores writes when no Jacobian is wanted.
+/// Jacobian accumulator that ignores writes when no Jacobian is wanted.
 struct Jac<'a> {
-    a: Option<&'a mut [f64]>,
-    m: usize,
+    a: Option<MatrixFill<'a>>,
 }
 
 impl Jac<'_> {
     #[inline]
     fn add(&mut self, row: usize, col: usize, v: f64) {
-        if let Some(a) = self.a.as_deref_mut() {
-            a[row + col * self.m] += v;
+        if let Some(a) = self.a.as_mut() {
+            a.add(row, col, v);
         }
     }
 }
@@ -1860,12 +1859,10 @@ impl<'a> StepContext<'a> {
         Layout::new(self.cheb.degree + 1, self.system.beams.len(), self.system.bodies.len()).body(i)
     }
 
-    fn eval(&self, x: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) {
-        let m = r.len();
-        let mut j = Jac { a: jac, m };
-        if let Some(a) = j.a.as_deref_mut() {
-            a.fill(0.0);
-        }
+    /// The residual at `x` into `r` and, if given, its Jacobian into `jac` (zeroed by whoever
+    /// made it: [`DenseLu::fill`] or [`MatrixFill::zeroed`]).
+    fn eval(&self, x: &[f64], r: &mut [f64], jac: Option<MatrixFill<'_>>) {
+        let mut j = Jac { a: jac };
         self.body_rows(x, r, &mut j);
         for (b, beam) in self.system.beams.iter().enumerate() {
             self.beam_rows(b, beam, x, r, &mut j);
@@ -2014,7 +2011,7 @@ impl NewtonSystem for StepSystem<'_> {
     }
 
     fn residual_and_factor(&mut self, x: &[f64], r: &mut [f64]) -> bool {
-        self.ctx.eval(x, r, Some(self.lu.data_mut()));
+        self.ctx.eval(x, r, Some(self.lu.fill()));
         self.lu.factor()
     }
 
@@ -2097,7 +2094,7 @@ mod tests {
         let m = x.len();
         let mut jac = vec![0.0; m * m];
         let mut r = vec![0.0; m];
-        ctx.eval(x, &mut r, Some(&mut jac));
+        ctx.eval(x, &mut r, Some(MatrixFill::zeroed(&mut jac, m)));
         alter(&mut jac);
         // Fourth-order central differences at h and h/2. Their difference estimates the
         // difference quotient's own error (truncation, round-off, and the O(h) error of a stencil
