@@ -18,8 +18,9 @@
 //! its depth), and a sliding contact may not be thrown across the stick zone of the regularized
 //! friction into sliding the other way.
 
+use super::boxes::BoxIndex;
 use super::chain::Chain;
-use super::prims::{discs_near_move, Beyond, Prim, Scene, Snapshot};
+use super::prims::{discs_near_move, Beyond, BlockIndex, Prim, Scene, Snapshot};
 use bucklebot_contact::geometry::{segment_segment, Aabb, Capsule, Segment, Vec2};
 use bucklebot_contact::law::NormalLaw;
 
@@ -104,10 +105,12 @@ pub(crate) fn check_crossings(scene: &Scene, from: &Snapshot, to: &Snapshot) -> 
     // elements at most about r long: the stepper builds its chain with points r apart in arc
     // length (`Chain::new` with the spacing r; an element's chord is no longer, and the bound
     // holds with a margin of √2 in any case).
+    let swept: Vec<Aabb> = to.caps.iter().zip(&from.caps).map(|(b, a)| b.aabb().union(&a.aabb())).collect();
     let mv = GuardMove {
         from,
         to,
-        swept: to.caps.iter().zip(&from.caps).map(|(b, a)| b.aabb().union(&a.aabb())).collect(),
+        near_caps: BoxIndex::new(swept.clone()),
+        swept,
         near_discs: discs_near_move(scene.discs, from, to, scene.env.beam_radius),
     };
     bodies_and_walls(scene, from, to)?;
@@ -122,6 +125,9 @@ struct GuardMove<'a> {
     from: &'a Snapshot,
     to: &'a Snapshot,
     swept: Vec<Aabb>,
+    /// `swept`, indexed: a microbot's checks with a block or another microbot need their boxes
+    /// over the move to meet (each check's own box lies in them).
+    near_caps: BoxIndex,
     near_discs: Vec<(usize, Aabb)>,
 }
 
@@ -149,13 +155,15 @@ fn bodies_and_walls(scene: &Scene, from: &Snapshot, to: &Snapshot) -> Result<(),
 
 /// The guard's microbots against each other and the discs near the move.
 fn bodies_with_bodies_and_discs(scene: &Scene, mv: &GuardMove) -> Result<(), String> {
-    let GuardMove { from, to, swept, near_discs } = mv;
+    let GuardMove { from, to, swept, near_caps, near_discs } = mv;
     // Microbots with each other and with discs.
     let boxes: Vec<Aabb> = to.caps.iter().map(Capsule::aabb).collect();
+    let mut near: Vec<usize> = Vec::new();
     for (i, b) in to.caps.iter().enumerate() {
         let a = &from.caps[i];
-        for (k, b2) in to.caps.iter().enumerate().skip(i + 1) {
-            let a2 = &from.caps[k];
+        near_caps.overlapping(&swept[i], &mut near);
+        for &k in near.iter().filter(|&&k| k > i) {
+            let (a2, b2) = (&from.caps[k], &to.caps[k]);
             if boxes[i].overlaps(&boxes[k]) && segments_meet(&b.axis(), &b2.axis()) {
                 return Err(format!("the cores of microbots {i} and {k} met"));
             }
@@ -189,8 +197,9 @@ fn bodies_with_bodies_and_discs(scene: &Scene, mv: &GuardMove) -> Result<(), Str
 
 /// The guard's beams against the walls, the microbots and the discs near the move.
 fn beams_with_obstacles(scene: &Scene, mv: &GuardMove) -> Result<(), String> {
-    let GuardMove { from, to, swept, near_discs } = mv;
+    let GuardMove { from, to, swept, near_caps, near_discs } = mv;
     let env = scene.env;
+    let mut near: Vec<usize> = Vec::new();
     let r = env.beam_radius;
     let chain = scene.chain;
     let block_box = |bi: usize, k: usize| from.blocks[bi][k].union(&to.blocks[bi][k]).inflate(r);
@@ -211,7 +220,9 @@ fn beams_with_obstacles(scene: &Scene, mv: &GuardMove) -> Result<(), String> {
                     }
                 }
             }
-            for (i, (ca, cb)) in from.caps.iter().zip(&to.caps).enumerate() {
+            near_caps.overlapping(&q, &mut near);
+            for &i in &near {
+                let (ca, cb) = (&from.caps[i], &to.caps[i]);
                 let core = cb.axis();
                 if bt.overlaps(&core.aabb()) {
                     for m in first..last {
@@ -280,72 +291,71 @@ fn beams_with_beams(scene: &Scene, from: &Snapshot, to: &Snapshot) -> Result<(),
         .fold(0.0_f64, f64::max)
         .sqrt();
     let clear = (r + 2.0 * motion).powi(2);
+    let index = BlockIndex::new(from, to, r);
+    let mut near: Vec<usize> = Vec::new();
     for (b, blocks) in to.blocks.iter().enumerate() {
         let m_len = to.chains[b].len();
         for (k, bk) in blocks.iter().enumerate() {
             let sk = bk.union(&from.blocks[b][k]).inflate(r);
-            for (b2, blocks2) in to.blocks.iter().enumerate().skip(b) {
+            // The blocks (b2, k2) from (b, k) on whose boxes over the move meet sk, in order.
+            index.overlapping_from(b, k, &sk, &mut near);
+            for &flat in &near {
+                let (b2, k2) = index.block(flat);
+                let bk2 = &to.blocks[b2][k2];
                 let m2_len = to.chains[b2].len();
-                let start = if b2 == b { k } else { 0 };
-                for (k2, bk2) in blocks2.iter().enumerate().skip(start) {
-                    let sk2 = bk2.union(&from.blocks[b2][k2]).inflate(r);
-                    if !sk.overlaps(&sk2) {
-                        continue;
-                    }
-                    let (f1, l1) = Chain::block_range(k, m_len);
-                    let (f2, l2) = Chain::block_range(k2, m2_len);
-                    let (pt, pt2) = (&to.chains[b], &to.chains[b2]);
-                    let (pf, pf2) = (&from.chains[b], &from.chains[b2]);
-                    if bk.overlaps(bk2) {
-                        for m in f1..l1 {
-                            // On one beam, two elements whose four end pairs are all checked by the
-                            // points' test below (none of them neighbours along the beam) need no
-                            // test of their own: elements of length h ≤ r at distance δ have two
-                            // ends within √(δ² + h²/2) < r of each other. (Let the closest points
-                            // cut the elements into parts a₁, a₂ ≥ 0 and b₁, b₂ ≥ 0; average the
-                            // squared end distance with weights that make the mean offset along
-                            // each element vanish: δ² + a₁a₂ + b₁b₂ ≤ δ² + h²/2.) So elements
-                            // that meet have ends that come within r. The end pair nearest along
-                            // the beam is (m + 1, n).
-                            let from = if b2 == b { f2.max(m + 2) } else { f2 };
-                            for n in from..l2 {
-                                if b2 == b && !scene.neighbours(m + 1, n) {
-                                    break;
-                                }
-                                if segments_meet(
-                                    &Segment::new(pt[m], pt[m + 1]),
-                                    &Segment::new(pt2[n], pt2[n + 1]),
-                                ) {
-                                    return Err(format!(
-                                        "beam {b} at s = {:.3} crosses beam {b2} at s = {:.3}",
-                                        at(chain, m),
-                                        at(chain, n)
-                                    ));
-                                }
+                let (f1, l1) = Chain::block_range(k, m_len);
+                let (f2, l2) = Chain::block_range(k2, m2_len);
+                let (pt, pt2) = (&to.chains[b], &to.chains[b2]);
+                let (pf, pf2) = (&from.chains[b], &from.chains[b2]);
+                if bk.overlaps(bk2) {
+                    for m in f1..l1 {
+                        // On one beam, two elements whose four end pairs are all checked by the
+                        // points' test below (none of them neighbours along the beam) need no
+                        // test of their own: elements of length h ≤ r at distance δ have two
+                        // ends within √(δ² + h²/2) < r of each other. (Let the closest points
+                        // cut the elements into parts a₁, a₂ ≥ 0 and b₁, b₂ ≥ 0; average the
+                        // squared end distance with weights that make the mean offset along
+                        // each element vanish: δ² + a₁a₂ + b₁b₂ ≤ δ² + h²/2.) So elements
+                        // that meet have ends that come within r. The end pair nearest along
+                        // the beam is (m + 1, n).
+                        let from = if b2 == b { f2.max(m + 2) } else { f2 };
+                        for n in from..l2 {
+                            if b2 == b && !scene.neighbours(m + 1, n) {
+                                break;
                             }
-                        }
-                    }
-                    // The points of block k2 at `from` lie in its box: a point farther than
-                    // `clear` from the box (with a margin for rounding) is farther from each.
-                    let box2 = &from.blocks[b2][k2];
-                    let mut beyond = Beyond::new(scene);
-                    for m in f1..=l1 {
-                        if box_distance_sq(box2, pf[m]) > clear * (1.0 + 1e-9) {
-                            continue;
-                        }
-                        let from = if b2 == b { f2.max(beyond.of(m)) } else { f2 };
-                        for n in from..=l2 {
-                            let d0 = pf[m] - pf2[n];
-                            if d0.norm_squared() > clear {
-                                continue;
-                            }
-                            if comes_within(d0, pt[m] - pt2[n], r) {
+                            if segments_meet(
+                                &Segment::new(pt[m], pt[m + 1]),
+                                &Segment::new(pt2[n], pt2[n + 1]),
+                            ) {
                                 return Err(format!(
-                                    "beam {b} at s = {:.3} passed within r of beam {b2} at s = {:.3}",
+                                    "beam {b} at s = {:.3} crosses beam {b2} at s = {:.3}",
                                     at(chain, m),
                                     at(chain, n)
                                 ));
                             }
+                        }
+                    }
+                }
+                // The points of block k2 at `from` lie in its box: a point farther than
+                // `clear` from the box (with a margin for rounding) is farther from each.
+                let box2 = &from.blocks[b2][k2];
+                let mut beyond = Beyond::new(scene);
+                for m in f1..=l1 {
+                    if box_distance_sq(box2, pf[m]) > clear * (1.0 + 1e-9) {
+                        continue;
+                    }
+                    let from = if b2 == b { f2.max(beyond.of(m)) } else { f2 };
+                    for n in from..=l2 {
+                        let d0 = pf[m] - pf2[n];
+                        if d0.norm_squared() > clear {
+                            continue;
+                        }
+                        if comes_within(d0, pt[m] - pt2[n], r) {
+                            return Err(format!(
+                                "beam {b} at s = {:.3} passed within r of beam {b2} at s = {:.3}",
+                                at(chain, m),
+                                at(chain, n)
+                            ));
                         }
                     }
                 }

@@ -36,6 +36,7 @@
 //!   force or moved in the last step are unknowns.
 
 pub(crate) mod assemble;
+pub(crate) mod boxes;
 pub(crate) mod chain;
 pub(crate) mod discs;
 pub(crate) mod guard;

@@ -2,6 +2,7 @@
 //! evaluated at any configuration (for the loads, and for the Newton guard's before/after
 //! comparison).
 
+use super::boxes::BoxIndex;
 use super::chain::Chain;
 use super::{capsule_at, ContactLaws, Environment, COLLAR_EXCLUSION, SELF_SEPARATION, WALL_END_RADIUS};
 use crate::layout::Layout;
@@ -402,7 +403,11 @@ impl Scene<'_> {
                 ca.iter().zip(cb).map(|(pa, pb)| Aabb::from_points(*pa, *pb).inflate(r)).collect()
             })
             .collect();
-        let sw = Sweep { a, b, r, point_boxes, near_discs: discs_near_move(self.discs, a, b, r) };
+        let caps =
+            BoxIndex::new(a.caps.iter().zip(&b.caps).map(|(p, q)| p.aabb().union(&q.aabb())).collect());
+        let blocks = BlockIndex::new(a, b, r);
+        let near_discs = discs_near_move(self.discs, a, b, r);
+        let sw = Sweep { a, b, r, point_boxes, near_discs, caps, blocks };
         self.collect_bodies(&sw, out);
         self.collect_chains(&sw, out);
         self.collect_wall_ends(&sw, out);
@@ -416,7 +421,8 @@ impl Scene<'_> {
         let u = |v: usize| v as u32;
         let mut near: Vec<usize> = Vec::new();
         let mut verts: Vec<u32> = Vec::new();
-        let cap_box = |i: usize| sw.cap_box(i);
+        let mut near_caps: Vec<usize> = Vec::new();
+        let cap_box = |i: usize| *sw.caps.get(i);
         let end_box = |i: usize, e: u8| {
             let end = |c: &Capsule| if e == 0 { c.rear() } else { c.front() };
             let (pa, pb) = (end(&a.caps[i]), end(&b.caps[i]));
@@ -444,12 +450,11 @@ impl Scene<'_> {
                     out.push(Prim::VertexBody { vertex: v, body: u(i) });
                 }
             }
-            for k in i + 1..b.caps.len() {
-                if bx.overlaps(&cap_box(k)) {
-                    for e in 0..2u8 {
-                        out.push(Prim::BodyEndBody { a: u(i), end: e, b: u(k) });
-                        out.push(Prim::BodyEndBody { a: u(k), end: e, b: u(i) });
-                    }
+            sw.caps.overlapping(&bx, &mut near_caps);
+            for &k in near_caps.iter().filter(|&&k| k > i) {
+                for e in 0..2u8 {
+                    out.push(Prim::BodyEndBody { a: u(i), end: e, b: u(k) });
+                    out.push(Prim::BodyEndBody { a: u(k), end: e, b: u(i) });
                 }
             }
             for &(d, db) in near_discs {
@@ -466,8 +471,8 @@ impl Scene<'_> {
         let (b, env) = (sw.b, self.env);
         let u = |v: usize| v as u32;
         let mut near: Vec<usize> = Vec::new();
-        let (block_box, point_box, cap_box) =
-            (|bi, k| sw.block_box(bi, k), |bi, m| sw.point_box(bi, m), |i| sw.cap_box(i));
+        let mut near_caps: Vec<usize> = Vec::new();
+        let (block_box, point_box) = (|bi, k| sw.block_box(bi, k), |bi, m| sw.point_box(bi, m));
         let near_discs = &sw.near_discs;
         for bi in 0..b.blocks.len() {
             let m_len = b.chains[bi].len();
@@ -489,11 +494,9 @@ impl Scene<'_> {
                         }
                     }
                 }
-                for i in 0..b.caps.len() {
-                    let cb = cap_box(i);
-                    if !cb.overlaps(&bb) {
-                        continue;
-                    }
+                sw.caps.overlapping(&bb, &mut near_caps);
+                for &i in &near_caps {
+                    let cb = *sw.caps.get(i);
                     for m in first..=last {
                         if !self.at_own_collar(bi, m, i) && point_box(bi, m).overlaps(&cb) {
                             out.push(Prim::PointBody { beam: u(bi), point: u(m), body: u(i) });
@@ -555,40 +558,38 @@ impl Scene<'_> {
         let (b, r) = (sw.b, sw.r);
         let u = |v: usize| v as u32;
         let (block_box, point_box) = (|bi, k| sw.block_box(bi, k), |bi, m| sw.point_box(bi, m));
+        let mut near_blocks: Vec<usize> = Vec::new();
         for bi in 0..b.blocks.len() {
             let m_len = b.chains[bi].len();
             for k in 0..b.blocks[bi].len() {
                 let bk = block_box(bi, k).inflate(r);
-                for b2 in bi..b.blocks.len() {
+                // The blocks (b2, k2) from (bi, k) on whose boxes meet bk, in order.
+                sw.blocks.overlapping_from(bi, k, &bk, &mut near_blocks);
+                for &flat in &near_blocks {
+                    let (b2, k2) = sw.blocks.block(flat);
                     let m2_len = b.chains[b2].len();
-                    let start = if b2 == bi { k } else { 0 };
-                    for k2 in start..b.blocks[b2].len() {
-                        if !bk.overlaps(&block_box(b2, k2)) {
+                    let (f1, l1) = Chain::block_range(k, m_len);
+                    let (f2, l2) = Chain::block_range(k2, m2_len);
+                    let f1 = if k > 0 { f1 + 1 } else { f1 };
+                    let f2 = if k2 > 0 { f2 + 1 } else { f2 };
+                    // Every point box of block k2 lies in its block box: a point whose box
+                    // misses that box meets none of them.
+                    let bb2 = block_box(b2, k2);
+                    let mut beyond = Beyond::new(self);
+                    for m in f1..=l1 {
+                        let pm = point_box(bi, m);
+                        if !pm.overlaps(&bb2) {
                             continue;
                         }
-                        let (f1, l1) = Chain::block_range(k, m_len);
-                        let (f2, l2) = Chain::block_range(k2, m2_len);
-                        let f1 = if k > 0 { f1 + 1 } else { f1 };
-                        let f2 = if k2 > 0 { f2 + 1 } else { f2 };
-                        // Every point box of block k2 lies in its block box: a point whose box
-                        // misses that box meets none of them.
-                        let bb2 = block_box(b2, k2);
-                        let mut beyond = Beyond::new(self);
-                        for m in f1..=l1 {
-                            let pm = point_box(bi, m);
-                            if !pm.overlaps(&bb2) {
-                                continue;
-                            }
-                            let from = if b2 == bi { f2.max(beyond.of(m)) } else { f2 };
-                            for n in from..=l2 {
-                                if pm.overlaps(&point_box(b2, n)) {
-                                    out.push(Prim::PointPoint {
-                                        beam: u(bi),
-                                        point: u(m),
-                                        beam2: u(b2),
-                                        point2: u(n),
-                                    });
-                                }
+                        let from = if b2 == bi { f2.max(beyond.of(m)) } else { f2 };
+                        for n in from..=l2 {
+                            if pm.overlaps(&point_box(b2, n)) {
+                                out.push(Prim::PointPoint {
+                                    beam: u(bi),
+                                    point: u(m),
+                                    beam2: u(b2),
+                                    point2: u(n),
+                                });
                             }
                         }
                     }
@@ -607,17 +608,56 @@ struct Sweep<'s> {
     /// Each chain point's box swept over the move, grown by r.
     point_boxes: Vec<Vec<Aabb>>,
     near_discs: Vec<(usize, Aabb)>,
+    /// Each microbot's box over the move.
+    caps: BoxIndex,
+    /// Each block's box over the move, grown by r.
+    blocks: BlockIndex,
+}
+
+/// The blocks of every beam of a move, numbered beam by beam (block `k` of beam `b` is
+/// `start[b] + k`), with their boxes over the move grown by r, indexed.
+pub(crate) struct BlockIndex {
+    boxes: BoxIndex,
+    /// Where each beam's blocks start in the numbering, and the total at the end.
+    start: Vec<usize>,
+}
+
+impl BlockIndex {
+    /// The blocks of the move from `a` to `b`, their boxes grown by `r`.
+    pub fn new(a: &Snapshot, b: &Snapshot, r: f64) -> Self {
+        let mut start = vec![0];
+        let mut boxes = Vec::new();
+        for (pa, pb) in a.blocks.iter().zip(&b.blocks) {
+            boxes.extend(pa.iter().zip(pb).map(|(p, q)| p.union(q).inflate(r)));
+            start.push(boxes.len());
+        }
+        Self { boxes: BoxIndex::new(boxes), start }
+    }
+
+    /// The number of block `k` of beam `b`.
+    pub fn flat(&self, b: usize, k: usize) -> usize {
+        self.start[b] + k
+    }
+
+    /// The beam and block of number `flat`.
+    pub fn block(&self, flat: usize) -> (usize, usize) {
+        let b = self.start.partition_point(|&s| s <= flat) - 1;
+        (b, flat - self.start[b])
+    }
+
+    /// The blocks numbered from block `k` of beam `b` on whose boxes overlap `query`, in
+    /// increasing number (beam, then block), into `out`.
+    pub fn overlapping_from(&self, b: usize, k: usize, query: &Aabb, out: &mut Vec<usize>) {
+        self.boxes.overlapping(query, out);
+        let first = self.flat(b, k);
+        out.retain(|&f| f >= first);
+    }
 }
 
 impl Sweep<'_> {
-    /// Microbot `i`'s box over the move.
-    fn cap_box(&self, i: usize) -> Aabb {
-        self.a.caps[i].aabb().union(&self.b.caps[i].aabb())
-    }
-
     /// Block `k` of beam `bi` over the move, grown by r.
     fn block_box(&self, bi: usize, k: usize) -> Aabb {
-        self.a.blocks[bi][k].union(&self.b.blocks[bi][k]).inflate(self.r)
+        *self.blocks.boxes.get(self.blocks.flat(bi, k))
     }
 
     /// Chain point `m` of beam `bi` over the move, grown by r.

@@ -1,0 +1,96 @@
+//! Which of many boxes overlap a query box, in index order: the broad phase of a system's own
+//! parts (microbots, beam blocks) against each other.
+//!
+//! The contact broad phase ([`super::prims`]) and the tunnelling guard ([`super::guard`]) test
+//! every block of every beam against every microbot and every other block. With K bucklebots
+//! that is O(K²) box tests per call, which made a room of 64 bucklebots cost K^1.76 per step
+//! (docs/PERFORMANCE.md, "Scaling"). A [`BoxIndex`] answers the same question from a uniform
+//! grid once there are [`GRID_MIN`] boxes or more, and by a scan below that. Both report the
+//! same indices in increasing order, so a loop over them visits what the scan visits, in the
+//! scan's order: the primitives found, their order and every number computed from them are
+//! unchanged.
+
+use bucklebot_contact::broadphase::UniformGrid;
+use bucklebot_contact::geometry::Aabb;
+
+/// Number of boxes from which [`BoxIndex`] grids them (a bucklebot has two microbots and a few
+/// beam blocks; its queries stay scans).
+pub(crate) const GRID_MIN: usize = 24;
+
+/// Boxes with a query for those overlapping a box.
+pub(crate) struct BoxIndex {
+    boxes: Vec<Aabb>,
+    grid: Option<UniformGrid>,
+}
+
+impl BoxIndex {
+    /// The index of `boxes` (item `i` is `boxes[i]`), gridded from [`GRID_MIN`] boxes up with
+    /// cells twice their mean side. Boxes that are not finite keep the scan.
+    pub fn new(boxes: Vec<Aabb>) -> Self {
+        let grid = (boxes.len() >= GRID_MIN)
+            .then(|| {
+                let sides: f64 = boxes.iter().map(|b| (b.max.x - b.min.x).max(b.max.y - b.min.y)).sum();
+                let cell = 2.0 * sides / boxes.len() as f64;
+                (cell.is_finite() && cell > 0.0).then(|| UniformGrid::new(cell, &boxes).ok()).flatten()
+            })
+            .flatten();
+        Self { boxes, grid }
+    }
+
+    /// Box `i`.
+    pub fn get(&self, i: usize) -> &Aabb {
+        &self.boxes[i]
+    }
+
+    /// The indices of the boxes that overlap `query`, increasing, into `out` (cleared first).
+    pub fn overlapping(&self, query: &Aabb, out: &mut Vec<usize>) {
+        out.clear();
+        match &self.grid {
+            Some(grid) => {
+                out.extend(grid.candidates(query));
+                out.sort_unstable();
+            }
+            None => out.extend((0..self.boxes.len()).filter(|&i| self.boxes[i].overlaps(query))),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use bucklebot_contact::geometry::Vec2;
+
+    #[test]
+    fn the_grid_reports_what_the_scan_reports_in_the_same_order() {
+        let mut state = 7_u64;
+        let mut next = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for n in [GRID_MIN - 1, GRID_MIN, 300] {
+            // Boxes of mixed sizes (some long, some points) over a field, queried by boxes of
+            // every size, some outside the field.
+            let boxes: Vec<Aabb> = (0..n)
+                .map(|i| {
+                    let c = Vec2::new(10.0 * next(), 10.0 * next());
+                    let h =
+                        if i % 17 == 0 { Vec2::new(4.0, 0.1) } else { Vec2::new(0.3 * next(), 0.3 * next()) };
+                    Aabb::new(c - h, c + h)
+                })
+                .collect();
+            let index = BoxIndex::new(boxes.clone());
+            assert_eq!(index.grid.is_some(), n >= GRID_MIN);
+            let (mut got, mut hits) = (Vec::new(), 0);
+            for _ in 0..400 {
+                let c = Vec2::new(14.0 * next() - 2.0, 14.0 * next() - 2.0);
+                let h = Vec2::new(next(), next()) * if next() < 0.1 { 5.0 } else { 0.5 };
+                let q = Aabb::new(c - h, c + h);
+                index.overlapping(&q, &mut got);
+                let want: Vec<usize> = (0..n).filter(|&i| boxes[i].overlaps(&q)).collect();
+                assert_eq!(got, want, "{n} boxes, query {q:?}");
+                hits += want.len();
+            }
+            assert!(hits >= 100, "the queries meet boxes ({hits})");
+        }
+    }
+}
