@@ -279,11 +279,27 @@ fn draw_text(pixmap: &mut Pixmap, x: u32, y: u32, text: &str, colour: usize, sca
     }
 }
 
-/// The panel's two lines of text: the run's name at the top, the time shown at the bottom.
+/// `text` as it fits on one line of `width` pixels between margins of 2 × scale: at `scale`
+/// if it fits so, else at scale 1, and cut to end in ".." if it does not fit at scale 1 either.
+fn fitted(text: &str, width: u32, scale: u32) -> (String, u32) {
+    let room = |s: u32| (width.saturating_sub(4 * s) / (8 * s)) as usize;
+    let len = text.chars().count();
+    match (1..=scale).rev().find(|&s| len <= room(s)) {
+        Some(s) => (text.to_string(), s),
+        None => {
+            let keep = room(1).saturating_sub(2);
+            (text.chars().take(keep).chain("..".chars()).take(room(1)).collect(), 1)
+        }
+    }
+}
+
+/// The panel's two lines of text: the run's name at the top (smaller, or cut, if it is too long
+/// for the panel), the time shown at the bottom.
 fn label(panel: &mut Pixmap, run: &RunView, t: f64) {
     let scale = if panel.width() >= 240 { 2 } else { 1 };
+    let (name, name_scale) = fitted(&run.name, panel.width(), scale);
+    draw_text(panel, 2 * name_scale, 2 * name_scale, &name, 1, name_scale);
     let margin = 2 * scale;
-    draw_text(panel, margin, margin, &run.name, 1, scale);
     let time = format!("t = {t:.1} {}", run.time_unit);
     draw_text(panel, margin, panel.height().saturating_sub(8 * scale + margin), &time, 1, scale);
 }
@@ -423,6 +439,37 @@ mod tests {
             );
             let area = (scale * scale) as usize;
             assert_eq!(black_pixels(&panel), area * (lit_text("AB") + lit_text(time)), "side {side}");
+        }
+    }
+
+    /// A name too long for the panel is drawn smaller, and cut only when it does not fit at the
+    /// smallest scale; a cut name ends in "..", and no text reaches the right margin.
+    #[test]
+    fn a_long_name_is_drawn_smaller_then_cut_and_stays_inside_the_panel() {
+        // 240 px: 14 characters fit at scale 2, 29 at scale 1. 96 px: 11 at scale 1.
+        assert_eq!(fitted("closed_path", 240, 2), ("closed_path".to_string(), 2));
+        assert_eq!(fitted("bucklebot_F113_lambda", 240, 2), ("bucklebot_F113_lambda".to_string(), 1));
+        let long = "a_very_long_name_of_a_run_in_a_folder";
+        let (cut, s) = fitted(long, 240, 2);
+        assert_eq!((cut.as_str(), s), ("a_very_long_name_of_a_run_i..", 1));
+        assert_eq!(fitted(long, 96, 1), ("a_very_lo..".to_string(), 1));
+        assert_eq!(fitted("", 16, 1), (String::new(), 1));
+        for side in [96u32, 240] {
+            let run = RunView { name: long.into(), time_unit: "s".into(), ..RunView::default() };
+            let mut panel = Pixmap::new(side, side).expect("pixmap");
+            panel.fill(Color::WHITE);
+            label(&mut panel, &run, 0.0);
+            let [r, g, b] = PALETTE[1];
+            let lit_columns: Vec<u32> = (0..side)
+                .filter(|&x| {
+                    (0..side).any(|y| {
+                        let k = 4 * (y * side + x) as usize;
+                        panel.data()[k..k + 4] == [r, g, b, 255]
+                    })
+                })
+                .collect();
+            let last = *lit_columns.last().expect("text drawn");
+            assert!(last < side - 2, "side {side}: text reaches column {last}");
         }
     }
 }
