@@ -13,9 +13,10 @@
 use bucklebot_contact::broadphase::UniformGrid;
 use bucklebot_contact::geometry::Aabb;
 
-/// Number of boxes from which [`BoxIndex`] grids them (a bucklebot has two microbots and a few
-/// beam blocks; its queries stay scans).
-pub(crate) const GRID_MIN: usize = 24;
+/// Number of boxes from which [`BoxIndex`] grids them. Building a grid costs more than scanning
+/// a few dozen boxes: at 24 the blocks of one bucklebot's beam were gridded, and the disc room of
+/// scenarios/bucklebot-discs.toml ran 20–40 % slower. A single bucklebot stays on the scan.
+pub(crate) const GRID_MIN: usize = 128;
 
 /// Boxes with a query for those overlapping a box.
 pub(crate) struct BoxIndex {
