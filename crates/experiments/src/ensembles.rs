@@ -14,6 +14,14 @@
 //! Newton solve fails is split by the Brownian bridge of its kicks inside `Stepper::step`; such
 //! steps are counted as `fallbacks`). Each run has its own stream, so an ensemble's result does not
 //! depend on how its runs are spread over threads.
+//!
+//! **Unequal microbots and stronger noise** ([`Microbots`]). Fig. 2d's bucklebots are two
+//! identical paper microbots. An ensemble may instead give each run's two microbots forces drawn
+//! from a spread (the paper states F = 20 ± 3 mN and V_f = 154 ± 15 mm/s across its microbots;
+//! with one drag coefficient a microbot's free speed is proportional to its force, so one factor
+//! sets both), and may scale the microbots' rotational diffusion. The factors of run r come
+//! from their own stream `(seed, r, SPREAD_STREAM + body)`, apart from the noise streams, so a
+//! run's noise is the same with or without a spread.
 
 use crate::error::{ExperimentError, Result};
 use crate::paper::PhysicalBeam;
@@ -29,6 +37,63 @@ use bucklebot_sim::{BodyParams, State, Stepper, StepperConfig, System};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 use std::ops::ControlFlow;
+
+/// The first stream id of the force factors (microbot b of run r draws from
+/// `(seed, r, SPREAD_STREAM + b)`; the noise streams use ids 0 and 1).
+pub const SPREAD_STREAM: u64 = 1 << 32;
+/// A force factor is 1 + spread · z with the normal deviate z cut to ±[`SPREAD_CUT`] (so that no
+/// factor is negative for spreads up to 1/3).
+pub const SPREAD_CUT: f64 = 3.0;
+
+/// How an ensemble's bucklebots depart from two identical paper microbots.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Microbots {
+    /// Relative standard deviation of each microbot's propulsive force (and free speed) across
+    /// runs: microbot b of a run pushes with 𝓕 (1 + spread · z_b), z_b a standard normal deviate
+    /// cut to ±[`SPREAD_CUT`]. 0: identical microbots.
+    pub force_spread: f64,
+    /// Factor on each microbot's rotational diffusion D_r (1: the free microbot's calibrated
+    /// value, D_r = 1/τ).
+    pub noise_factor: f64,
+}
+
+impl Microbots {
+    /// Two identical microbots with the calibrated noise (Fig. 2d).
+    pub const IDENTICAL: Self = Self { force_spread: 0.0, noise_factor: 1.0 };
+
+    /// The force factors of run `run` of an ensemble seeded `seed`, one per microbot (all 1
+    /// without a spread).
+    pub fn force_factors(&self, seed: u64, run: usize, bodies: usize) -> Vec<f64> {
+        (0..bodies)
+            .map(|b| {
+                if self.force_spread == 0.0 {
+                    return 1.0;
+                }
+                let mut stream = NoiseStream::new(seed, run as u64, SPREAD_STREAM + b as u64);
+                let z = stream.standard_normal().clamp(-SPREAD_CUT, SPREAD_CUT);
+                1.0 + self.force_spread * z
+            })
+            .collect()
+    }
+
+    fn validate(&self) -> Result<()> {
+        if !(self.force_spread.is_finite() && (0.0..=1.0 / SPREAD_CUT).contains(&self.force_spread)) {
+            return Err(ExperimentError::InvalidSetting {
+                name: "force_spread",
+                value: self.force_spread,
+                reason: "must be in [0, 1/3] (a factor 1 + spread · z with |z| <= 3 stays >= 0)",
+            });
+        }
+        if !(self.noise_factor.is_finite() && self.noise_factor >= 0.0) {
+            return Err(ExperimentError::InvalidSetting {
+                name: "noise_factor",
+                value: self.noise_factor,
+                reason: "must be finite and >= 0",
+            });
+        }
+        Ok(())
+    }
+}
 
 /// Tilt of the noise-free release that gives the initial steady arch (rad).
 pub const RELEASE_TILT: f64 = 0.05;
@@ -88,6 +153,8 @@ pub struct Ensemble {
     pub duration_s: f64,
     /// Noise seed (run r of body b draws from the stream `(seed, r, b)`).
     pub seed: u64,
+    /// The bucklebots' microbots ([`Microbots::IDENTICAL`] in Fig. 2d).
+    pub microbots: Microbots,
 }
 
 impl Ensemble {
@@ -116,6 +183,10 @@ pub struct Trajectory {
     pub fallbacks: usize,
     /// Steps taken (burn-in included).
     pub steps: usize,
+    /// Each microbot's force over the ensemble's 𝓕 ([`Microbots::force_factors`]; empty for the
+    /// single microbot).
+    #[serde(default)]
+    pub force_factors: Vec<f64>,
 }
 
 /// The noise-free steady state of a bucklebot (𝓕, λ): a release from a small tilt, run for 40
@@ -156,14 +227,22 @@ pub fn simulate(ensemble: &Ensemble, run: usize, plan: &Sampling, bot: &Microbot
                 s_shape: 0,
                 fallbacks: 0,
                 steps,
+                force_factors: Vec::new(),
             })
         }
         Kind::Bucklebot { beam, steady, .. } => {
             let g = &beam.groups;
             let config = StepperConfig::default();
-            let body = BodyParams::from_groups(g);
-            let mut stepper =
-                Stepper::new(System::bucklebot(body), config, Some((ensemble.seed, run as u64)))?;
+            let bots = &ensemble.microbots;
+            bots.validate()?;
+            let mut body = BodyParams::from_groups(g);
+            body.rot_diffusion *= bots.noise_factor;
+            let mut unequal = System::bucklebot(body);
+            let factors = bots.force_factors(ensemble.seed, run, unequal.bodies.len());
+            for (b, f) in unequal.bodies.iter_mut().zip(&factors) {
+                b.force *= f;
+            }
+            let mut stepper = Stepper::new(unequal, config, Some((ensemble.seed, run as u64)))?;
             let mut state = (**steady).clone();
             let dt = plan.dt_s / g.t_overdamped_s;
             let l_mm = beam.length_m * 1e3;
@@ -208,6 +287,7 @@ pub fn simulate(ensemble: &Ensemble, run: usize, plan: &Sampling, bot: &Microbot
             }
             out.steps = burn_in + steps;
             out.fallbacks = stepper.bridged_steps();
+            out.force_factors = factors;
             Ok(out)
         }
     }
@@ -296,6 +376,70 @@ pub fn reorientation_fit(t: &[f64], c: &[f64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn force_factors_have_the_spread_asked_for_and_bad_settings_are_named() {
+        assert_eq!(Microbots::IDENTICAL.force_factors(7, 3, 2), vec![1.0, 1.0]);
+        let bots = Microbots { force_spread: 0.15, noise_factor: 1.0 };
+        let once = bots.force_factors(7, 3, 2);
+        assert_eq!(once, bots.force_factors(7, 3, 2), "seeded");
+        assert!((once[0] - once[1]).abs() > 1e-6, "each microbot its own factor: {once:?}");
+        assert_ne!(once, bots.force_factors(7, 4, 2), "each run its own factors");
+        // 8000 factors: mean 1 and standard deviation 0.15 within a few standard errors.
+        let all: Vec<f64> = (0..4000).flat_map(|r| bots.force_factors(7, r, 2)).collect();
+        let mean = all.iter().sum::<f64>() / all.len() as f64;
+        let sd = (all.iter().map(|f| (f - mean).powi(2)).sum::<f64>() / (all.len() - 1) as f64).sqrt();
+        assert!((mean - 1.0).abs() < 0.01, "mean {mean}");
+        assert!((sd / 0.15 - 1.0).abs() < 0.05, "sd {sd}");
+        assert!(all.iter().all(|f| (1.0 - 0.15 * SPREAD_CUT..=1.0 + 0.15 * SPREAD_CUT).contains(f)));
+        for (bad, name) in [
+            (Microbots { force_spread: 0.5, noise_factor: 1.0 }, "force_spread"),
+            (Microbots { force_spread: f64::NAN, noise_factor: 1.0 }, "force_spread"),
+            (Microbots { force_spread: 0.1, noise_factor: -1.0 }, "noise_factor"),
+        ] {
+            match bad.validate() {
+                Err(ExperimentError::InvalidSetting { name: got, .. }) => assert_eq!(got, name),
+                other => panic!("{bad:?}: {other:?}"),
+            }
+        }
+    }
+
+    /// The factors reach the stepper: a run with a spread records its factors and goes elsewhere,
+    /// a run with no spread and the calibrated noise is the identical pair's, bit for bit, and
+    /// a stronger noise turns the bucklebot faster.
+    #[test]
+    fn unequal_microbots_and_stronger_noise_change_the_run_and_identical_ones_do_not() -> Result<()> {
+        let beam = crate::paper::beam_for_force(40.0)?;
+        let (steady, psi, v) = steady_state(beam.groups.force, beam.groups.lambda)?;
+        let ensemble = |microbots: Microbots| Ensemble {
+            label: "test".into(),
+            role: "main",
+            kind: Kind::Bucklebot {
+                beam,
+                steady: Box::new(steady.clone()),
+                psi_steady: psi,
+                v_over_vf_steady: v,
+            },
+            runs: 1,
+            duration_s: 1.0,
+            seed: 5,
+            microbots,
+        };
+        let plan = Sampling { dt_s: 5e-3, sample_every: 4, burn_in_s: 0.1 };
+        let bot = crate::paper::microbot();
+        let identical = simulate(&ensemble(Microbots::IDENTICAL), 0, &plan, &bot)?;
+        let same = simulate(&ensemble(Microbots { force_spread: 0.0, noise_factor: 1.0 }), 0, &plan, &bot)?;
+        assert_eq!(identical.positions_mm, same.positions_mm);
+        assert_eq!(identical.force_factors, vec![1.0, 1.0]);
+        let spread = Microbots { force_spread: 0.3, noise_factor: 1.0 };
+        let unequal = simulate(&ensemble(spread), 0, &plan, &bot)?;
+        assert_eq!(unequal.force_factors, spread.force_factors(5, 0, 2));
+        assert_ne!(unequal.positions_mm, identical.positions_mm);
+        let turn = |t: &Trajectory| mean_abs_turn_rate(std::slice::from_ref(t), plan.sample_s(), 0.2);
+        let noisy = simulate(&ensemble(Microbots { force_spread: 0.0, noise_factor: 16.0 }), 0, &plan, &bot)?;
+        assert!(turn(&noisy) > 2.0 * turn(&identical), "{} vs {}", turn(&noisy), turn(&identical));
+        Ok(())
+    }
 
     /// A trajectory turning at a steady rate `omega` (rad/s), sampled every `sample_s`.
     fn turning(omega: f64, sample_s: f64, samples: usize) -> Trajectory {

@@ -41,7 +41,7 @@ use bucklebot_microbot::MicrobotSpec;
 use bucklebot_sim::StepperConfig;
 use bucklebot_experiments::ensembles::{
     heading_correlation, mean_abs_turn_rate, one_over_e_time, reorientation_fit, simulate, steady_state, window_exponent,
-    Ensemble, Kind, Sampling, Trajectory, LOW_ALIGNMENT, RELEASE_TILT,
+    Ensemble, Kind, Microbots, Sampling, Trajectory, LOW_ALIGNMENT, RELEASE_TILT,
 };
 use nalgebra::Vector2;
 use rayon::prelude::*;
@@ -277,6 +277,7 @@ fn ensembles(plan: &Plan) -> Result<(Vec<Ensemble>, f64)> {
         runs: plan.single_runs,
         duration_s: plan.main_duration_s,
         seed: SEED,
+        microbots: Microbots::IDENTICAL,
     }];
     let targets: Vec<(f64, &'static str)> = MAIN_FORCES
         .iter()
@@ -298,6 +299,7 @@ fn ensembles(plan: &Plan) -> Result<(Vec<Ensemble>, f64)> {
                 runs,
                 duration_s,
                 seed: 0,
+                microbots: Microbots::IDENTICAL,
             })
         })
         .collect::<Result<Vec<_>>>()?;
@@ -696,9 +698,10 @@ fn comparison(plan: &Plan, curves: &[Curve], check: &SingleCheck, bot: &Microbot
              to {:.2} ± {:.2}. Inset from 𝓕 = 300: {}. The paper's bucklebots past 𝓕 ≈ 600 sit in the \
              second and higher modes and rotate while translating slowly; in our model the first-mode \
              arch is a stable steady state at every 𝓕 and the calibrated noise (D_r = 1/1.3 s, the \
-             free microbot's) leaves it only briefly. A collapse by 100× would need what the model \
-             leaves out: unequal microbots (F, V_f, bias rate), noise stronger than a free \
-             microbot's (vibration, floor contact), friction that lets the S-mode persist",
+             free microbot's) leaves it only briefly. The sweep in docs/STABILITY.md (example \
+             spread_sweep) rules out the microbots' spread (it lowers the ratio, and at the paper's \
+             ±15 % the 𝓕 ≈ 40 bucklebot is no longer ballistic) and finds the ratio near 100 with a \
+             random torque about 8 times the calibrated one, which the paper does not give",
             r1000.reorientation_time_fit_s,
             r1000.force.unwrap_or(f64::NAN),
             r40.reorientation_time_fit_s,
