@@ -401,15 +401,26 @@ mod tests {
             assert!(tracked.solve(&mut x) && full.solve(&mut y));
             assert_eq!(x, y, "seed {seed}");
         }
-        // After the matrix was handed out whole, or restored, a fill starts from a zero matrix.
-        tracked.data_mut()[7] = 1e3;
-        let a = blocky(n, 6);
+        // After the matrix was handed out whole, or restored, a fill starts from a zero matrix:
+        // entries outside the last fill's list, written through `data_mut` or put back by
+        // `set_factors`, are zeroed too. The fills below write a sparser pattern than `full`'s.
+        let mut a = blocky(n, 6);
+        for k in (0..n * n).step_by(11) {
+            a[k] = 0.0;
+        }
+        for i in 0..n {
+            a[i + i * n] = 9.0;
+        }
+        let outside = (0..n * n).find(|&k| a[k] == 0.0 && full.data[k] != 0.0).expect("an entry outside");
         fill_entries(&mut tracked, &a, n);
-        assert_eq!(tracked.data, a);
+        tracked.data_mut()[outside] = 1e3;
+        fill_entries(&mut tracked, &a, n);
+        assert_eq!(tracked.data, a, "after data_mut");
         let saved = full.factors();
         assert!(tracked.set_factors(&saved));
+        assert!(saved.data[outside] != 0.0);
         fill_entries(&mut tracked, &a, n);
-        assert_eq!(tracked.data, a);
+        assert_eq!(tracked.data, a, "after set_factors");
         // Below SPARSE_MIN the fill zeroes the whole matrix (the factors overwrote it).
         let mut small = DenseLu::new(3);
         small.data_mut().fill(4.0);

@@ -10,8 +10,8 @@
 //! (𝓕 ≈ 40 on a 0.191 mm × 152 mm beam, 𝓕 ≈ 1000 on 0.102 mm × 297 mm; fig2d's seeds, step,
 //! sampling and burn-in, so the first row repeats the first RUNS runs of fig2d's main curves)
 //! with RUNS runs (default 16) of DURATION_S seconds (default 72, fig2d's) at a step of DT_S
-//! seconds (default fig2d's 2 ms; a sample every 10 ms whatever the step), and prints per
-//! bucklebot the MSD at the longest lag (60 s, or the run's length if shorter), the long-time
+//! seconds (default fig2d's 2 ms; a sample every 10 ms when the step divides 10 ms, else every
+//! nearest whole number of steps), and prints per bucklebot the MSD at the longest lag (60 s, or the run's length if shorter), the long-time
 //! exponent over fig2d's window (5τ to 30 s), the mean |ω| over 1 s windows and the mean speed,
 //! then the MSD ratio 𝓕 ≈ 40 / 𝓕 ≈ 1000 at that lag (the paper: about 100). A force spread s
 //! gives microbot b of each run the force 𝓕 (1 + s z_b), z_b normal (ensembles::Microbots); the

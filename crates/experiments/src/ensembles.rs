@@ -153,7 +153,8 @@ pub struct Ensemble {
     pub duration_s: f64,
     /// Noise seed (run r of body b draws from the stream `(seed, r, b)`).
     pub seed: u64,
-    /// The bucklebots' microbots ([`Microbots::IDENTICAL`] in Fig. 2d).
+    /// The bucklebots' microbots ([`Microbots::IDENTICAL`] in Fig. 2d; the single microbot
+    /// accepts only that).
     pub microbots: Microbots,
 }
 
@@ -211,6 +212,14 @@ pub fn simulate(ensemble: &Ensemble, run: usize, plan: &Sampling, bot: &Microbot
     let steps = samples * plan.sample_every;
     match &ensemble.kind {
         Kind::Single => {
+            if ensemble.microbots != Microbots::IDENTICAL {
+                return Err(ExperimentError::InvalidSetting {
+                    name: "microbots",
+                    value: ensemble.microbots.force_spread,
+                    reason:
+                        "a spread or a noise factor applies to bucklebot ensembles, not the single microbot",
+                });
+            }
             let mut noise = NoiseStream::new(ensemble.seed, run as u64, 0);
             let path = simulate_free(
                 Pose::new(0.0, 0.0, 0.0),
@@ -405,8 +414,8 @@ mod tests {
     }
 
     /// The factors reach the stepper: a run with a spread records its factors and goes elsewhere,
-    /// a run with no spread and the calibrated noise is the identical pair's, bit for bit, and
-    /// a stronger noise turns the bucklebot faster.
+    /// drawing the factors changes nothing else, a stronger noise turns the bucklebot faster, and
+    /// the single microbot refuses settings it would ignore.
     #[test]
     fn unequal_microbots_and_stronger_noise_change_the_run_and_identical_ones_do_not() -> Result<()> {
         let beam = crate::paper::beam_for_force(40.0)?;
@@ -428,9 +437,12 @@ mod tests {
         let plan = Sampling { dt_s: 5e-3, sample_every: 4, burn_in_s: 0.1 };
         let bot = crate::paper::microbot();
         let identical = simulate(&ensemble(Microbots::IDENTICAL), 0, &plan, &bot)?;
-        let same = simulate(&ensemble(Microbots { force_spread: 0.0, noise_factor: 1.0 }), 0, &plan, &bot)?;
-        assert_eq!(identical.positions_mm, same.positions_mm);
         assert_eq!(identical.force_factors, vec![1.0, 1.0]);
+        // A spread so small that every factor rounds to 1 takes the spread's path (its factors are
+        // drawn) and changes nothing else: the run is the identical pair's, bit for bit.
+        let tiny = simulate(&ensemble(Microbots { force_spread: 1e-20, noise_factor: 1.0 }), 0, &plan, &bot)?;
+        assert_eq!(tiny.force_factors, vec![1.0, 1.0]);
+        assert_eq!(tiny.positions_mm, identical.positions_mm);
         let spread = Microbots { force_spread: 0.3, noise_factor: 1.0 };
         let unequal = simulate(&ensemble(spread), 0, &plan, &bot)?;
         assert_eq!(unequal.force_factors, spread.force_factors(5, 0, 2));
@@ -438,6 +450,11 @@ mod tests {
         let turn = |t: &Trajectory| mean_abs_turn_rate(std::slice::from_ref(t), plan.sample_s(), 0.2);
         let noisy = simulate(&ensemble(Microbots { force_spread: 0.0, noise_factor: 16.0 }), 0, &plan, &bot)?;
         assert!(turn(&noisy) > 2.0 * turn(&identical), "{} vs {}", turn(&noisy), turn(&identical));
+        let single = Ensemble { kind: Kind::Single, ..ensemble(spread) };
+        assert!(matches!(
+            simulate(&single, 0, &plan, &bot),
+            Err(ExperimentError::InvalidSetting { name: "microbots", .. })
+        ));
         Ok(())
     }
 

@@ -700,8 +700,9 @@ fn comparison(plan: &Plan, curves: &[Curve], check: &SingleCheck, bot: &Microbot
              arch is a stable steady state at every 𝓕 and the calibrated noise (D_r = 1/1.3 s, the \
              free microbot's) leaves it only briefly. The sweep in docs/STABILITY.md (example \
              spread_sweep) rules out the microbots' spread (it lowers the ratio, and at the paper's \
-             ±15 % the 𝓕 ≈ 40 bucklebot is no longer ballistic) and finds the ratio near 100 with a \
-             random torque about 8 times the calibrated one, which the paper does not give",
+             ±15 % the 𝓕 ≈ 40 bucklebot is no longer ballistic) and finds the ratio near 100 with the \
+             microbots' D_r about 8 times the calibrated one (8 times the random torque's variance), \
+             which the paper does not give",
             r1000.reorientation_time_fit_s,
             r1000.force.unwrap_or(f64::NAN),
             r40.reorientation_time_fit_s,
