@@ -16,6 +16,8 @@
 //! then the MSD ratio 𝓕 ≈ 40 / 𝓕 ≈ 1000 at that lag (the paper: about 100). A force spread s
 //! gives microbot b of each run the force 𝓕 (1 + s z_b), z_b normal (ensembles::Microbots); the
 //! paper states F = 20 ± 3 mN (s = 0.15) and V_f = 154 ± 15 mm/s (0.10) across its microbots.
+//! The noise factor multiplies D_r; the drag factor c the microbots' rotational drag (the paper's
+//! Γ = γL²/12 times c, the free microbot's D_r kept, so the random torque's strength grows as c²).
 
 use bucklebot_experiments::ensembles::{
     mean_abs_turn_rate, simulate, steady_state, window_exponent, Ensemble, Kind, Microbots, Sampling,
@@ -30,9 +32,20 @@ type Failure = Box<dyn std::error::Error + Send + Sync>;
 
 /// fig2d's seed; its main curves at 𝓕 ≈ 40 and 1000 are ensembles 1 and 2.
 const SEED: u64 = 0x2d00;
-/// The grid: (force spread, noise factor).
-const GRID: [(f64, f64); 8] =
-    [(0.0, 1.0), (0.05, 1.0), (0.15, 1.0), (0.3, 1.0), (0.0, 2.0), (0.0, 4.0), (0.0, 8.0), (0.15, 4.0)];
+/// The grid: (force spread, noise factor, rotational drag factor).
+const GRID: [(f64, f64, f64); 11] = [
+    (0.0, 1.0, 1.0),
+    (0.05, 1.0, 1.0),
+    (0.15, 1.0, 1.0),
+    (0.3, 1.0, 1.0),
+    (0.0, 2.0, 1.0),
+    (0.0, 4.0, 1.0),
+    (0.0, 8.0, 1.0),
+    (0.15, 4.0, 1.0),
+    (0.0, 1.0, 2.0),
+    (0.0, 1.0, 2.83),
+    (0.0, 1.0, 4.0),
+];
 
 fn arg<T: std::str::FromStr>(args: &[String], i: usize, name: &str, default: T) -> Result<T, Failure> {
     match args.get(i) {
@@ -111,9 +124,9 @@ fn main() -> Result<(), Failure> {
         "{runs} runs of {duration_s} s per ensemble, Δt = {dt_s} s; MSD at a {max_lag_s} s lag, exponent over {:.1}–{:.0} s",
         window_s.0, window_s.1
     );
-    println!("spread  noise | MSD 40 (mm²)  b 40   |ω| 40  v 40 | MSD 1000 (mm²)  b 1000  |ω| 1000  v 1000 | ratio | fallbacks");
-    for (spread, noise) in GRID {
-        let microbots = Microbots { force_spread: spread, noise_factor: noise };
+    println!("spread  noise  drag | MSD 40 (mm²)  b 40   |ω| 40  v 40 | MSD 1000 (mm²)  b 1000  |ω| 1000  v 1000 | ratio | fallbacks");
+    for (spread, noise, drag) in GRID {
+        let microbots = Microbots { force_spread: spread, noise_factor: noise, rot_drag: drag };
         let ensembles: Vec<Ensemble> = bucklebots
             .iter()
             .map(|(seed, beam, steady, psi, v)| Ensemble {
@@ -146,7 +159,7 @@ fn main() -> Result<(), Failure> {
             .collect();
         let (a, b) = (&rows[0], &rows[1]);
         println!(
-            "{spread:>6.2} {noise:>6.1} | {:>12.4e} {:>5.2} {:>7.3} {:>5.1} | {:>14.4e} {:>7.2} {:>8.3} {:>7.1} | {:>5.2} | {}",
+            "{spread:>6.2} {noise:>6.1} {drag:>5.2} | {:>12.4e} {:>5.2} {:>7.3} {:>5.1} | {:>14.4e} {:>7.2} {:>8.3} {:>7.1} | {:>5.2} | {}",
             a.msd_mm2,
             a.exponent,
             a.turn_rate,

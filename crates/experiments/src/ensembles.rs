@@ -55,11 +55,15 @@ pub struct Microbots {
     /// Factor on each microbot's rotational diffusion D_r (1: the free microbot's calibrated
     /// value, D_r = 1/τ).
     pub noise_factor: f64,
+    /// Each microbot's rotational drag over the paper's thin rod's (`BodyParams::rot_drag`; 1:
+    /// the paper's Γ = γL²/12). A free microbot keeps its D_r, so the random torque grows as its
+    /// square.
+    pub rot_drag: f64,
 }
 
 impl Microbots {
     /// Two identical microbots with the calibrated noise (Fig. 2d).
-    pub const IDENTICAL: Self = Self { force_spread: 0.0, noise_factor: 1.0 };
+    pub const IDENTICAL: Self = Self { force_spread: 0.0, noise_factor: 1.0, rot_drag: 1.0 };
 
     /// The force factors of run `run` of an ensemble seeded `seed`, one per microbot (all 1
     /// without a spread).
@@ -89,6 +93,13 @@ impl Microbots {
                 name: "noise_factor",
                 value: self.noise_factor,
                 reason: "must be finite and >= 0",
+            });
+        }
+        if !(self.rot_drag.is_finite() && self.rot_drag > 0.0) {
+            return Err(ExperimentError::InvalidSetting {
+                name: "rot_drag",
+                value: self.rot_drag,
+                reason: "must be finite and > 0",
             });
         }
         Ok(())
@@ -246,6 +257,7 @@ pub fn simulate(ensemble: &Ensemble, run: usize, plan: &Sampling, bot: &Microbot
             bots.validate()?;
             let mut body = BodyParams::from_groups(g);
             body.rot_diffusion *= bots.noise_factor;
+            body.rot_drag = bots.rot_drag;
             let mut unequal = System::bucklebot(body);
             let factors = bots.force_factors(ensemble.seed, run, unequal.bodies.len());
             for (b, f) in unequal.bodies.iter_mut().zip(&factors) {
@@ -389,7 +401,7 @@ mod tests {
     #[test]
     fn force_factors_have_the_spread_asked_for_and_bad_settings_are_named() {
         assert_eq!(Microbots::IDENTICAL.force_factors(7, 3, 2), vec![1.0, 1.0]);
-        let bots = Microbots { force_spread: 0.15, noise_factor: 1.0 };
+        let bots = Microbots { force_spread: 0.15, ..Microbots::IDENTICAL };
         let once = bots.force_factors(7, 3, 2);
         assert_eq!(once, bots.force_factors(7, 3, 2), "seeded");
         assert!((once[0] - once[1]).abs() > 1e-6, "each microbot its own factor: {once:?}");
@@ -402,9 +414,10 @@ mod tests {
         assert!((sd / 0.15 - 1.0).abs() < 0.05, "sd {sd}");
         assert!(all.iter().all(|f| (1.0 - 0.15 * SPREAD_CUT..=1.0 + 0.15 * SPREAD_CUT).contains(f)));
         for (bad, name) in [
-            (Microbots { force_spread: 0.5, noise_factor: 1.0 }, "force_spread"),
-            (Microbots { force_spread: f64::NAN, noise_factor: 1.0 }, "force_spread"),
-            (Microbots { force_spread: 0.1, noise_factor: -1.0 }, "noise_factor"),
+            (Microbots { force_spread: 0.5, ..Microbots::IDENTICAL }, "force_spread"),
+            (Microbots { force_spread: f64::NAN, ..Microbots::IDENTICAL }, "force_spread"),
+            (Microbots { force_spread: 0.1, noise_factor: -1.0, rot_drag: 1.0 }, "noise_factor"),
+            (Microbots { rot_drag: 0.0, ..Microbots::IDENTICAL }, "rot_drag"),
         ] {
             match bad.validate() {
                 Err(ExperimentError::InvalidSetting { name: got, .. }) => assert_eq!(got, name),
@@ -440,15 +453,17 @@ mod tests {
         assert_eq!(identical.force_factors, vec![1.0, 1.0]);
         // A spread so small that every factor rounds to 1 takes the spread's path (its factors are
         // drawn) and changes nothing else: the run is the identical pair's, bit for bit.
-        let tiny = simulate(&ensemble(Microbots { force_spread: 1e-20, noise_factor: 1.0 }), 0, &plan, &bot)?;
+        let tiny =
+            simulate(&ensemble(Microbots { force_spread: 1e-20, ..Microbots::IDENTICAL }), 0, &plan, &bot)?;
         assert_eq!(tiny.force_factors, vec![1.0, 1.0]);
         assert_eq!(tiny.positions_mm, identical.positions_mm);
-        let spread = Microbots { force_spread: 0.3, noise_factor: 1.0 };
+        let spread = Microbots { force_spread: 0.3, ..Microbots::IDENTICAL };
         let unequal = simulate(&ensemble(spread), 0, &plan, &bot)?;
         assert_eq!(unequal.force_factors, spread.force_factors(5, 0, 2));
         assert_ne!(unequal.positions_mm, identical.positions_mm);
         let turn = |t: &Trajectory| mean_abs_turn_rate(std::slice::from_ref(t), plan.sample_s(), 0.2);
-        let noisy = simulate(&ensemble(Microbots { force_spread: 0.0, noise_factor: 16.0 }), 0, &plan, &bot)?;
+        let noisy =
+            simulate(&ensemble(Microbots { noise_factor: 16.0, ..Microbots::IDENTICAL }), 0, &plan, &bot)?;
         assert!(turn(&noisy) > 2.0 * turn(&identical), "{} vs {}", turn(&noisy), turn(&identical));
         let single = Ensemble { kind: Kind::Single, ..ensemble(spread) };
         assert!(matches!(

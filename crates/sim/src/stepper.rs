@@ -1239,7 +1239,7 @@ impl Stepper {
             let o = self.layout.body(i);
             mass[o] = 1.0;
             mass[o + 1] = 1.0;
-            mass[o + 2] = body.lambda * body.lambda / 12.0;
+            mass[o + 2] = body.rot_drag * (body.lambda * body.lambda / 12.0);
         }
         mass
     }
@@ -1890,12 +1890,15 @@ impl<'a> StepContext<'a> {
             let inertial_psi = m * rot * ((x[o + 2] - old.angle) / dt - w_old);
             r[o] = inertial_x + x[o] - old.position.x - dt * body.force * c - kick.dx.x;
             r[o + 1] = inertial_y + x[o + 1] - old.position.y - dt * body.force * s - kick.dx.y;
-            r[o + 2] = inertial_psi + rot * (x[o + 2] - old.angle - kick.dpsi);
+            // The rotational drag c·(λ²/12) (BodyParams::rot_drag; the kick is an angle, the same
+            // for any c).
+            let drag = body.rot_drag * rot;
+            r[o + 2] = inertial_psi + drag * (x[o + 2] - old.angle - kick.dpsi);
             j.add(o, o, 1.0 + m / dt);
             j.add(o, o + 2, dt * body.force * s);
             j.add(o + 1, o + 1, 1.0 + m / dt);
             j.add(o + 1, o + 2, -dt * body.force * c);
-            j.add(o + 2, o + 2, rot * (1.0 + m / dt));
+            j.add(o + 2, o + 2, rot * (body.rot_drag + m / dt));
         }
     }
 

@@ -26,12 +26,30 @@ pub struct BodyParams {
     /// ζ⁻²(λ²/12) ψ̈ + (λ²/12) ψ̇ = torque) in T_o units; 0 (the default) is the overdamped limit.
     #[serde(default)]
     pub inertia: f64,
+    /// The microbot's rotational drag over the paper's thin rod's, Γ/(γL²/12): the angle's
+    /// equation is c(λ²/12)ψ̇ = torque, with the random torque's strength scaled by c² so that
+    /// a free microbot keeps its D_r (the noise kick, an angle, is unchanged). 1 (the default)
+    /// is the paper's model; docs/STABILITY.md tests other values as a hypothesis.
+    #[serde(default = "one")]
+    pub rot_drag: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 impl BodyParams {
     /// A noise-free, overdamped microbot with force 𝓕 and length ratio λ.
     pub fn new(force: f64, lambda: f64) -> Self {
-        Self { force, lambda, rot_diffusion: 0.0, bias_rate: 0.0, trans_diffusion: 0.0, inertia: 0.0 }
+        Self {
+            force,
+            lambda,
+            rot_diffusion: 0.0,
+            bias_rate: 0.0,
+            trans_diffusion: 0.0,
+            inertia: 0.0,
+            rot_drag: 1.0,
+        }
     }
 
     /// The dimensionless microbot of `groups` (a microbot with a beam, time in T_o): 𝓕, λ,
@@ -44,6 +62,7 @@ impl BodyParams {
             bias_rate: groups.bias_rate,
             trans_diffusion: groups.trans_diffusion,
             inertia: 0.0,
+            rot_drag: 1.0,
         }
     }
 
@@ -63,6 +82,13 @@ impl BodyParams {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(SimError::InvalidParameter { name, value, reason: "must be finite and >= 0" });
             }
+        }
+        if !(self.rot_drag.is_finite() && self.rot_drag > 0.0) {
+            return Err(SimError::InvalidParameter {
+                name: "rot_drag",
+                value: self.rot_drag,
+                reason: "must be finite and > 0",
+            });
         }
         if !self.bias_rate.is_finite() {
             return Err(SimError::InvalidParameter {
