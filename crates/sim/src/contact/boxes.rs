@@ -49,15 +49,26 @@ impl BoxIndex {
         &self.boxes[i]
     }
 
+    /// All boxes, by index.
+    pub fn boxes(&self) -> &[Aabb] {
+        &self.boxes
+    }
+
     /// The indices of the boxes that overlap `query`, increasing, into `out` (cleared first).
     pub fn overlapping(&self, query: &Aabb, out: &mut Vec<usize>) {
+        self.overlapping_from(0, query, out);
+    }
+
+    /// The indices from `first` on of the boxes that overlap `query`, increasing, into `out`
+    /// (cleared first).
+    pub fn overlapping_from(&self, first: usize, query: &Aabb, out: &mut Vec<usize>) {
         out.clear();
         match &self.grid {
             Some(grid) => {
-                out.extend(grid.candidates(query));
+                out.extend(grid.candidates(query).filter(|&i| i >= first));
                 out.sort_unstable();
             }
-            None => out.extend((0..self.boxes.len()).filter(|&i| self.boxes[i].overlaps(query))),
+            None => out.extend((first..self.boxes.len()).filter(|&i| self.boxes[i].overlaps(query))),
         }
     }
 }
@@ -97,8 +108,9 @@ mod tests {
                 let c = Vec2::new(14.0 * next() - 2.0, 14.0 * next() - 2.0) * unit;
                 let h = Vec2::new(next(), next()) * unit * if next() < 0.1 { 5.0 } else { 0.5 };
                 let q = Aabb::new(c - h, c + h);
-                index.overlapping(&q, &mut got);
-                let want: Vec<usize> = (0..n).filter(|&i| boxes[i].overlaps(&q)).collect();
+                let first = (next() * n as f64) as usize / 2;
+                index.overlapping_from(first, &q, &mut got);
+                let want: Vec<usize> = (first..n).filter(|&i| boxes[i].overlaps(&q)).collect();
                 assert_eq!(got, want, "{n} boxes over {field}, query {q:?}");
                 hits += want.len();
             }

@@ -109,8 +109,7 @@ pub(crate) fn check_crossings(scene: &Scene, from: &Snapshot, to: &Snapshot) -> 
     let mv = GuardMove {
         from,
         to,
-        near_caps: BoxIndex::new(swept.clone()),
-        swept,
+        swept: BoxIndex::new(swept),
         near_discs: discs_near_move(scene.discs, from, to, scene.env.beam_radius),
     };
     bodies_and_walls(scene, from, to)?;
@@ -124,10 +123,9 @@ pub(crate) fn check_crossings(scene: &Scene, from: &Snapshot, to: &Snapshot) -> 
 struct GuardMove<'a> {
     from: &'a Snapshot,
     to: &'a Snapshot,
-    swept: Vec<Aabb>,
-    /// `swept`, indexed: a microbot's checks with a block or another microbot need their boxes
-    /// over the move to meet (each check's own box lies in them).
-    near_caps: BoxIndex,
+    /// Each microbot's box over the move, indexed: a microbot's checks with a block or another
+    /// microbot need their boxes over the move to meet (each check's own box lies in them).
+    swept: BoxIndex,
     near_discs: Vec<(usize, Aabb)>,
 }
 
@@ -155,14 +153,15 @@ fn bodies_and_walls(scene: &Scene, from: &Snapshot, to: &Snapshot) -> Result<(),
 
 /// The guard's microbots against each other and the discs near the move.
 fn bodies_with_bodies_and_discs(scene: &Scene, mv: &GuardMove) -> Result<(), String> {
-    let GuardMove { from, to, swept, near_caps, near_discs } = mv;
+    let GuardMove { from, to, swept: near_caps, near_discs } = mv;
+    let swept = near_caps.boxes();
     // Microbots with each other and with discs.
     let boxes: Vec<Aabb> = to.caps.iter().map(Capsule::aabb).collect();
     let mut near: Vec<usize> = Vec::new();
     for (i, b) in to.caps.iter().enumerate() {
         let a = &from.caps[i];
-        near_caps.overlapping(&swept[i], &mut near);
-        for &k in near.iter().filter(|&&k| k > i) {
+        near_caps.overlapping_from(i + 1, &swept[i], &mut near);
+        for &k in &near {
             let (a2, b2) = (&from.caps[k], &to.caps[k]);
             if boxes[i].overlaps(&boxes[k]) && segments_meet(&b.axis(), &b2.axis()) {
                 return Err(format!("the cores of microbots {i} and {k} met"));
@@ -197,7 +196,8 @@ fn bodies_with_bodies_and_discs(scene: &Scene, mv: &GuardMove) -> Result<(), Str
 
 /// The guard's beams against the walls, the microbots and the discs near the move.
 fn beams_with_obstacles(scene: &Scene, mv: &GuardMove) -> Result<(), String> {
-    let GuardMove { from, to, swept, near_caps, near_discs } = mv;
+    let GuardMove { from, to, swept: near_caps, near_discs } = mv;
+    let swept = near_caps.boxes();
     let env = scene.env;
     let mut near: Vec<usize> = Vec::new();
     let r = env.beam_radius;

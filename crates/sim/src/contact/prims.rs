@@ -450,8 +450,8 @@ impl Scene<'_> {
                     out.push(Prim::VertexBody { vertex: v, body: u(i) });
                 }
             }
-            sw.caps.overlapping(&bx, &mut near_caps);
-            for &k in near_caps.iter().filter(|&&k| k > i) {
+            sw.caps.overlapping_from(i + 1, &bx, &mut near_caps);
+            for &k in &near_caps {
                 for e in 0..2u8 {
                     out.push(Prim::BodyEndBody { a: u(i), end: e, b: u(k) });
                     out.push(Prim::BodyEndBody { a: u(k), end: e, b: u(i) });
@@ -648,9 +648,7 @@ impl BlockIndex {
     /// The blocks numbered from block `k` of beam `b` on whose boxes overlap `query`, in
     /// increasing number (beam, then block), into `out`.
     pub fn overlapping_from(&self, b: usize, k: usize, query: &Aabb, out: &mut Vec<usize>) {
-        self.boxes.overlapping(query, out);
-        let first = self.flat(b, k);
-        out.retain(|&f| f >= first);
+        self.boxes.overlapping_from(self.flat(b, k), query, out);
     }
 }
 
