@@ -1200,7 +1200,10 @@ impl Stepper {
         let ctx = StepContext::new(&self.system, &self.cheb, state, 1.0, self.config.beam_drag, &kicks, None);
         let mut r = vec![0.0; m];
         let mut jac = with_jacobian.then(|| vec![0.0; m * m]);
-        ctx.eval(q, &mut r, jac.as_deref_mut().map(|a| MatrixFill::zeroed(a, m)));
+        match jac.as_deref_mut() {
+            Some(a) => ctx.eval_dense(q, &mut r, a),
+            None => ctx.residual_only(q, &mut r),
+        }
         let mass = self.mass_diagonal();
         let kinds = self.row_kinds();
         let mut rate = vec![0.0; m];
@@ -1738,28 +1741,40 @@ impl GuardScratch {
     }
 }
 
-/// Jacobian accumulator that ignores writes when no Jacobian is wanted.
+/// Column-major accumulator (zeroed by its maker) that ignores writes when no Jacobian is
+/// wanted: the step's Jacobian below [`bucklebot_elastica::dense::SPARSE_MIN`] unknowns.
 struct Jac<'a> {
-    a: Option<MatrixFill<'a>>,
-}
-
-impl Jac<'_> {
-    #[inline]
-    fn add(&mut self, row: usize, col: usize, v: f64) {
-        if let Some(a) = self.a.as_mut() {
-            a.add(row, col, v);
-        }
-    }
+    a: Option<&'a mut [f64]>,
+    m: usize,
 }
 
 impl JacAdd for Jac<'_> {
     #[inline]
     fn add(&mut self, row: usize, col: usize, v: f64) {
-        Jac::add(self, row, col, v);
+        if let Some(a) = self.a.as_deref_mut() {
+            a[row + col * self.m] += v;
+        }
     }
 
     fn wanted(&self) -> bool {
         self.a.is_some()
+    }
+}
+
+/// The step's Jacobian of a large system, filled through [`DenseLu::fill`] (which records the
+/// entries written). A type of its own, so that the small systems' fill ([`Jac`]) pays no test
+/// for the recording on each entry: it cost the disc room of scenarios/bucklebot-discs.toml
+/// about 4 % (docs/PERFORMANCE.md, "Scaling").
+struct TrackedJac<'a>(MatrixFill<'a>);
+
+impl JacAdd for TrackedJac<'_> {
+    #[inline]
+    fn add(&mut self, row: usize, col: usize, v: f64) {
+        self.0.add(row, col, v);
+    }
+
+    fn wanted(&self) -> bool {
+        true
     }
 }
 
@@ -1859,21 +1874,32 @@ impl<'a> StepContext<'a> {
         Layout::new(self.cheb.degree + 1, self.system.beams.len(), self.system.bodies.len()).body(i)
     }
 
-    /// The residual at `x` into `r` and, if given, its Jacobian into `jac` (zeroed by whoever
-    /// made it: [`DenseLu::fill`] or [`MatrixFill::zeroed`]).
-    fn eval(&self, x: &[f64], r: &mut [f64], jac: Option<MatrixFill<'_>>) {
-        let mut j = Jac { a: jac };
-        self.body_rows(x, r, &mut j);
+    /// The residual at `x` into `r` and, if `j` wants it, its Jacobian into `j` (zeroed by
+    /// whoever made it).
+    fn eval(&self, x: &[f64], r: &mut [f64], j: &mut impl JacAdd) {
+        self.body_rows(x, r, j);
         for (b, beam) in self.system.beams.iter().enumerate() {
-            self.beam_rows(b, beam, x, r, &mut j);
+            self.beam_rows(b, beam, x, r, j);
         }
         if let Some(frame) = &self.contact {
-            frame.add_terms(x, r, &mut j);
+            frame.add_terms(x, r, j);
         }
     }
 
+    /// The residual at `x` into `r` alone.
+    fn residual_only(&self, x: &[f64], r: &mut [f64]) {
+        self.eval(x, r, &mut Jac { a: None, m: r.len() });
+    }
+
+    /// The residual and its Jacobian into the column-major `jac`, zeroed here.
+    fn eval_dense(&self, x: &[f64], r: &mut [f64], jac: &mut [f64]) {
+        jac.fill(0.0);
+        let m = r.len();
+        self.eval(x, r, &mut Jac { a: Some(jac), m });
+    }
+
     /// The microbots' rows: drive, drag, inertia and the noise's kicks.
-    fn body_rows(&self, x: &[f64], r: &mut [f64], j: &mut Jac) {
+    fn body_rows(&self, x: &[f64], r: &mut [f64], j: &mut impl JacAdd) {
         let dt = self.dt;
         for (i, body) in self.system.bodies.iter().enumerate() {
             let o = self.body_offset(i);
@@ -1904,7 +1930,7 @@ impl<'a> StepContext<'a> {
 
     /// Beam `b`'s rows (clamp angles, interior collocation with the beam drag, closure) and its
     /// loads on the microbots it is clamped to.
-    fn beam_rows(&self, b: usize, beam: &BeamLink, x: &[f64], r: &mut [f64], j: &mut Jac) {
+    fn beam_rows(&self, b: usize, beam: &BeamLink, x: &[f64], r: &mut [f64], j: &mut impl JacAdd) {
         let dt = self.dt;
         let n_deg = self.cheb.degree;
         let np = n_deg + 1;
@@ -2010,11 +2036,15 @@ impl NewtonSystem for StepSystem<'_> {
     }
 
     fn residual(&mut self, x: &[f64], r: &mut [f64]) {
-        self.ctx.eval(x, r, None);
+        self.ctx.residual_only(x, r);
     }
 
     fn residual_and_factor(&mut self, x: &[f64], r: &mut [f64]) -> bool {
-        self.ctx.eval(x, r, Some(self.lu.fill()));
+        if self.lu.is_sparse() {
+            self.ctx.eval(x, r, &mut TrackedJac(self.lu.fill()));
+        } else {
+            self.ctx.eval_dense(x, r, self.lu.data_mut());
+        }
         self.lu.factor()
     }
 
@@ -2097,7 +2127,7 @@ mod tests {
         let m = x.len();
         let mut jac = vec![0.0; m * m];
         let mut r = vec![0.0; m];
-        ctx.eval(x, &mut r, Some(MatrixFill::zeroed(&mut jac, m)));
+        ctx.eval_dense(x, &mut r, &mut jac);
         alter(&mut jac);
         // Fourth-order central differences at h and h/2. Their difference estimates the
         // difference quotient's own error (truncation, round-off, and the O(h) error of a stencil
@@ -2120,7 +2150,7 @@ mod tests {
             for (j, shift) in [2.0, 1.0, -1.0, -2.0].iter().enumerate() {
                 let mut xs = x.to_vec();
                 xs[k] += shift * h;
-                ctx.eval(&xs, &mut rs[j], None);
+                ctx.residual_only(&xs, &mut rs[j]);
             }
             out.0.clear();
             out.0.extend(
