@@ -44,11 +44,6 @@ impl BoxIndex {
         Self { boxes, grid }
     }
 
-    /// Box `i`.
-    pub fn get(&self, i: usize) -> &Aabb {
-        &self.boxes[i]
-    }
-
     /// All boxes, by index.
     pub fn boxes(&self) -> &[Aabb] {
         &self.boxes

@@ -422,7 +422,7 @@ impl Scene<'_> {
         let mut near: Vec<usize> = Vec::new();
         let mut verts: Vec<u32> = Vec::new();
         let mut near_caps: Vec<usize> = Vec::new();
-        let cap_box = |i: usize| *sw.caps.get(i);
+        let cap_box = |i: usize| sw.caps.boxes()[i];
         let end_box = |i: usize, e: u8| {
             let end = |c: &Capsule| if e == 0 { c.rear() } else { c.front() };
             let (pa, pb) = (end(&a.caps[i]), end(&b.caps[i]));
@@ -496,7 +496,7 @@ impl Scene<'_> {
                 }
                 sw.caps.overlapping(&bb, &mut near_caps);
                 for &i in &near_caps {
-                    let cb = *sw.caps.get(i);
+                    let cb = sw.caps.boxes()[i];
                     for m in first..=last {
                         if !self.at_own_collar(bi, m, i) && point_box(bi, m).overlaps(&cb) {
                             out.push(Prim::PointBody { beam: u(bi), point: u(m), body: u(i) });
@@ -655,7 +655,7 @@ impl BlockIndex {
 impl Sweep<'_> {
     /// Block `k` of beam `bi` over the move, grown by r.
     fn block_box(&self, bi: usize, k: usize) -> Aabb {
-        *self.blocks.boxes.get(self.blocks.flat(bi, k))
+        self.blocks.boxes.boxes()[self.blocks.flat(bi, k)]
     }
 
     /// Chain point `m` of beam `bi` over the move, grown by r.
