@@ -20,8 +20,8 @@
 //! Γ = γL²/12 times c, the free microbot's D_r kept, so the random torque's strength grows as c²).
 
 use bucklebot_experiments::ensembles::{
-    mean_abs_turn_rate, simulate, steady_state, window_exponent, Ensemble, Kind, Microbots, Sampling,
-    Trajectory,
+    lags_in_samples, mean_abs_turn_rate, simulate, steady_state, window_exponent, Ensemble, Kind, Microbots,
+    Sampling, Trajectory,
 };
 use bucklebot_experiments::paper::{beam_for_force, microbot};
 use bucklebot_microbot::observables::msd;
@@ -66,15 +66,8 @@ struct Row {
 
 fn analyse(runs: &[Trajectory], sample_s: f64, max_lag_s: f64, window_s: (f64, f64)) -> Row {
     let n = runs.iter().map(|t| t.positions_mm.len()).min().unwrap_or(0);
-    let top = ((max_lag_s / sample_s).round() as usize).min(n.saturating_sub(1)).max(1);
     // 32 lags log-spaced from 0.05 s to the longest, as fig2d.
-    let mut lags: Vec<usize> = (0..32)
-        .map(|k| {
-            let t = 0.05 * (max_lag_s / 0.05).powf(k as f64 / 31.0);
-            ((t / sample_s).round() as usize).clamp(1, top)
-        })
-        .collect();
-    lags.dedup();
+    let lags = lags_in_samples((0.05, max_lag_s), 32, sample_s, n.saturating_sub(1));
     let positions: Vec<Vec<Vector2<f64>>> = runs.iter().map(|t| t.positions_mm.clone()).collect();
     let points = msd(&positions, &lags);
     let t: Vec<f64> = lags.iter().map(|&k| k as f64 * sample_s).collect();

@@ -201,6 +201,17 @@ pub struct Trajectory {
     pub force_factors: Vec<f64>,
 }
 
+/// Lags (in samples of `sample_s` seconds) log-spaced over `range` seconds, `count` before
+/// rounding, unique, from 1 to at most `max_lag` (Fig. 2d's MSD lags).
+pub fn lags_in_samples(range: (f64, f64), count: usize, sample_s: f64, max_lag: usize) -> Vec<usize> {
+    let mut lags: Vec<usize> = bucklebot_elastica::continuation::log_space(range.0, range.1, count)
+        .into_iter()
+        .map(|t| ((t / sample_s).round() as usize).clamp(1, max_lag.max(1)))
+        .collect();
+    lags.dedup();
+    lags
+}
+
 /// The noise-free steady state of a bucklebot (𝓕, λ): a release from a small tilt, run for 40
 /// ℓ/V_f; checked against the steady solver's first mode.
 pub fn steady_state(force: f64, lambda: f64) -> Result<(State, f64, f64)> {
@@ -397,6 +408,15 @@ pub fn reorientation_fit(t: &[f64], c: &[f64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn lags_are_unique_and_bounded() {
+        let lags = lags_in_samples((0.05, 60.0), 32, 0.01, 8000);
+        assert_eq!(lags[0], 5);
+        assert_eq!(lags.last().copied(), Some(6000));
+        assert!(lags.windows(2).all(|w| w[0] < w[1]));
+        assert!(lags_in_samples((0.05, 60.0), 32, 0.01, 100).iter().all(|&l| l <= 100));
+    }
 
     #[test]
     fn force_factors_have_the_spread_asked_for_and_bad_settings_are_named() {

@@ -40,7 +40,7 @@ use bucklebot_microbot::observables::{local_exponent, msd};
 use bucklebot_microbot::MicrobotSpec;
 use bucklebot_sim::StepperConfig;
 use bucklebot_experiments::ensembles::{
-    heading_correlation, mean_abs_turn_rate, one_over_e_time, reorientation_fit, simulate, steady_state, window_exponent,
+    heading_correlation, lags_in_samples, mean_abs_turn_rate, one_over_e_time, reorientation_fit, simulate, steady_state, window_exponent,
     Ensemble, Kind, Microbots, Sampling, Trajectory, LOW_ALIGNMENT, RELEASE_TILT,
 };
 use nalgebra::Vector2;
@@ -189,15 +189,6 @@ struct Curve {
     row: ExponentRow,
 }
 
-/// Lags (in samples) log-spaced over `range` seconds, unique, at most `max_lag`.
-fn lags_in_samples(range: (f64, f64), count: usize, sample_s: f64, max_lag: usize) -> Vec<usize> {
-    let mut lags: Vec<usize> = logspace(range.0, range.1, count)
-        .into_iter()
-        .map(|t| ((t / sample_s).round() as usize).clamp(1, max_lag.max(1)))
-        .collect();
-    lags.dedup();
-    lags
-}
 
 fn analyse(ensemble: &Ensemble, trajectories: &[Trajectory], plan: &Plan, bot: &MicrobotSpec) -> Result<Curve> {
     let sample_s = plan.sample_s();
@@ -823,15 +814,6 @@ fn run(ctx: &Ctx) -> Result<FigureReport> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn lags_are_unique_and_bounded() {
-        let lags = lags_in_samples((0.05, 60.0), 32, 0.01, 8000);
-        assert_eq!(lags[0], 5);
-        assert_eq!(lags.last().copied(), Some(6000));
-        assert!(lags.windows(2).all(|w| w[0] < w[1]));
-        assert!(lags_in_samples((0.05, 60.0), 32, 0.01, 100).iter().all(|&l| l <= 100));
-    }
 
     #[test]
     fn reorientation_of_an_exponential() {
