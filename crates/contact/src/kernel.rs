@@ -135,6 +135,46 @@ pub fn point_segment_load(
     law: &NormalLaw,
     friction: &Friction,
 ) -> Option<ContactLoad> {
+    load(p, r_p, side_p, a, b, r_s, side_s, law, friction, None)
+}
+
+/// [`point_segment_load`] with friction evaluated at a given slip velocity `held_slip` instead of
+/// the contact's own: `f_t = f_t(f_n, held_slip)`, which depends on the coordinates through
+/// `f_n` and the direction `w` only, so `d_velocity` is zero (friction explicit in velocity,
+/// implicit in the normal force and the geometry). `slip` still reports the contact's own.
+///
+/// A solve whose regularized friction is too steep for Newton (a sliding contact thrown across
+/// the stick zone at every update) becomes smooth: friction can no longer reverse within it.
+#[allow(clippy::too_many_arguments)]
+pub fn point_segment_load_held(
+    p: Vec2,
+    r_p: f64,
+    side_p: PointSide,
+    a: Vec2,
+    b: Vec2,
+    r_s: f64,
+    side_s: SegmentSide,
+    law: &NormalLaw,
+    friction: &Friction,
+    held_slip: f64,
+) -> Option<ContactLoad> {
+    load(p, r_p, side_p, a, b, r_s, side_s, law, friction, Some(held_slip))
+}
+
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn load(
+    p: Vec2,
+    r_p: f64,
+    side_p: PointSide,
+    a: Vec2,
+    b: Vec2,
+    r_s: f64,
+    side_s: SegmentSide,
+    law: &NormalLaw,
+    friction: &Friction,
+    held_slip: Option<f64>,
+) -> Option<ContactLoad> {
     let geo = Proximity::of(p, r_p, a, b, r_s)?;
     let maps = BodyMaps::of(side_p, side_s, p, a, b, geo.point, geo.t);
     let (t, n, depth) = (geo.t, geo.n, geo.depth);
@@ -159,17 +199,23 @@ pub fn point_segment_load(
     let slip = tau.dot(&v_rel);
     let mut f_t = 0.0;
     if friction.mu > 0.0 {
-        f_t = friction.force(f_n, slip);
-        let dft_du = friction.d_slip(f_n, slip);
-        let dft_dfn = friction.d_normal(slip);
+        let u = held_slip.unwrap_or(slip);
+        f_t = friction.force(f_n, u);
+        let dft_dfn = friction.d_normal(u);
         let w: Vector7 = maps.g.transpose() * tau;
         let dtau: Matrix2x7 = rp() * dndq;
         let (dv, dw) = slip_derivatives(side_p, side_s, &maps, n, tau, dtau, dcdq, dtdq);
-        let dudq: Vector7 = dtau.transpose() * v_rel + dv.transpose() * tau;
-        let dftdq: Vector7 = dft_dfn * (-df_n * gq) + dft_du * dudq;
         force += f_t * w;
-        d_position += w * dftdq.transpose() + f_t * dw;
-        d_velocity = dft_du * w * w.transpose();
+        if held_slip.is_some() {
+            let dftdq: Vector7 = dft_dfn * (-df_n * gq);
+            d_position += w * dftdq.transpose() + f_t * dw;
+        } else {
+            let dft_du = friction.d_slip(f_n, slip);
+            let dudq: Vector7 = dtau.transpose() * v_rel + dv.transpose() * tau;
+            let dftdq: Vector7 = dft_dfn * (-df_n * gq) + dft_du * dudq;
+            d_position += w * dftdq.transpose() + f_t * dw;
+            d_velocity = dft_du * w * w.transpose();
+        }
     }
 
     Some(ContactLoad {

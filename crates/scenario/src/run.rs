@@ -746,6 +746,10 @@ pub struct RunReport {
     /// for Newton, solved (`Stepper::other_path_steps`; with a `[world]`).
     #[serde(default)]
     pub other_path_steps: usize,
+    /// Of those, the steps solved with friction held at the predictor's slips
+    /// (`Stepper::held_friction_steps`).
+    #[serde(default)]
+    pub held_friction_steps: usize,
     /// Fraction of the steps that were split (`retried_steps / steps`).
     pub split_fraction: f64,
     /// Median Newton iterations of the accepted solves (NaN, `null` in JSON, for none).
@@ -808,6 +812,7 @@ fn run_one(job: &Job, run: usize, resume: Option<RunCheckpoint>) -> RunReport {
         contact_rejections: 0,
         far_roots: 0,
         other_path_steps: 0,
+        held_friction_steps: 0,
         split_fraction: 0.0,
         median_newton_iterations: f64::NAN,
         newton_iteration_counts: Vec::new(),
@@ -859,6 +864,7 @@ impl RunReport {
         self.contact_rejections = stepper.contact_rejections();
         self.far_roots = stepper.far_roots();
         self.other_path_steps = stepper.other_path_steps();
+        self.held_friction_steps = stepper.held_friction_steps();
         self.steps = stepper.steps;
         self.newton_iterations = stepper.stats.iterations;
         self.median_newton_iterations = stepper.median_iterations();
@@ -881,6 +887,7 @@ impl RunReport {
             contact_rejections: self.contact_rejections,
             far_roots: self.far_roots,
             other_path_steps: self.other_path_steps,
+            held_friction_steps: self.held_friction_steps,
             split_fraction: self.split_fraction,
             median_newton_iterations: self.median_newton_iterations,
             newton_iteration_counts: self.newton_iteration_counts.clone(),

@@ -255,6 +255,9 @@ pub struct WallEncounter {
     /// Steps that only the stepper's last resort solved ([`crate::Stepper::other_path_steps`]).
     #[serde(default)]
     pub other_path_steps: usize,
+    /// Of those, the steps solved with friction held ([`crate::Stepper::held_friction_steps`]).
+    #[serde(default)]
+    pub held_friction_steps: usize,
 }
 
 /// How a slit launch ended.
@@ -309,6 +312,9 @@ pub struct SlitEncounter {
     /// Steps that only the stepper's last resort solved ([`crate::Stepper::other_path_steps`]).
     #[serde(default)]
     pub other_path_steps: usize,
+    /// Of those, the steps solved with friction held ([`crate::Stepper::held_friction_steps`]).
+    #[serde(default)]
+    pub held_friction_steps: usize,
 }
 
 macro_rules! tally_of {
@@ -322,6 +328,7 @@ macro_rules! tally_of {
                     contact_rejections: self.contact_rejections,
                     far_roots: self.far_roots,
                     other_paths: self.other_path_steps,
+                    held_friction: self.held_friction_steps,
                     iteration_counts: self.newton_iteration_counts.clone(),
                     failed_runs: usize::from(self.outcome == $failed),
                     runs: 1,
@@ -581,6 +588,7 @@ impl Launcher {
             newton_iteration_counts: cost.tally.iteration_counts,
             far_roots: cost.tally.far_roots,
             other_path_steps: cost.tally.other_paths,
+            held_friction_steps: cost.tally.held_friction,
         })
     }
 
@@ -627,6 +635,7 @@ impl Launcher {
             newton_iteration_counts: cost.tally.iteration_counts,
             far_roots: cost.tally.far_roots,
             other_path_steps: cost.tally.other_paths,
+            held_friction_steps: cost.tally.held_friction,
         })
     }
 

@@ -25,7 +25,7 @@ use crate::contact::assemble::{ContactFrame, Scratch};
 use crate::contact::chain::Chain;
 use crate::contact::discs::{self, BotsAfter};
 use crate::contact::guard;
-use crate::contact::prims::{Prim, Scene, Snapshot};
+use crate::contact::prims::{HeldSlips, Prim, Scene, Snapshot};
 use crate::contact::{self, ContactLaws, Environment, JacAdd};
 use crate::error::SimError;
 use crate::layout::Layout;
@@ -163,12 +163,25 @@ pub struct Stepper {
     bridged: usize,
     /// Steps that only the last resort solved ([`Stepper::other_path_steps`]).
     other_paths: usize,
+    /// Steps that only the last resort with friction held solved
+    /// ([`Stepper::held_friction_steps`]).
+    held_friction: usize,
+    /// Whether the solves hold friction at `held_slips` (the last resort's last path).
+    hold_friction: bool,
+    /// The slips friction is held at in such a solve (from the step's predictor).
+    held_slips: HeldSlips,
     /// Tests only: the default trust radius's solves fail (to reach the last resort), or every
     /// solve fails.
     #[cfg(test)]
     fail_default_path: bool,
     #[cfg(test)]
     fail_every_path: bool,
+    /// Tests only: every solve with implicit friction fails (to reach the held-friction path).
+    #[cfg(test)]
+    fail_implicit_friction: bool,
+    /// Tests only: the slips a held-friction solve uses instead of its predictor's.
+    #[cfg(test)]
+    held_override: Option<HeldSlips>,
     env: Option<Environment>,
     cum: Vec<f64>,
     layout: Layout,
@@ -225,10 +238,17 @@ impl Stepper {
             drift_time: f64::NAN,
             bridged: 0,
             other_paths: 0,
+            held_friction: 0,
+            hold_friction: false,
+            held_slips: HeldSlips::new(),
             #[cfg(test)]
             fail_default_path: false,
             #[cfg(test)]
             fail_every_path: false,
+            #[cfg(test)]
+            fail_implicit_friction: false,
+            #[cfg(test)]
+            held_override: None,
             cum: contact::cumulative_matrix(&cheb),
             layout: Layout::new(config.degree + 1, system_beams, k),
             cheb,
@@ -319,6 +339,7 @@ impl Stepper {
             drift_time: self.drift_time,
             bridged: self.bridged,
             other_paths: self.other_paths,
+            held_friction: self.held_friction,
             far_roots: self.far_roots,
             contact_rejections: self.contact_rejections,
             iteration_counts: self.iteration_counts.clone(),
@@ -357,6 +378,7 @@ impl Stepper {
         self.drift_time = checkpoint.drift_time;
         self.bridged = checkpoint.bridged;
         self.other_paths = checkpoint.other_paths;
+        self.held_friction = checkpoint.held_friction;
         self.far_roots = checkpoint.far_roots;
         self.contact_rejections = checkpoint.contact_rejections;
         self.iteration_counts.clone_from(&checkpoint.iteration_counts);
@@ -401,6 +423,7 @@ impl Stepper {
             discs: &discs,
             disc_velocities: &still,
             dt: 1.0,
+            held: None,
         };
         let mut prims = Vec::new();
         scene.collect(&snap, &mut prims);
@@ -577,7 +600,58 @@ impl Stepper {
                 return Some(stats);
             }
         }
-        None
+        // The last path: friction held at the slips of each solve's predictor.
+        self.restore_keeping_counts(before);
+        state.clone_from(start);
+        self.kicks.copy_from_slice(kicks);
+        self.hold_friction = true;
+        let result = match self.solve_step(state, dt) {
+            Ok(stats) => Ok(stats),
+            Err(_) => self.bridge(state, dt, kicks, 0),
+        };
+        self.hold_friction = false;
+        let stats = result.ok()?;
+        self.other_paths += 1;
+        self.held_friction += 1;
+        Some(stats)
+    }
+
+    /// The slips at which a solve with friction held evaluates each contact's friction: those of
+    /// the move from the start of the step to Newton's first guess (the predictor: the bodies'
+    /// last drift and this step's kicks; the start itself, so no friction, when the guard refused
+    /// the prediction). Friction is then explicit in the slip velocity, and implicit in the
+    /// normal force and the geometry.
+    fn hold_slips_at_guess(&mut self, dt: f64) {
+        #[cfg(test)]
+        if let Some(held) = &self.held_override {
+            self.held_slips.clone_from(held);
+            return;
+        }
+        let mut held = std::mem::take(&mut self.held_slips);
+        held.clear();
+        if let (Some(env), Some(chain)) = (&self.env, &self.chain) {
+            let laws = env.laws();
+            let mut guess = Snapshot::default();
+            guess.fill(&self.system, env, chain, &self.layout, &self.x);
+            let scene = Scene {
+                env,
+                system: &self.system,
+                chain,
+                laws: &laws,
+                old: &self.old_snap,
+                discs: &self.old_discs,
+                disc_velocities: &self.old_disc_velocities,
+                dt,
+                held: None,
+            };
+            let mut prims = Vec::new();
+            scene.collect_swept(&self.old_snap, &guess, &mut prims);
+            for prim in prims {
+                let (_, slip, _) = scene.kinematics(&prim, &guess);
+                held.insert(prim, slip);
+            }
+        }
+        self.held_slips = held;
     }
 
     /// The overlap check of the first step (see [`Stepper::check_overlaps`]).
@@ -603,6 +677,16 @@ impl Stepper {
     /// step again with another trust radius (see [`Stepper::step`]).
     pub fn other_path_steps(&self) -> usize {
         self.other_paths
+    }
+
+    /// Steps that failed at full size, at every split and at every other trust radius, and
+    /// that the last resort's last path solved: friction held at the slips of each solve's
+    /// predictor (explicit in the slip velocity; see [`point_segment_load_held`]). Counted in
+    /// [`Stepper::other_path_steps`] too.
+    ///
+    /// [`point_segment_load_held`]: bucklebot_contact::kernel::point_segment_load_held
+    pub fn held_friction_steps(&self) -> usize {
+        self.held_friction
     }
 
     /// What shortened the Newton updates of the contact steps so far, failed attempts included
@@ -775,6 +859,8 @@ impl Stepper {
             old_disc_velocities,
             contact_scratch,
             guard_scratch,
+            hold_friction,
+            held_slips,
             ..
         } = self;
         let frame = FrameParts {
@@ -787,6 +873,7 @@ impl Stepper {
             disc_velocities: old_disc_velocities,
             layout: *layout,
             scratch: contact_scratch,
+            held: hold_friction.then_some(&*held_slips),
         }
         .frame(dt);
         let ctx = StepContext::new(system, cheb, state, dt, config.beam_drag, kicks, frame);
@@ -851,12 +938,18 @@ impl Stepper {
         {
             return Err(StepFailure::Contact("the test's refusal of the default path".into()));
         }
+        #[cfg(test)]
+        if self.fail_implicit_friction && !self.hold_friction {
+            return Err(StepFailure::Contact("the test's refusal of implicit friction".into()));
+        }
         self.begin_contact_step(state, dt);
         // In a world, a step of the same size as the last converged one starts from the start of
         // the step with the last solve's factorization: its first update is the linearized
         // response to this step's drive and kicks, contacts included (a far better predictor
         // than moving the bodies along their drift with the beam's shape shifted along).
-        let warm = self.env.is_some() && self.lu_dt.is_some_and(|h| h.to_bits() == dt.to_bits());
+        let warm = !self.hold_friction
+            && self.env.is_some()
+            && self.lu_dt.is_some_and(|h| h.to_bits() == dt.to_bits());
         {
             // A new attempt: new disc positions and Δt, so no move of the last one holds.
             let mut guard = self.guard_scratch.borrow_mut();
@@ -890,6 +983,9 @@ impl Stepper {
                 self.x.copy_from_slice(&start);
             }
             self.start = start;
+        }
+        if self.hold_friction {
+            self.hold_slips_at_guess(dt);
         }
         let stats = match self.run_newton(state, dt, &options) {
             Ok(stats) => stats,
@@ -1048,6 +1144,7 @@ impl Stepper {
             disc_velocities: &self.old_disc_velocities,
             layout: self.layout,
             scratch: &self.contact_scratch,
+            held: self.hold_friction.then_some(&self.held_slips),
         }
         .frame(dt)
     }
@@ -1069,6 +1166,7 @@ impl Stepper {
             discs: &self.old_discs,
             disc_velocities: &self.old_disc_velocities,
             dt,
+            held: None,
         };
         guard::check_crossings(&scene, &self.old_snap, &new_snap)?;
         if env.world().discs.is_empty() {
@@ -1288,6 +1386,7 @@ struct FrameParts<'a> {
     disc_velocities: &'a [Vector2<f64>],
     layout: Layout,
     scratch: &'a RefCell<Scratch>,
+    held: Option<&'a HeldSlips>,
 }
 
 impl<'a> FrameParts<'a> {
@@ -1303,6 +1402,7 @@ impl<'a> FrameParts<'a> {
                 discs: self.discs,
                 disc_velocities: self.disc_velocities,
                 dt,
+                held: self.held,
             },
             layout: self.layout,
             scratch: self.scratch,
@@ -1325,6 +1425,9 @@ pub struct StepperCheckpoint {
     /// Steps that only the last resort solved (absent in older checkpoints).
     #[serde(default)]
     pub other_paths: usize,
+    /// Of those, the steps solved with friction held (absent in older checkpoints).
+    #[serde(default)]
+    pub held_friction: usize,
     /// Converged steps rejected as far roots.
     pub far_roots: usize,
     /// Steps rejected by the contact checks.
@@ -1368,7 +1471,7 @@ impl SimError {
     /// A step's error once the last resort failed too.
     fn with_last_resort(self) -> SimError {
         self.with_note(format!(
-            "the last resort, the step and its splits with Newton's trust radius at {OTHER_TRUST_RADII:?} contact radii, failed too"
+            "the last resort, the step and its splits with Newton's trust radius at {OTHER_TRUST_RADII:?} contact radii and with friction held at the predictor's slips, failed too"
         ))
     }
 
@@ -1477,6 +1580,9 @@ pub struct StepTally {
     /// Steps that only the last resort solved ([`Stepper::other_path_steps`]).
     #[serde(default)]
     pub other_paths: usize,
+    /// Of those, the steps solved with friction held ([`Stepper::held_friction_steps`]).
+    #[serde(default)]
+    pub held_friction: usize,
     /// Steps refused by the tunnelling guard ([`Stepper::contact_rejections`]).
     pub contact_rejections: usize,
     /// Converged steps rejected as far roots ([`Stepper::far_roots`]).
@@ -1496,6 +1602,7 @@ impl StepTally {
             steps: stepper.steps,
             bridged: stepper.bridged_steps(),
             other_paths: stepper.other_path_steps(),
+            held_friction: stepper.held_friction_steps(),
             contact_rejections: stepper.contact_rejections(),
             far_roots: stepper.far_roots(),
             iteration_counts: stepper.iteration_counts().to_vec(),
@@ -1509,6 +1616,7 @@ impl StepTally {
         self.steps += other.steps;
         self.bridged += other.bridged;
         self.other_paths += other.other_paths;
+        self.held_friction += other.held_friction;
         self.contact_rejections += other.contact_rejections;
         self.far_roots += other.far_roots;
         self.failed_runs += other.failed_runs;
@@ -1558,6 +1666,7 @@ impl StepTally {
             far_roots: self.far_roots,
             newton_iteration_counts: self.iteration_counts.clone(),
             other_path_steps: self.other_paths,
+            held_friction_steps: self.held_friction,
         }
     }
 }
@@ -1585,9 +1694,14 @@ pub struct StepReport {
     pub far_roots: usize,
     /// Entry k: accepted solves that took k Newton iterations.
     pub newton_iteration_counts: Vec<u64>,
-    /// Steps that failed at every split and that the last resort (another trust radius) solved.
+    /// Steps that failed at every split and that the last resort (another trust radius, or
+    /// friction held) solved.
     #[serde(default)]
     pub other_path_steps: usize,
+    /// Of those, the steps solved with friction held at the predictor's slips
+    /// ([`Stepper::held_friction_steps`]).
+    #[serde(default)]
+    pub held_friction_steps: usize,
 }
 
 /// The median of a histogram (entry k counts the value k); the mean of the two middle values for
@@ -2505,6 +2619,65 @@ mod contact_jacobian_tests {
         // Weak: with every solve refused no split advances, so this only checks that nothing
         // moved; a default path that gives up part way through its splits is not tested.
         assert_eq!(failed, before, "the state is not where the default path gave up (it took no step)");
+    }
+
+    /// The held-friction path of the last resort: reached when every solve with implicit
+    /// friction fails (a test hook), it takes the step and is counted; and its system is the
+    /// implicit one's where the slips agree: friction held at the slips of the implicit step's
+    /// root has that root (the implicit solution is a fixed point of the held solve).
+    #[test]
+    fn held_friction_takes_a_step_and_has_the_implicit_root_at_its_slips() {
+        use bucklebot_contact::generate::dead_end;
+        let body = BodyParams::new(40.0, 0.3);
+        let mut world = World::new(LengthUnit::BeamLength).with_walls(dead_end(0.45, 2.0).expect("walls"));
+        world.params.friction.microbot_wall = 0.3;
+        let env = Environment::for_lambda(frictional(world), body.lambda).expect("env");
+        let config = StepperConfig::for_contact(body.force);
+        let placed = crate::launch::settled_bucklebot(body, config, 30.0, Vector2::new(-1.0, 0.0), 0.0)
+            .expect("settled");
+        let build = || {
+            Stepper::new(System::bucklebot(body), config, Some((3, 0)))
+                .expect("stepper")
+                .with_environment(env.clone())
+        };
+        let (mut plain, mut other) = (build(), build());
+        let mut state = plain.adopt(placed);
+        let dt = 0.01 / body.force;
+        for _ in 0..500 {
+            plain.step(&mut state, dt).expect("step");
+        }
+        // The implicit step, and the slips of its root (the converged unknowns are still in x).
+        let mut reference = state.clone();
+        other.restore(&plain.checkpoint()).expect("restore");
+        other.step(&mut reference, dt).expect("implicit step");
+        other.hold_slips_at_guess(dt);
+        let slips = other.held_slips.clone();
+        let sliding = slips.values().filter(|u| u.abs() > 1e-3).count();
+        assert!(sliding > 0, "no sliding contact to test friction on: {slips:?}");
+        // The held path, reached because implicit friction always fails.
+        other.restore(&plain.checkpoint()).expect("restore");
+        other.fail_implicit_friction = true;
+        let mut taken = state.clone();
+        other.step(&mut taken, dt).expect("the held-friction path takes the step");
+        assert_eq!((other.held_friction_steps(), other.other_path_steps()), (1, 1));
+        assert!(!other.hold_friction, "friction was not made implicit again");
+        assert!(taken.time > state.time);
+        // Held at the implicit root's slips, the held solve lands on that root.
+        other.restore(&plain.checkpoint()).expect("restore");
+        other.fail_implicit_friction = false;
+        other.held_override = Some(slips);
+        other.hold_friction = true;
+        let mut fixed = state.clone();
+        other.step(&mut fixed, dt).expect("held step");
+        other.hold_friction = false;
+        let mut worst = 0.0_f64;
+        for (p, q) in fixed.poses.iter().zip(&reference.poses) {
+            worst = worst.max((p.position - q.position).norm()).max((p.angle - q.angle).abs());
+        }
+        for (p, q) in fixed.beams.iter().zip(&reference.beams) {
+            worst = p.theta.iter().zip(&q.theta).fold(worst, |w, (x, y)| w.max((x - y).abs()));
+        }
+        assert!(worst < 1e-7, "friction held at the root's slips lands {worst:e} from the root");
     }
 
     /// The step's Jacobian with every kind of contact active — microbots on a wall, on a wall end,

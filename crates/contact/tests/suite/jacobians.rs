@@ -353,3 +353,49 @@ fn world_wall_load_at_a_maze_corner_matches_central_differences(
     assert!(load.force[1] > 0.0 && load.force[0] < 0.0);
     Ok(())
 }
+
+proptest! {
+    /// Friction held at a given slip ([`point_segment_load_held`]): the same load as the implicit
+    /// kernel's when the held slip is the contact's own, no velocity Jacobian, and a position
+    /// Jacobian that matches central differences with the held slip fixed (a beam point against
+    /// a microbot's core).
+    #[test]
+    fn held_friction_load_and_jacobian(
+        px in -0.3..0.3f64, gap in 0.002..0.02f64, angle in -1.0..1.0f64, held in -2.0..2.0f64,
+        vp in (-1.0..1.0f64, -1.0..1.0f64), vs in (-1.0..1.0f64, -1.0..1.0f64), w in -3.0..3.0f64,
+        mu in 0.05..1.0f64,
+    ) {
+        use bucklebot_contact::kernel::{point_segment_load, point_segment_load_held, PointSide, SegmentSide};
+        let (l, f) = (law(), friction(mu));
+        let (half, rs, rp) = (0.4, 0.05, 0.01);
+        let e = |psi: f64| Vec2::new(psi.cos(), psi.sin());
+        let n = bucklebot_contact::geometry::perp(e(angle));
+        // The point sits over the core at `px` along it, `gap` inside the two radii.
+        let p0 = px * e(angle) + (rs + rp - gap) * n;
+        let side_p = PointSide::Point { velocity: Vec2::new(vp.0, vp.1) };
+        let side_s = |c: Vec2| SegmentSide::Rigid { center: c, velocity: Vec2::new(vs.0, vs.1), angular_velocity: w };
+        let eval = |q: &DVector<f64>, hold: Option<f64>| {
+            let (p, c, psi) = (Vec2::new(q[0], q[1]), Vec2::new(q[2], q[3]), q[4]);
+            let (a, b) = (c - half * e(psi), c + half * e(psi));
+            match hold {
+                Some(u) => point_segment_load_held(p, rp, side_p, a, b, rs, side_s(c), &l, &f, u),
+                None => point_segment_load(p, rp, side_p, a, b, rs, side_s(c), &l, &f),
+            }
+        };
+        let q0 = dv(&[p0.x, p0.y, 0.0, 0.0, angle]);
+        let slot = [0usize, 1, 3, 4, 5];
+        let own = eval(&q0, None).ok_or_else(|| TestCaseError::fail("no contact"))?;
+        let same = eval(&q0, Some(own.slip)).ok_or_else(|| TestCaseError::fail("no contact"))?;
+        prop_assert!((own.force - same.force).amax() <= 1e-12 * own.force.amax().max(1.0));
+        let load = eval(&q0, Some(held)).ok_or_else(|| TestCaseError::fail("no contact"))?;
+        prop_assert!(load.d_velocity.iter().all(|&x| x == 0.0), "a velocity Jacobian: {}", load.d_velocity);
+        prop_assert!(load.friction_force.abs() <= mu * load.normal_force * (1.0 + 1e-12));
+        prop_assert!(load.slip.to_bits() == own.slip.to_bits(), "slip {} against {}", load.slip, own.slip);
+        let force = |q: &DVector<f64>| {
+            let fq = eval(q, Some(held)).map(|x| x.force).unwrap_or_default();
+            DVector::from_iterator(5, slot.iter().map(|&i| fq[i]))
+        };
+        let an = DMatrix::from_fn(5, 5, |i, j| load.d_position[(slot[i], slot[j])]);
+        close(&fd(&force, &q0), &an, 1e-5)?;
+    }
+}

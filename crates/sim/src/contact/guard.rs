@@ -405,7 +405,7 @@ pub(crate) fn filter_limit(scene: &Scene, from: &Snapshot, to: &Snapshot, prims:
             let a = (target - depth_from) / (depth_to - depth_from);
             alpha_depth = alpha_depth.min(a);
         }
-        if friction.mu > 0.0 && depth_from > 0.0 {
+        if friction.mu > 0.0 && depth_from > 0.0 && scene.held.is_none() {
             let (_, slip_to, _) = scene.kinematics(prim, to);
             let (uf, ut) = (slip_from / slip_velocity, slip_to / slip_velocity);
             if uf.abs() > 1.0 && ut.abs() > 1.0 && uf * ut < 0.0 {
@@ -461,7 +461,7 @@ pub(crate) fn check_filters(
         if depth_to > refused {
             return Err(format!("{prim:?} would open {depth_to:.2e} deep (allowed {allowed:.2e})"));
         }
-        if friction.mu > 0.0 && depth_from > 0.0 {
+        if friction.mu > 0.0 && depth_from > 0.0 && scene.held.is_none() {
             let (_, slip_to, _) = scene.kinematics(prim, to);
             let (uf, ut) = (slip_from / slip_velocity, slip_to / slip_velocity);
             if uf.abs() > 1.0 && ut.abs() > 4.0 && uf * ut < 0.0 {
@@ -542,7 +542,7 @@ mod tests {
         laws: &'a ContactLaws,
         old: &'a Snapshot,
     ) -> Scene<'a> {
-        Scene { env, system, chain, laws, old, discs: &[], disc_velocities: &[], dt: 0.01 }
+        Scene { env, system, chain, laws, old, discs: &[], disc_velocities: &[], dt: 0.01, held: None }
     }
 
     /// The beam's tests against itself, every pair tested (none left to the points' test, as

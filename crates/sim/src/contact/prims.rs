@@ -8,11 +8,13 @@ use super::{capsule_at, ContactLaws, Environment, COLLAR_EXCLUSION, SELF_SEPARAT
 use crate::layout::Layout;
 use crate::system::{Anchor, State, System};
 use bucklebot_contact::geometry::{perp, Aabb, Capsule, Disc, Vec2};
-use bucklebot_contact::kernel::{point_segment_load, ContactLoad, PointSide, SegmentSide};
+use bucklebot_contact::kernel::{
+    point_segment_load, point_segment_load_held, ContactLoad, PointSide, SegmentSide,
+};
 use bucklebot_contact::law::{Friction, NormalLaw, PairKind};
 
 /// One contact primitive, named by the two things it joins.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub(crate) enum Prim {
     /// End `end` (0 rear, 1 front) of microbot `body`'s core (with its radius) against wall
     /// `wall`.
@@ -179,7 +181,15 @@ pub(crate) struct Scene<'a> {
     pub disc_velocities: &'a [Vec2],
     /// Δt (T_o).
     pub dt: f64,
+    /// Friction held at given slips (`None`: implicit friction): see [`HeldSlips`].
+    pub held: Option<&'a HeldSlips>,
 }
+
+/// The slip velocity at which each primitive's friction is evaluated in a solve with friction
+/// held ([`point_segment_load_held`]; a primitive not listed is held at zero slip, no friction):
+/// the last resort of a step whose implicit friction Newton cannot solve
+/// ([`crate::Stepper::held_friction_steps`]).
+pub(crate) type HeldSlips = std::collections::HashMap<Prim, f64>;
 
 /// The discs whose boxes overlap the box swept by the move from `a` to `b` (every microbot's
 /// box at both ends, every beam block's grown by `r`), in index order, with their boxes: a part's
@@ -309,7 +319,15 @@ impl Scene<'_> {
     pub fn eval(&self, prim: &Prim, snap: &Snapshot) -> Option<ContactLoad> {
         let s = self.sides(prim, snap);
         let (law, friction) = self.law(prim);
-        point_segment_load(s.p, s.r_p, s.side_p, s.a, s.b, s.r_s, s.side_s, &law, &friction)
+        match self.held {
+            None => point_segment_load(s.p, s.r_p, s.side_p, s.a, s.b, s.r_s, s.side_s, &law, &friction),
+            Some(held) => {
+                let slip = held.get(prim).copied().unwrap_or(0.0);
+                point_segment_load_held(
+                    s.p, s.r_p, s.side_p, s.a, s.b, s.r_s, s.side_s, &law, &friction, slip,
+                )
+            }
+        }
     }
 
     /// Penetration (negative: gap) and slip speed of `prim` at `snap`, as the kernel defines them,

@@ -121,15 +121,16 @@ fn crushed_hard_in_a_wider_dead_end_nothing_crosses() {
     crush(0.4, 1000.0, 0..2, -0.8, 1);
 }
 
-/// A known failure (run with `--ignored`): 𝓕 ≈ 1000 bucklebots started closer to the slit
-/// (centre at x = −0.5 ℓ), noise seeds 0–23, in the 0.3 ℓ and the 0.4 ℓ slit: a few of the 48
-/// fold into the slit until a step fails at every split (the full step refused by the tunnelling
-/// guard or a filter; the splits failing down to Δt·2⁻²⁰, where the Jacobian is singular to the
-/// pivot test). The test runs all 48 and names the ones that failed (docs/CONTACT.md, "Known
-/// failures"). Open in issue 8's note.
+/// A long test (run with `--ignored`, about 9 min): 𝓕 ≈ 1000 bucklebots started closer to the
+/// slit (centre at x = −0.5 ℓ), noise seeds 0–23, in the 0.3 ℓ and the 0.4 ℓ slit, 48 runs of
+/// 1500 steps: they fold into the slit, and every step is taken. Until the last resort's
+/// held-friction path, 2 of the 48 failed a step at every split (width 0.4, seeds 16 and 19:
+/// the full step refused by the guard or a filter, the splits failing down to Δt·2⁻²⁰, where the
+/// Jacobian is singular to the pivot test); each now takes one step on that path
+/// (docs/CONTACT.md, "Known failures"). The test runs all 48 and names the ones that failed.
 #[test]
-#[ignore = "known failure: steps fail for a bucklebot folded in a slit at 𝓕 = 1000 (issue 8)"]
-fn known_failure_folded_in_a_slit_at_high_force() {
+#[ignore = "long (about 9 min): 48 folded bucklebots at 𝓕 = 1000; the regular tests run seed 16"]
+fn long_folded_in_a_slit_at_high_force() {
     let (mut failed, mut runs) = (Vec::new(), 0);
     for width in [0.3, 0.4] {
         for seed in 0..24 {
@@ -140,6 +141,14 @@ fn known_failure_folded_in_a_slit_at_high_force() {
         }
     }
     assert!(failed.is_empty(), "{} of {runs} failed: {}", failed.len(), failed.join("; "));
+}
+
+/// The fold that failed at every split and every trust radius (width 0.4, 𝓕 = 1000, seed 16,
+/// step 224), taken by the last resort's held-friction path: every step of the run passes, and
+/// nothing crosses (see [`long_folded_in_a_slit_at_high_force`]).
+#[test]
+fn folded_in_the_wider_slit_at_high_force_takes_every_step() {
+    crush(0.4, 1000.0, 16..17, -0.5, 0);
 }
 
 /// Bucklebots of free force `force` started on their arch with their centre at x = `start_x`
