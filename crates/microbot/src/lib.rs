@@ -40,9 +40,10 @@
 //! | [`MicrobotError`] | the crate's error |
 //!
 //! **Reproducibility.** A trajectory depends only on its parameters and its stream's
-//! `(seed, run, body)`: not on the number of threads or the order of runs. The stream and the
-//! free-microbot kernels use the pure-Rust `libm` for their transcendental functions, so the
-//! same inputs give the same bits on every platform.
+//! `(seed, run, body)`: not on the number of threads or the order of runs. The free-microbot
+//! kernels use the pure-Rust `libm` for their transcendental functions; the normal deviates are
+//! `rand_distr`'s, whose rare wedge and tail cases use the platform's `exp` and `ln` (the
+//! [`noise`] module says what that means for other platforms).
 //!
 //! # Example
 //!

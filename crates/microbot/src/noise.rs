@@ -20,42 +20,51 @@
 //! distinct keys (the map is injective), and ChaCha outputs under distinct keys are independent
 //! for every statistical purpose.
 //!
-//! Normal deviates come from the Marsaglia polar method on 53-bit uniforms, with the logarithm of
-//! the pure-Rust [`libm`] crate (the same bits on every platform, unlike the system `ln`), square
-//! roots (correctly rounded by IEEE 754) and plain arithmetic. The sampler is implemented here
-//! rather than taken from `rand_distr` so that a dependency upgrade cannot silently change every
-//! trajectory. The stream is one fixed sequence $z_0, z_1, \dots$ of $N(0,1)$ deviates:
-//! [`NoiseStream::standard_normal`] returns the next one and [`NoiseStream::normal_pair`] the next
-//! two, so only the *number* of deviates drawn matters, not how they were asked for.
-//! (Drawing [`NoiseStream::uniform`] in between does shift the deviates that follow.)
+//! Normal deviates are `rand_distr`'s [`StandardNormal`] (the ziggurat method of Marsaglia &
+//! Tsang as `rand_distr` implements it: one 64-bit ChaCha output per draw except in the rare
+//! wedge and tail cases), drawn from that ChaCha stream. The stream is one fixed sequence
+//! $z_0, z_1, \dots$ of $N(0,1)$ deviates: [`NoiseStream::standard_normal`] returns the next one and
+//! [`NoiseStream::normal_pair`] the next two, so only the *number* of deviates drawn matters, not
+//! how they were asked for. (Drawing [`NoiseStream::uniform`] in between does shift the deviates
+//! that follow.)
+//!
+//! What fixes the bits: the ChaCha8 key above, `rand_distr`'s sampler (its authors change a
+//! sampler's values only in a minor release, 0.6 → 0.7, which Cargo.lock and the pinned test
+//! below both catch), and the few `exp`/`ln` evaluations of the wedge and tail cases (about 1 %
+//! of draws), which `rand_distr` takes from the platform's maths library through `num-traits`:
+//! on a platform whose `exp` differs from glibc's in the last bit, a run can drift from ours by
+//! that bit and then, being chaotic, diverge. (Until this version the project used its own
+//! polar method with a pure-Rust logarithm for that reason; issue 11 asked for the library
+//! sampler, and we take it with this caveat.)
 //!
 //! A test pins the first deviates of stream `(0, 0, 0)` so that any change is noticed.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
 
 /// Domain tag filling the last 8 bytes of the key.
 const KEY_TAG: [u8; 8] = *b"bucklebt";
 
-/// $2^{-52}$: spacing of the uniforms on $[-1, 1)$.
-const TWO_POW_M52: f64 = 1.0 / 4_503_599_627_370_496.0;
 /// $2^{-53}$: spacing of the uniforms on $[0, 1)$.
 const TWO_POW_M53: f64 = 1.0 / 9_007_199_254_740_992.0;
 
 /// Where a [`NoiseStream`] stands ([`NoiseStream::position`]).
+///
+/// Unknown fields are refused, so a position written by the versions that used the polar
+/// method (which held a `spare` deviate) is not taken for one of these streams: a checkpoint
+/// of such a run cannot be resumed into the same numbers, and says so.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct StreamPosition {
     /// ChaCha word position (68 bits used).
     pub word: u128,
-    /// The second deviate of the last polar pair, not yet returned.
-    pub spare: Option<f64>,
 }
 
 /// A seeded ChaCha8 stream for one microbot of one run; see the [module docs](self).
 #[derive(Debug, Clone)]
 pub struct NoiseStream {
     rng: ChaCha8Rng,
-    spare: Option<f64>,
     seed: u64,
     run: u64,
     body: u64,
@@ -69,20 +78,19 @@ impl NoiseStream {
         key[8..16].copy_from_slice(&run.to_le_bytes());
         key[16..24].copy_from_slice(&body.to_le_bytes());
         key[24..32].copy_from_slice(&KEY_TAG);
-        Self { rng: ChaCha8Rng::from_seed(key), spare: None, seed, run, body }
+        Self { rng: ChaCha8Rng::from_seed(key), seed, run, body }
     }
 
-    /// Where the stream stands: the ChaCha word position and the normal deviate held back for
-    /// the next call. [`NoiseStream::seek`] on a stream of the same id continues exactly there
-    /// (for checkpoints: a resumed run draws the same deviates as an uninterrupted one).
+    /// Where the stream stands: the ChaCha word position (the sampler holds nothing back).
+    /// [`NoiseStream::seek`] on a stream of the same id continues exactly there (for
+    /// checkpoints: a resumed run draws the same deviates as an uninterrupted one).
     pub fn position(&self) -> StreamPosition {
-        StreamPosition { word: self.rng.get_word_pos(), spare: self.spare }
+        StreamPosition { word: self.rng.get_word_pos() }
     }
 
     /// Moves the stream to `position` (taken from a stream of the same id).
     pub fn seek(&mut self, position: &StreamPosition) {
         self.rng.set_word_pos(position.word);
-        self.spare = position.spare;
     }
 
     /// The triple `(seed, run, body)` that identifies this stream.
@@ -92,12 +100,7 @@ impl NoiseStream {
 
     /// The next standard normal deviate $z \sim N(0, 1)$.
     pub fn standard_normal(&mut self) -> f64 {
-        if let Some(z) = self.spare.take() {
-            return z;
-        }
-        let (a, b) = self.polar_pair();
-        self.spare = Some(b);
-        a
+        StandardNormal.sample(&mut self.rng)
     }
 
     /// The next two standard normal deviates (independent), in stream order.
@@ -109,28 +112,9 @@ impl NoiseStream {
 
     /// A uniform deviate on $[0, 1)$ with 53 random bits (e.g. for random initial angles).
     ///
-    /// It consumes the underlying ChaCha words, so it shifts the normal deviates drawn after it
-    /// (a normal deviate already generated and held back for the next call is kept).
+    /// It consumes the underlying ChaCha words, so it shifts the normal deviates drawn after it.
     pub fn uniform(&mut self) -> f64 {
         (self.rng.next_u64() >> 11) as f64 * TWO_POW_M53
-    }
-
-    /// Marsaglia's polar method: two independent $N(0,1)$ deviates.
-    fn polar_pair(&mut self) -> (f64, f64) {
-        loop {
-            let u = self.symmetric_uniform();
-            let v = self.symmetric_uniform();
-            let s = u * u + v * v;
-            if s < 1.0 && s > 0.0 {
-                let f = (-2.0 * libm::log(s) / s).sqrt();
-                return (u * f, v * f);
-            }
-        }
-    }
-
-    /// A uniform deviate on $[-1, 1)$, a multiple of $2^{-52}$.
-    fn symmetric_uniform(&mut self) -> f64 {
-        (self.rng.next_u64() >> 11) as f64 * TWO_POW_M52 - 1.0
     }
 }
 
@@ -142,17 +126,18 @@ mod tests {
     fn a_stream_moved_to_a_position_continues_exactly_there() {
         let mut a = NoiseStream::new(3, 1, 0);
         for _ in 0..7 {
-            a.standard_normal(); // an odd count: a spare deviate is held back
+            a.standard_normal();
         }
         let _ = a.uniform();
-        a.standard_normal(); // the held-back one
-        a.standard_normal(); // a fresh pair: its second is held back
+        a.standard_normal();
         let at = a.position();
-        assert!(at.spare.is_some());
+        assert!(at.word > 0);
         let json = serde_json::to_string(&at).unwrap_or_default();
-        let back: StreamPosition =
-            serde_json::from_str(&json).unwrap_or(StreamPosition { word: 0, spare: None });
+        let back: StreamPosition = serde_json::from_str(&json).unwrap_or(StreamPosition { word: 0 });
         assert_eq!(back, at);
+        // A position of the polar-method streams (with its held-back deviate) is refused.
+        let old = r#"{"word":12,"spare":0.5}"#;
+        assert!(serde_json::from_str::<StreamPosition>(old).is_err());
         let mut b = NoiseStream::new(3, 1, 0);
         b.seek(&back);
         for _ in 0..9 {

@@ -694,7 +694,7 @@ fn comparison(plan: &Plan, curves: &[Curve], check: &SingleCheck, bot: &Microbot
              ±15 % the 𝓕 ≈ 40 bucklebot is no longer ballistic) and finds the ratio near 100 with the \
              microbots' D_r about 8 times the calibrated one (8 times the random torque's variance), \
              which the paper does not give; a rotational drag 2.8 times the paper's, which would \
-             carry that torque with the free microbot's D_r kept, gives only 17",
+             carry that torque with the free microbot's D_r kept, gives only about 14",
             r1000.reorientation_time_fit_s,
             r1000.force.unwrap_or(f64::NAN),
             r40.reorientation_time_fit_s,

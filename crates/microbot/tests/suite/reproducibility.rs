@@ -106,24 +106,27 @@ fn results_do_not_depend_on_threads_or_order() {
 
 #[test]
 fn pinned_values_do_not_drift() {
-    // Stream (0, 0, 0): ChaCha8 keyed by the triple, polar method with libm's log. These bits
-    // must be the same on every platform and change only on purpose (then update them here and
-    // say so: every seeded result of the project changes with them).
+    // Stream (0, 0, 0): ChaCha8 keyed by the triple, rand_distr's StandardNormal (ziggurat).
+    // These bits change only on purpose (then update them here and say so: every seeded result
+    // of the project changes with them) or with a rand_distr release that changes its sampler's
+    // values (0.6 -> 0.7: this test is how we would notice). On a platform whose exp/ln differ
+    // from glibc's in the last bit the rare wedge and tail draws may differ (crate docs of
+    // bucklebot_microbot::noise).
     let mut n = NoiseStream::new(0, 0, 0);
     let z: Vec<u64> = (0..4).map(|_| n.standard_normal().to_bits()).collect();
-    assert_eq!(z, [0xbfd75dd8daf27e08, 0xbf8b2f56af531d54, 0xbff359120e616d13, 0xbfe88522b016b294]);
+    assert_eq!(z, [0xbff34405cf721a91, 0xbf9254b2a1a862d7, 0xbfd1297a9f3895b8, 0xbfdd939b096f2a28]);
     let mut u = NoiseStream::new(0, 0, 0);
     assert_eq!(u.uniform().to_bits(), 0x3f912148c6c5f1e0);
     let traj = run_bits(0);
     assert_eq!(
         traj[traj.len() - 6..],
         [
-            0x3ff9f3c2c0c744c5,
-            0x4002059455c98fed,
-            0x40040bd8a4dd8521,
-            0xbfe144617ff39ec6,
-            0xbfadf02a37628d3d,
-            0x40061258362a6fe7
+            0xbfa7be824410f6db,
+            0x3ff7dff2e5b9b761,
+            0x4012ad06882789ea,
+            0x3fc0e33292dbb678,
+            0xc002d55079931d1d,
+            0xbfc4147f35b0b02d
         ]
     );
 }
