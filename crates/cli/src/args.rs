@@ -246,7 +246,9 @@ pub struct MergeArgs {
 /// Arguments of `bucklebot view`.
 #[derive(Debug, Args)]
 pub struct ViewArgs {
-    /// An output folder of `bucklebot simulate` (holds summary.json).
+    /// An output folder of `bucklebot simulate` (holds summary.json: the page plays its runs), or
+    /// a figure's folder of `cargo xtask reproduce` (holds meta.json: the page shows its plots,
+    /// its comparison with the paper and its data files).
     #[arg(value_name = "DIR")]
     pub dir: std::path::PathBuf,
     /// The HTML file to write (default: DIR/view.html).

@@ -29,13 +29,15 @@
 //! ```
 //!
 //! [`view::view_folder`] turns an output folder into one self-contained HTML page that plays its
-//! runs (`bucklebot view`).
+//! runs (`bucklebot view`); given a figure's folder of `cargo xtask reproduce`, it writes the
+//! figure's page instead ([`figure_page`]: its plots, comparison with the paper and data files).
 //!
 //! Units. A `[physical]` scenario is written in seconds and millimetres, a `[dimensionless]` one
 //! in ℓ and T_o = γℓ³/B; the [`Plan`] is always dimensionless and [`Units`] carries the scales back
 //! to the user's units for the output.
 
 pub mod error;
+pub mod figure_page;
 pub mod file;
 pub mod movie;
 pub mod output;

@@ -188,9 +188,23 @@ fn load(cases: &[(&Path, &str)], title: Option<&str>, options: &ViewOptions) -> 
     Ok(data)
 }
 
-/// Writes the viewer of `dir` to `out` (default `DIR/view.html`) and returns its path.
+/// Writes the viewer of `dir` to `out` (default `DIR/view.html`) and returns its path: the run
+/// player of a `simulate` folder (one with `summary.json`), or the page of a figure's folder of
+/// `cargo xtask reproduce` (one with `meta.json` and no `summary.json`;
+/// [`crate::figure_page`]).
 pub fn view_folder(dir: &Path, out: Option<&Path>, options: &ViewOptions) -> Result<PathBuf> {
-    let html = view_html(dir, options)?;
+    let (summary, meta) = (dir.join("summary.json"), dir.join("meta.json"));
+    let html = if !summary.exists() && meta.exists() {
+        crate::figure_page::figure_html(dir)?
+    } else if !summary.exists() {
+        return Err(input(
+            &summary,
+            "not an output folder of bucklebot simulate (no summary.json) nor a figure's folder of \
+             cargo xtask reproduce (no meta.json)",
+        ));
+    } else {
+        view_html(dir, options)?
+    };
     let path = out.map_or_else(|| dir.join("view.html"), Path::to_path_buf);
     write_atomic(&path, &html).map_err(|source| ScenarioError::Write { path: path.clone(), source })?;
     Ok(path)

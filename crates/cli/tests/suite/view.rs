@@ -83,6 +83,30 @@ fn view_without_out_writes_view_html_into_the_folder_and_bad_folders_are_usage_e
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// A figure's folder (meta.json, an SVG, a CSV; what `cargo xtask reproduce` writes) gives the
+/// figure's page in DIR/view.html, self-contained.
+#[test]
+fn view_of_a_figure_folder_writes_the_figure_page() {
+    let dir = temp("figure");
+    std::fs::create_dir_all(&dir).unwrap();
+    let meta = r#"{"figure": "fig9", "description": "a figure", "comparison": [{"quantity": "q", "ours": 1.5, "paper": "2", "paper_value": 2.0, "note": "n"}]}"#;
+    std::fs::write(dir.join("meta.json"), meta).unwrap();
+    std::fs::write(
+        dir.join("plot.svg"),
+        "<svg xmlns=\"http://www.w3.org/2000/svg\"><rect width=\"3\" height=\"3\"/></svg>",
+    )
+    .unwrap();
+    std::fs::write(dir.join("data.csv"), "a,b\n1,2\n").unwrap();
+    let printed = stdout(&bucklebot(&["view", dir.to_str().unwrap()]));
+    assert_eq!(Path::new(printed.trim()), dir.join("view.html"));
+    let html = std::fs::read_to_string(dir.join("view.html")).unwrap();
+    assert!(
+        html.contains("<h1>fig9</h1>") && html.contains("<rect width=\"3\"") && html.contains("<th>a</th>")
+    );
+    assert!(!html.contains("src=\"http") && !html.contains("href=\"http"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// The Chromium to use, if any.
 fn chromium() -> Option<PathBuf> {
     if let Some(path) = std::env::var_os("BUCKLEBOT_CHROMIUM") {
