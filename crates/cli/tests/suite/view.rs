@@ -119,7 +119,10 @@ fn chromium() -> Option<PathBuf> {
 }
 
 fn headless(browser: &Path, args: &[&str]) -> std::process::Output {
-    let profile = temp("chromium-profile");
+    // A profile of its own per call: the browser tests run on parallel threads of one process.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let profile = temp(&format!("chromium-profile-{call}"));
     let out = Command::new(browser)
         .args(["--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", "--window-size=1200,800"])
         .arg(format!("--user-data-dir={}", profile.display()))
@@ -130,25 +133,61 @@ fn headless(browser: &Path, args: &[&str]) -> std::process::Output {
     out
 }
 
-#[test]
-fn a_headless_browser_renders_the_page_without_a_script_error() {
-    let Some(browser) = chromium() else {
+/// The Chromium of the browser tests, or `None` (the test is then skipped, unless
+/// `BUCKLEBOT_REQUIRE_BROWSER=1`, when it fails).
+fn browser_or_skip() -> Option<PathBuf> {
+    let browser = chromium();
+    if browser.is_none() {
         if std::env::var_os("BUCKLEBOT_REQUIRE_BROWSER").is_some_and(|v| v == "1") {
             panic!("BUCKLEBOT_REQUIRE_BROWSER=1 but no Chromium found (install Debian's chromium, or set BUCKLEBOT_CHROMIUM)");
         }
         eprintln!("skipped: no Chromium on PATH (set BUCKLEBOT_CHROMIUM, or install Debian's chromium)");
-        return;
-    };
-    let (dir, page) = disc_room_page("browser");
-    let url = format!("file://{}", page.display());
-    // The script marks <body data-viewer="ready"> once it has drawn, "error" on any error.
-    let dom = headless(&browser, &["--dump-dom", &url]);
-    let dom = String::from_utf8_lossy(&dom.stdout);
+    }
+    browser
+}
+
+/// The DOM of `url` after its script ran; the script marks `<body data-viewer="ready">` once it
+/// has drawn, `"error"` on any error.
+fn ready_dom(browser: &Path, url: &str) -> String {
+    let dom = headless(browser, &["--dump-dom", url]);
+    let dom = String::from_utf8_lossy(&dom.stdout).into_owned();
     assert!(
         dom.contains("data-viewer=\"ready\""),
         "the viewer's script did not finish: {}",
         &dom[..dom.len().min(600)]
     );
+    dom
+}
+
+/// A folder of four noisy runs opened side by side (`#side-by-side`): the script finishes in that
+/// mode and draws.
+#[test]
+fn a_headless_browser_renders_runs_side_by_side() {
+    let Some(browser) = browser_or_skip() else { return };
+    let dir = temp("side-by-side");
+    let out = dir.join("D");
+    stdout(&bucklebot(&[
+        "simulate",
+        &scenario("bucklebot-noisy.toml"),
+        "--out",
+        out.to_str().unwrap(),
+        "--duration",
+        "0.5",
+        "--quiet",
+    ]));
+    stdout(&bucklebot(&["view", out.to_str().unwrap()]));
+    let url = format!("file://{}#side-by-side", out.join("view.html").display());
+    let dom = ready_dom(&browser, &url);
+    assert!(dom.contains("data-grid=\"on\""), "not side by side: {}", &dom[..dom.len().min(600)]);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_headless_browser_renders_the_page_without_a_script_error() {
+    let Some(browser) = browser_or_skip() else { return };
+    let (dir, page) = disc_room_page("browser");
+    let url = format!("file://{}", page.display());
+    ready_dom(&browser, &url);
     let shot = dir.join("shot.png");
     headless(&browser, &[&format!("--screenshot={}", shot.display()), &url]);
     let decoder =
