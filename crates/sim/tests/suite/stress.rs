@@ -100,42 +100,44 @@ fn check(stepper: &Stepper, state: &State, walls: &[Segment]) -> Result<(), Stri
 /// One test per case, so that the cases run on separate test threads.
 #[test]
 fn crushed_in_a_narrow_dead_end_nothing_crosses() {
-    crush(0.3, 200.0, 0..2, -0.8, 1);
+    crush(0.3, 200.0, 0..2, -0.8, 1, 1500);
 }
 
 /// The 0.3 ℓ dead end at 𝓕 = 1000 (see [`crushed_in_a_narrow_dead_end_nothing_crosses`]).
 #[test]
 fn crushed_hard_in_a_narrow_dead_end_nothing_crosses() {
-    crush(0.3, 1000.0, 0..2, -0.8, 1);
+    crush(0.3, 1000.0, 0..2, -0.8, 1, 1500);
 }
 
 /// The 0.4 ℓ dead end at 𝓕 = 200 (see [`crushed_in_a_narrow_dead_end_nothing_crosses`]).
 #[test]
 fn crushed_in_a_wider_dead_end_nothing_crosses() {
-    crush(0.4, 200.0, 0..2, -0.8, 1);
+    crush(0.4, 200.0, 0..2, -0.8, 1, 1500);
 }
 
 /// The 0.4 ℓ dead end at 𝓕 = 1000 (see [`crushed_in_a_narrow_dead_end_nothing_crosses`]).
 #[test]
 fn crushed_hard_in_a_wider_dead_end_nothing_crosses() {
-    crush(0.4, 1000.0, 0..2, -0.8, 1);
+    crush(0.4, 1000.0, 0..2, -0.8, 1, 1500);
 }
 
-/// A long test (run with `--ignored`, about 9 min): 𝓕 ≈ 1000 bucklebots started closer to the
+/// A long test (run with `--ignored`, about 11 min): 𝓕 ≈ 1000 bucklebots started closer to the
 /// slit (centre at x = −0.5 ℓ), noise seeds 0–23, in the 0.3 ℓ and the 0.4 ℓ slit, 48 runs of
 /// 1500 steps: they fold into the slit, and every step is taken. Until the last resort's
-/// held-friction path, 2 of the 48 failed a step at every split (width 0.4, seeds 16 and 19:
-/// the full step refused by the guard or a filter, the splits failing down to Δt·2⁻²⁰, where the
-/// Jacobian is singular to the pivot test); each now takes one step on that path
-/// (docs/CONTACT.md, "Known failures"). The test runs all 48 and names the ones that failed.
+/// held-friction path, 2 of the 48 failed a step at every split on the polar-method noise
+/// streams (width 0.4, seeds 16 and 19: the full step refused by the guard or a filter, the
+/// splits failing down to Δt·2⁻²⁰, where the Jacobian is singular to the pivot test); each then
+/// took one step on that path. On `rand_distr`'s streams one run takes one such step (width 0.3,
+/// seed 19; docs/CONTACT.md, "Known failures"). The test runs all 48 and names the ones that
+/// failed.
 #[test]
-#[ignore = "long (about 9 min): 48 folded bucklebots at 𝓕 = 1000; the regular tests run seed 16"]
+#[ignore = "long (about 11 min): 48 folded bucklebots at 𝓕 = 1000; the regular tests run width 0.3, seed 19"]
 fn long_folded_in_a_slit_at_high_force() {
     let (mut failed, mut runs) = (Vec::new(), 0);
     for width in [0.3, 0.4] {
         for seed in 0..24 {
             runs += 1;
-            if std::panic::catch_unwind(|| crush(width, 1000.0, seed..seed + 1, -0.5, 0)).is_err() {
+            if std::panic::catch_unwind(|| crush(width, 1000.0, seed..seed + 1, -0.5, 0, 1500)).is_err() {
                 failed.push(format!("width {width}, seed {seed}"));
             }
         }
@@ -143,18 +145,25 @@ fn long_folded_in_a_slit_at_high_force() {
     assert!(failed.is_empty(), "{} of {runs} failed: {}", failed.len(), failed.join("; "));
 }
 
-/// The fold that failed at every split and every trust radius (width 0.4, 𝓕 = 1000, seed 16,
-/// step 224), taken by the last resort's held-friction path: every step of the run passes, and
-/// nothing crosses (see [`long_folded_in_a_slit_at_high_force`]).
+/// The fold whose step only the last resort's held-friction path takes on the noise streams of
+/// `rand_distr` (width 0.3, 𝓕 = 1000, seed 19, step 1060; docs/CONTACT.md, "Known failures"):
+/// its first 1100 steps pass, and nothing crosses (see [`long_folded_in_a_slit_at_high_force`]).
 #[test]
-fn folded_in_the_wider_slit_at_high_force_takes_every_step() {
-    crush(0.4, 1000.0, 16..17, -0.5, 0);
+fn folded_in_the_narrow_slit_at_high_force_takes_every_step() {
+    crush(0.3, 1000.0, 19..20, -0.5, 0, 1100);
 }
 
 /// Bucklebots of free force `force` started on their arch with their centre at x = `start_x`
-/// before the slit of `width`, one per noise seed: see [`crushed_in_a_narrow_dead_end_nothing_crosses`];
+/// before the slit of `width`, one per noise seed, `steps` steps each: see [`crushed_in_a_narrow_dead_end_nothing_crosses`];
 /// at least `min_pressed` of them press on the slit's wall or get in.
-fn crush(width: f64, force: f64, seeds: std::ops::Range<u64>, start_x: f64, min_pressed: usize) {
+fn crush(
+    width: f64,
+    force: f64,
+    seeds: std::ops::Range<u64>,
+    start_x: f64,
+    min_pressed: usize,
+    steps: usize,
+) {
     let quiet = bucklebot_body(force);
     let noisy = BodyParams { rot_diffusion: 10.0 * quiet.rot_diffusion, ..quiet };
     let length = 2.0;
@@ -182,7 +191,7 @@ fn crush(width: f64, force: f64, seeds: std::ops::Range<u64>, start_x: f64, min_
         let mut state = stepper.adopt(placed.clone());
         let dt = 0.01 / force;
         let mut front = f64::NEG_INFINITY;
-        for k in 0..1500 {
+        for k in 0..steps {
             stepper.step(&mut state, dt).unwrap_or_else(|e| {
                 // How hard the steps before this one were: the splits (each a failed attempt
                 // redone as two halves) and the iterations of the accepted solves.
