@@ -1,10 +1,10 @@
 # Renders the last frame of a `bucklebot simulate --vtk` run in ParaView, as docs/VIEWING.md shows:
 # the beam coloured by its tension, the microbots as arrows along their headings, the discs as
-# spheres of their radius. Run it with ParaView's Python (Debian's paraview package, 5.11), on a
-# virtual display if the machine has none:
+# spheres of their radius. Run it with ParaView's batch Python (Debian's paraview and
+# python3-paraview packages, 5.11), on a virtual display if the machine has none:
 #
 #   bucklebot simulate scenarios/bucklebot-discs.toml --out /tmp/discs-vtk --vtk --quiet
-#   xvfb-run -a pvpython docs/img/paraview_shot.py /tmp/discs-vtk/vtk/run0.pvd docs/img/paraview-discs.png
+#   xvfb-run -a pvbatch3.11 docs/img/paraview_shot.py /tmp/discs-vtk/vtk/run0.pvd docs/img/paraview-discs.png
 import sys
 
 from paraview.simple import (

@@ -41,6 +41,7 @@ fn esc(text: &str) -> String {
 fn shown(value: &Value) -> String {
     match value {
         Value::Null => "—".to_string(),
+        Value::Number(n) if n.is_i64() || n.is_u64() => n.to_string(),
         Value::Number(n) => match n.as_f64() {
             Some(0.0) => "0".to_string(),
             Some(x) if (x.abs() >= 1e5 || x.abs() < 1e-3) => format!("{x:.3e}"),
@@ -55,17 +56,66 @@ fn shown(value: &Value) -> String {
     }
 }
 
+/// What in an SVG's (lower-cased) text would run a script or load something: `None` if nothing.
+///
+/// Refused: `<script>`, `<foreignObject>`, `javascript:`, `@import`, an event attribute (`on…=`
+/// after white space), and any `href`, `src` or `url(…)` whose target is not inside the page (a
+/// `#fragment` or a `data:` URI). This is a check of our own plots, not a sanitizer for hostile
+/// files: `bucklebot view` inlines SVGs that `cargo xtask reproduce` wrote.
+fn unsafe_in_svg(lower: &str) -> Option<String> {
+    for bad in ["<script", "<foreignobject", "javascript:", "@import"] {
+        if lower.contains(bad) {
+            return Some(bad.to_string());
+        }
+    }
+    let bytes = lower.as_bytes();
+    // Event attributes: white space, "on", letters, optional spaces, "=".
+    for (i, w) in lower.match_indices("on") {
+        let before = i.checked_sub(1).map(|k| bytes[k]);
+        if !before.is_some_and(|b| b.is_ascii_whitespace()) {
+            continue;
+        }
+        let rest = &lower[i + w.len()..];
+        let name_len = rest.bytes().take_while(u8::is_ascii_alphabetic).count();
+        if name_len > 0 && rest[name_len..].trim_start().starts_with('=') {
+            return Some(format!("on{}=", &rest[..name_len]));
+        }
+    }
+    // The target of every href=, src= and url(.
+    let inside = |target: &str| {
+        let t = target.trim_start_matches(['"', '\'', ' ']);
+        t.starts_with('#') || t.starts_with("data:")
+    };
+    for key in ["href", "src"] {
+        for (i, _) in lower.match_indices(key) {
+            let rest = lower[i + key.len()..].trim_start();
+            if let Some(value) = rest.strip_prefix('=') {
+                if !inside(value.trim_start()) {
+                    return Some(format!(
+                        "{key}={}",
+                        value.trim_start().chars().take(24).collect::<String>()
+                    ));
+                }
+            }
+        }
+    }
+    for (i, _) in lower.match_indices("url(") {
+        let target = &lower[i + 4..];
+        if !inside(target) {
+            return Some(format!("url({}", target.chars().take(24).collect::<String>()));
+        }
+    }
+    None
+}
+
 /// The SVG text of `path`, without an XML prolog, refused if it carries a script or a link to
-/// another resource (the page must stay self-contained).
+/// another resource (the page must stay self-contained; see [`unsafe_in_svg`]).
 fn svg_of(path: &Path) -> Result<String> {
     let text = std::fs::read_to_string(path).map_err(|e| input(path, format!("cannot read: {e}")))?;
     let start = text.find("<svg").ok_or_else(|| input(path, "holds no <svg> element"))?;
     let svg = &text[start..];
-    let lower = svg.to_ascii_lowercase();
-    for bad in ["<script", "href=\"http", "href='http", "src=\"http", "src='http", "url(http"] {
-        if lower.contains(bad) {
-            return Err(input(path, format!("holds {bad}…, which a self-contained page cannot inline")));
-        }
+    if let Some(bad) = unsafe_in_svg(&svg.to_ascii_lowercase()) {
+        return Err(input(path, format!("holds {bad}…, which a self-contained page cannot inline")));
     }
     Ok(svg.to_string())
 }
@@ -276,10 +326,39 @@ mod tests {
         let err = figure_html(&dir).unwrap_err().to_string();
         assert!(err.contains("bad.svg") && err.contains("<script"), "{err}");
         std::fs::remove_file(dir.join("bad.svg")).unwrap();
+        std::fs::remove_file(dir.join("movie.html")).unwrap();
+        std::fs::write(dir.join("meta.json"), "{\"figure\": \"figY\"}").unwrap();
         std::fs::write(dir.join("meta.json"), "[1, 2]").unwrap();
         let err = figure_html(&dir).unwrap_err().to_string();
         assert!(err.contains("meta.json") && err.contains("not a JSON object"), "{err}");
         std::fs::remove_dir_all(&dir).ok();
+    }
+
+    /// Each way an SVG could run a script or load a resource is found; our plots' own markup
+    /// (a namespace, fragment links, data URIs, words such as "none" or "font") is not.
+    #[test]
+    fn every_unsafe_svg_construct_is_found_and_plain_plots_pass() {
+        let unsafe_ones = [
+            "<svg><script>x</script></svg>",
+            "<svg><foreignObject><div/></foreignObject></svg>",
+            "<svg><rect onload=\"x()\"/></svg>",
+            "<svg><rect\tonclick = 'x()'/></svg>",
+            "<svg><a href=\"javascript:x()\"/></svg>",
+            "<svg><image href=\"http://host/a.png\"/></svg>",
+            "<svg><image xlink:href = 'file:///etc/passwd'/></svg>",
+            "<svg><image src=\"//host/a.png\"/></svg>",
+            "<svg><use href=\"other.svg#a\"/></svg>",
+            "<svg><rect style=\"fill: url('http://host/p')\"/></svg>",
+            "<svg><style>@import 'x.css';</style></svg>",
+        ];
+        for svg in unsafe_ones {
+            assert!(unsafe_in_svg(&svg.to_ascii_lowercase()).is_some(), "not found: {svg}");
+        }
+        let plain =
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"10\"><defs><clipPath id=\"c\"/></defs>\
+            <rect fill=\"none\" font-family=\"sans-serif\" clip-path=\"url(#c)\"/><use href=\"#c\"/>\
+            <image href=\"data:image/png;base64,AAAA\"/><text>Long-time exponent on a log axis</text></svg>";
+        assert_eq!(unsafe_in_svg(&plain.to_ascii_lowercase()), None);
     }
 
     #[test]
@@ -295,5 +374,6 @@ mod tests {
         for (x, want) in cases {
             assert_eq!(shown(&serde_json::json!(x)), want, "{x}");
         }
+        assert_eq!(shown(&serde_json::json!(16)), "16", "an integer as it is");
     }
 }

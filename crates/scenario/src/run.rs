@@ -743,7 +743,7 @@ pub struct RunReport {
     /// Converged steps rejected as far roots (a beam crumpled in one step) and redone smaller.
     pub far_roots: usize,
     /// Steps that failed at every split and that the stepper's last resort, another trust radius
-    /// for Newton, solved (`Stepper::other_path_steps`; with a `[world]`).
+    /// for Newton or friction held, solved (`Stepper::other_path_steps`; with a `[world]`).
     #[serde(default)]
     pub other_path_steps: usize,
     /// Of those, the steps solved with friction held at the predictor's slips

@@ -517,9 +517,11 @@ impl Stepper {
     /// In a world, a step that fails at every split gets a last resort: the state and the
     /// stepper go back to the step's start (as its first, full-size attempt left the stepper:
     /// without the last step's factorization), and the step and its splits are tried again with
-    /// other trust radii for Newton ([`OTHER_TRUST_RADII`], [`Stepper::other_path_steps`]). If
-    /// those fail too, the state is put back where the default path gave up and the error says
-    /// why the full step failed first, what the splits last met and that the resort failed.
+    /// other trust radii for Newton ([`OTHER_TRUST_RADII`], [`Stepper::other_path_steps`]), then
+    /// once more with friction held at the slips of each solve's predictor, which is another
+    /// system ([`Stepper::held_friction_steps`]). If those fail too, the state is put back where
+    /// the default path gave up and the error says why the full step failed first, what the
+    /// splits last met and that the resort failed.
     pub fn step(&mut self, state: &mut State, dt: f64) -> Result<SolverStats, SimError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(SimError::InvalidParameter {
@@ -571,8 +573,11 @@ impl Stepper {
     /// same step and splits again from its start, with Newton's trust radius at each of
     /// [`OTHER_TRUST_RADII`] instead of [`guard::TRUST_RADII`]. In a wrapped or folded beam
     /// Newton's path is erratic: which trust radius reaches a root varies from step to step
-    /// (docs/CONTACT.md, "Known failures"). The root is the same system's, checked as every
-    /// root is (guard, far roots); only the path to it differs. Each path starts from the
+    /// (docs/CONTACT.md, "Known failures"). There the root is the same system's, checked as
+    /// every root is (guard, far roots); only the path to it differs. The last path solves
+    /// another system: friction held at the slips of each solve's predictor (see
+    /// [`Stepper::held_friction_steps`]), its root checked by the same guard (without the slip
+    /// filter, which has nothing to hold) and far-root test. Each path starts from the
     /// state and stepper after the default path's first, full-size attempt, so without the last
     /// step's factorization (cold, from the predicted guess). `None` if every path fails; the
     /// caller then puts back where the default path gave up.
@@ -674,7 +679,7 @@ impl Stepper {
     }
 
     /// Steps that failed at full size and at every split and that the last resort solved: the
-    /// step again with another trust radius (see [`Stepper::step`]).
+    /// step again with another trust radius, or with friction held (see [`Stepper::step`]).
     pub fn other_path_steps(&self) -> usize {
         self.other_paths
     }
@@ -683,6 +688,12 @@ impl Stepper {
     /// that the last resort's last path solved: friction held at the slips of each solve's
     /// predictor (explicit in the slip velocity; see [`point_segment_load_held`]). Counted in
     /// [`Stepper::other_path_steps`] too.
+    ///
+    /// Such a step's friction is not the implicit step's: a contact is held at the slip of the
+    /// move to the predictor, so one that the predictor does not reach (or every one, when the
+    /// guard refuses the predicted guess and the start is the guess) has no friction in that
+    /// step, and a contact whose root slides against its held slip is pushed along its motion.
+    /// It is the resort of a step no other path takes, counted so that a run shows how often.
     ///
     /// [`point_segment_load_held`]: bucklebot_contact::kernel::point_segment_load_held
     pub fn held_friction_steps(&self) -> usize {
@@ -1076,7 +1087,9 @@ impl Stepper {
         }
         state.time += dt;
         self.drift_time = state.time;
-        if self.env.is_some() {
+        // A held-friction solve's factorization lacks friction's velocity rows: the next step
+        // starts cold rather than from it.
+        if self.env.is_some() && !self.hold_friction {
             self.lu_dt = Some(dt);
         }
         self.steps += 1;
@@ -2662,22 +2675,29 @@ mod contact_jacobian_tests {
         assert_eq!((other.held_friction_steps(), other.other_path_steps()), (1, 1));
         assert!(!other.hold_friction, "friction was not made implicit again");
         assert!(taken.time > state.time);
-        // Held at the implicit root's slips, the held solve lands on that root.
-        other.restore(&plain.checkpoint()).expect("restore");
-        other.fail_implicit_friction = false;
-        other.held_override = Some(slips);
-        other.hold_friction = true;
-        let mut fixed = state.clone();
-        other.step(&mut fixed, dt).expect("held step");
-        other.hold_friction = false;
-        let mut worst = 0.0_f64;
-        for (p, q) in fixed.poses.iter().zip(&reference.poses) {
-            worst = worst.max((p.position - q.position).norm()).max((p.angle - q.angle).abs());
-        }
-        for (p, q) in fixed.beams.iter().zip(&reference.beams) {
-            worst = p.theta.iter().zip(&q.theta).fold(worst, |w, (x, y)| w.max((x - y).abs()));
-        }
-        assert!(worst < 1e-7, "friction held at the root's slips lands {worst:e} from the root");
+        // Held at the implicit root's slips, the held solve lands on that root; held at zero slip
+        // (no friction), far from it: the held slips reach the solve.
+        let mut held_at = |held: HeldSlips| {
+            other.restore(&plain.checkpoint()).expect("restore");
+            other.fail_implicit_friction = false;
+            other.held_override = Some(held);
+            other.hold_friction = true;
+            let mut fixed = state.clone();
+            other.step(&mut fixed, dt).expect("held step");
+            other.hold_friction = false;
+            let mut worst = 0.0_f64;
+            for (p, q) in fixed.poses.iter().zip(&reference.poses) {
+                worst = worst.max((p.position - q.position).norm()).max((p.angle - q.angle).abs());
+            }
+            for (p, q) in fixed.beams.iter().zip(&reference.beams) {
+                worst = p.theta.iter().zip(&q.theta).fold(worst, |w, (x, y)| w.max((x - y).abs()));
+            }
+            worst
+        };
+        let at_root = held_at(slips.clone());
+        assert!(at_root < 1e-7, "friction held at the root's slips lands {at_root:e} from the root");
+        let frictionless = held_at(slips.keys().map(|p| (*p, 0.0)).collect());
+        assert!(frictionless > 1e-4, "friction held at zero slip lands only {frictionless:e} from the root");
     }
 
     /// The step's Jacobian with every kind of contact active — microbots on a wall, on a wall end,

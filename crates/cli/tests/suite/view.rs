@@ -79,7 +79,7 @@ fn view_without_out_writes_view_html_into_the_folder_and_bad_folders_are_usage_e
     let missing = bucklebot(&["view", dir.join("nothing").to_str().unwrap()]);
     assert_eq!(missing.status.code(), Some(2));
     let err = String::from_utf8_lossy(&missing.stderr);
-    assert!(err.contains("summary.json") && err.lines().count() == 1, "{err}");
+    assert!(err.contains("summary.json") && err.contains("meta.json") && err.lines().count() == 1, "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -179,7 +179,34 @@ fn a_headless_browser_renders_runs_side_by_side() {
     let url = format!("file://{}#side-by-side", out.join("view.html").display());
     let dom = ready_dom(&browser, &url);
     assert!(dom.contains("data-grid=\"on\""), "not side by side: {}", &dom[..dom.len().min(600)]);
+    // The 900 × 800 canvas beside the 300 px side panel holds 2 × 2 panels of 450 × 400: each
+    // panel's inside (away from its outline) shows its run, and the selected one (run 0, top
+    // left) is outlined in the accent colour.
+    let shot = dir.join("grid.png");
+    headless(&browser, &[&format!("--screenshot={}", shot.display()), &url]);
+    let (pixels, width, channels) = read_png(&shot);
+    let at = |x: usize, y: usize| &pixels[(y * width + x) * channels..(y * width + x) * channels + 3];
+    for (px0, py0) in [(0, 0), (450, 0), (0, 400), (450, 400)] {
+        let inked = (py0 + 24..py0 + 370)
+            .flat_map(|y| (px0 + 8..px0 + 442).map(move |x| (x, y)))
+            .filter(|&(x, y)| at(x, y).iter().any(|&c| c < 200))
+            .count();
+        assert!(inked > 300, "the panel at ({px0}, {py0}) is empty: {inked} pixels drawn");
+    }
+    let edge = at(225, 1);
+    assert!(edge[0] > 150 && edge[1] < 110 && edge[2] < 60, "the selected panel is not outlined: {edge:?}");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The pixels of a PNG file (row-major), its width and its channels per pixel.
+fn read_png(path: &Path) -> (Vec<u8>, usize, usize) {
+    let decoder =
+        png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).expect("a screenshot")));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    (buf, info.width as usize, info.color_type.samples())
 }
 
 #[test]
@@ -190,13 +217,7 @@ fn a_headless_browser_renders_the_page_without_a_script_error() {
     ready_dom(&browser, &url);
     let shot = dir.join("shot.png");
     headless(&browser, &[&format!("--screenshot={}", shot.display()), &url]);
-    let decoder =
-        png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&shot).expect("a screenshot")));
-    let mut reader = decoder.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    let channels = info.color_type.samples();
-    let pixels = &buf[..info.buffer_size()];
+    let (pixels, _, channels) = read_png(&shot);
     // Not blank: many pixels differ from white, in several colours (walls, discs, microbots, beam).
     let mut colours = std::collections::HashSet::new();
     let mut inked = 0usize;

@@ -147,15 +147,18 @@ fn long_folded_in_a_slit_at_high_force() {
 
 /// The fold whose step only the last resort's held-friction path takes on the noise streams of
 /// `rand_distr` (width 0.3, 𝓕 = 1000, seed 19, step 1060; docs/CONTACT.md, "Known failures"):
-/// its first 1100 steps pass, and nothing crosses (see [`long_folded_in_a_slit_at_high_force`]).
+/// its first 1100 steps pass, nothing crosses, it presses on the slit, and the held-friction
+/// path is what took a step (see [`long_folded_in_a_slit_at_high_force`]).
 #[test]
 fn folded_in_the_narrow_slit_at_high_force_takes_every_step() {
-    crush(0.3, 1000.0, 19..20, -0.5, 0, 1100);
+    let held = crush(0.3, 1000.0, 19..20, -0.5, 1, 1100);
+    assert!(held >= 1, "no step took the held-friction path: this run no longer tests it");
 }
 
 /// Bucklebots of free force `force` started on their arch with their centre at x = `start_x`
 /// before the slit of `width`, one per noise seed, `steps` steps each: see [`crushed_in_a_narrow_dead_end_nothing_crosses`];
-/// at least `min_pressed` of them press on the slit's wall or get in.
+/// at least `min_pressed` of them press on the slit's wall or get in. Returns the steps the
+/// held-friction path took over all of them.
 fn crush(
     width: f64,
     force: f64,
@@ -163,7 +166,7 @@ fn crush(
     start_x: f64,
     min_pressed: usize,
     steps: usize,
-) {
+) -> usize {
     let quiet = bucklebot_body(force);
     let noisy = BodyParams { rot_diffusion: 10.0 * quiet.rot_diffusion, ..quiet };
     let length = 2.0;
@@ -182,7 +185,7 @@ fn crush(
     let config = StepperConfig::for_contact(force);
     let placed = settled_bucklebot(quiet, config, 30.0, Vec2::new(start_x, 0.0), 0.0).unwrap();
     let radius = env.beam_radius;
-    let mut pressed = 0;
+    let (mut pressed, mut held) = (0, 0);
     for seed in seeds {
         let case = format!("width {width}, 𝓕 = {force}, seed {seed}");
         let mut stepper = Stepper::new(System::bucklebot(noisy), config, Some((seed, 0)))
@@ -218,8 +221,10 @@ fn crush(
             }
         }
         pressed += usize::from(front > -2.0 * radius);
+        held += stepper.held_friction_steps();
     }
     assert!(pressed >= min_pressed, "width {width}, 𝓕 = {force}: only {pressed} pressed on the slit's wall");
+    held
 }
 
 /// The paper's 𝓕 ≈ 160 bucklebot, noisy, in a seeded 4 × 4 perfect maze of 120 mm cells (1.4 of
