@@ -634,21 +634,8 @@ impl Stepper {
         }
         let mut held = std::mem::take(&mut self.held_slips);
         held.clear();
-        if let (Some(env), Some(chain)) = (&self.env, &self.chain) {
-            let laws = env.laws();
-            let mut guess = Snapshot::default();
-            guess.fill(&self.system, env, chain, &self.layout, &self.x);
-            let scene = Scene {
-                env,
-                system: &self.system,
-                chain,
-                laws: &laws,
-                old: &self.old_snap,
-                discs: &self.old_discs,
-                disc_velocities: &self.old_disc_velocities,
-                dt,
-                held: None,
-            };
+        let laws = self.env.as_ref().map(Environment::laws);
+        if let Some((guess, scene)) = laws.as_ref().and_then(|laws| self.scene_at_x(laws, dt)) {
             let mut prims = Vec::new();
             scene.collect_swept(&self.old_snap, &guess, &mut prims);
             for prim in prims {
@@ -1162,25 +1149,33 @@ impl Stepper {
         .frame(dt)
     }
 
-    /// After the bots' solve: the tunnelling guard over the whole step, the far-root test, then
-    /// the discs' step.
-    #[allow(clippy::type_complexity)]
-    fn contact_step(&self, state: &State, dt: f64) -> Result<DiscMotion, String> {
-        let (Some(env), Some(chain)) = (&self.env, &self.chain) else { return Ok((Vec::new(), Vec::new())) };
-        let laws = env.laws();
-        let mut new_snap = Snapshot::default();
-        new_snap.fill(&self.system, env, chain, &self.layout, &self.x);
+    /// The configuration of the unknowns `x` and the scene of a step of `dt` from the stored start
+    /// of step, with implicit friction (`None` without an environment and chain).
+    fn scene_at_x<'a>(&'a self, laws: &'a ContactLaws, dt: f64) -> Option<(Snapshot, Scene<'a>)> {
+        let (Some(env), Some(chain)) = (&self.env, &self.chain) else { return None };
+        let mut snap = Snapshot::default();
+        snap.fill(&self.system, env, chain, &self.layout, &self.x);
         let scene = Scene {
             env,
             system: &self.system,
             chain,
-            laws: &laws,
+            laws,
             old: &self.old_snap,
             discs: &self.old_discs,
             disc_velocities: &self.old_disc_velocities,
             dt,
             held: None,
         };
+        Some((snap, scene))
+    }
+
+    /// After the bots' solve: the tunnelling guard over the whole step, the far-root test, then
+    /// the discs' step.
+    #[allow(clippy::type_complexity)]
+    fn contact_step(&self, state: &State, dt: f64) -> Result<DiscMotion, String> {
+        let Some(env) = &self.env else { return Ok((Vec::new(), Vec::new())) };
+        let laws = env.laws();
+        let Some((new_snap, scene)) = self.scene_at_x(&laws, dt) else { return Ok((Vec::new(), Vec::new())) };
         guard::check_crossings(&scene, &self.old_snap, &new_snap)?;
         if env.world().discs.is_empty() {
             return Ok((Vec::new(), Vec::new()));
@@ -2568,13 +2563,9 @@ mod contact_jacobian_tests {
         (system, poses, frictional(world))
     }
 
-    /// The last resort's mechanics, with the default path made to fail (a test hook): a pressed
-    /// noisy bucklebot's step is taken by the first other trust radius and lands where a plain
-    /// step at that radius lands; the count and the restored trust radius are right; and when
-    /// every path fails, the state is where the default path left it and the error says the
-    /// resort failed too.
-    #[test]
-    fn the_last_resort_takes_a_step_the_default_path_cannot() {
+    /// A noisy frictional bucklebot pressed into a dead end for 500 steps: the stepper that took
+    /// them, a second stepper of the same system (to restore onto), the state and the step.
+    fn pressed_bucklebot() -> (Stepper, Stepper, State, f64) {
         use bucklebot_contact::generate::dead_end;
         let body = BodyParams::new(40.0, 0.3);
         let mut world = World::new(LengthUnit::BeamLength).with_walls(dead_end(0.45, 2.0).expect("walls"));
@@ -2588,12 +2579,35 @@ mod contact_jacobian_tests {
                 .expect("stepper")
                 .with_environment(env.clone())
         };
-        let (mut plain, mut resort) = (build(), build());
+        let (mut plain, second) = (build(), build());
         let mut state = plain.adopt(placed);
         let dt = 0.01 / body.force;
         for _ in 0..500 {
             plain.step(&mut state, dt).expect("step");
         }
+        (plain, second, state, dt)
+    }
+
+    /// The largest difference of two states' poses (position and angle) and beam angles.
+    fn state_distance(a: &State, b: &State) -> f64 {
+        let mut worst = 0.0_f64;
+        for (p, q) in a.poses.iter().zip(&b.poses) {
+            worst = worst.max((p.position - q.position).norm()).max((p.angle - q.angle).abs());
+        }
+        for (p, q) in a.beams.iter().zip(&b.beams) {
+            worst = p.theta.iter().zip(&q.theta).fold(worst, |w, (x, y)| w.max((x - y).abs()));
+        }
+        worst
+    }
+
+    /// The last resort's mechanics, with the default path made to fail (a test hook): a pressed
+    /// noisy bucklebot's step is taken by the first other trust radius and lands where a plain
+    /// step at that radius lands; the count and the restored trust radius are right; and when
+    /// every path fails, the state is where the default path left it and the error says the
+    /// resort failed too.
+    #[test]
+    fn the_last_resort_takes_a_step_the_default_path_cannot() {
+        let (plain, mut resort, state, dt) = pressed_bucklebot();
         // The reference: the same step at the resort's first trust radius, solved directly.
         let mut reference = state.clone();
         resort.restore(&plain.checkpoint()).expect("restore");
@@ -2613,13 +2627,7 @@ mod contact_jacobian_tests {
             "the default path was not split to the bottom first"
         );
         // The same root (from another start: the resort's solve is cold, the reference's warm).
-        let mut worst = 0.0_f64;
-        for (p, q) in taken.poses.iter().zip(&reference.poses) {
-            worst = worst.max((p.position - q.position).norm()).max((p.angle - q.angle).abs());
-        }
-        for (p, q) in taken.beams.iter().zip(&reference.beams) {
-            worst = p.theta.iter().zip(&q.theta).fold(worst, |w, (x, y)| w.max((x - y).abs()));
-        }
+        let worst = state_distance(&taken, &reference);
         assert!(worst < 1e-7, "the resort's step is {worst:e} from the plain step at its trust radius");
         // Every path failing: the error names the resort, the state is the default path's.
         resort.restore(&plain.checkpoint()).expect("restore");
@@ -2640,25 +2648,7 @@ mod contact_jacobian_tests {
     /// root has that root (the implicit solution is a fixed point of the held solve).
     #[test]
     fn held_friction_takes_a_step_and_has_the_implicit_root_at_its_slips() {
-        use bucklebot_contact::generate::dead_end;
-        let body = BodyParams::new(40.0, 0.3);
-        let mut world = World::new(LengthUnit::BeamLength).with_walls(dead_end(0.45, 2.0).expect("walls"));
-        world.params.friction.microbot_wall = 0.3;
-        let env = Environment::for_lambda(frictional(world), body.lambda).expect("env");
-        let config = StepperConfig::for_contact(body.force);
-        let placed = crate::launch::settled_bucklebot(body, config, 30.0, Vector2::new(-1.0, 0.0), 0.0)
-            .expect("settled");
-        let build = || {
-            Stepper::new(System::bucklebot(body), config, Some((3, 0)))
-                .expect("stepper")
-                .with_environment(env.clone())
-        };
-        let (mut plain, mut other) = (build(), build());
-        let mut state = plain.adopt(placed);
-        let dt = 0.01 / body.force;
-        for _ in 0..500 {
-            plain.step(&mut state, dt).expect("step");
-        }
+        let (plain, mut other, state, dt) = pressed_bucklebot();
         // The implicit step, and the slips of its root (the converged unknowns are still in x).
         let mut reference = state.clone();
         other.restore(&plain.checkpoint()).expect("restore");
@@ -2685,14 +2675,7 @@ mod contact_jacobian_tests {
             let mut fixed = state.clone();
             other.step(&mut fixed, dt).expect("held step");
             other.hold_friction = false;
-            let mut worst = 0.0_f64;
-            for (p, q) in fixed.poses.iter().zip(&reference.poses) {
-                worst = worst.max((p.position - q.position).norm()).max((p.angle - q.angle).abs());
-            }
-            for (p, q) in fixed.beams.iter().zip(&reference.beams) {
-                worst = p.theta.iter().zip(&q.theta).fold(worst, |w, (x, y)| w.max((x - y).abs()));
-            }
-            worst
+            state_distance(&fixed, &reference)
         };
         let at_root = held_at(slips.clone());
         assert!(at_root < 1e-7, "friction held at the root's slips lands {at_root:e} from the root");
