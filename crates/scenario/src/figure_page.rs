@@ -122,16 +122,7 @@ fn svg_of(path: &Path) -> Result<String> {
 
 /// The header, the row count and the first rows of a CSV file.
 fn csv_preview(path: &Path) -> Result<(Vec<String>, usize, Vec<Vec<String>>)> {
-    let mut reader = csv::ReaderBuilder::new()
-        .flexible(true)
-        .from_path(path)
-        .map_err(|e| input(path, format!("cannot read: {e}")))?;
-    let header: Vec<String> = reader
-        .headers()
-        .map_err(|e| input(path, format!("no header row: {e}")))?
-        .iter()
-        .map(str::to_string)
-        .collect();
+    let (mut reader, header) = crate::view::csv_with_header(path, true)?;
     let (mut rows, mut first) = (0usize, Vec::new());
     for (line, record) in reader.records().enumerate() {
         let record = record.map_err(|e| input(path, format!("row {}: {e}", line + 2)))?;

@@ -86,16 +86,28 @@ struct Table {
     rows: Vec<Vec<f64>>,
 }
 
+/// A CSV reader of `path` (rows of any length if `flexible`) and its header row, with errors that
+/// name the file.
+pub(crate) fn csv_with_header(
+    path: &Path,
+    flexible: bool,
+) -> Result<(csv::Reader<std::fs::File>, Vec<String>)> {
+    let mut reader = csv::ReaderBuilder::new()
+        .flexible(flexible)
+        .from_path(path)
+        .map_err(|e| input(path, format!("cannot read: {e}")))?;
+    let header: Vec<String> = reader
+        .headers()
+        .map_err(|e| input(path, format!("no header row: {e}")))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    Ok((reader, header))
+}
+
 impl Table {
     fn read(path: &Path) -> Result<Self> {
-        let mut reader =
-            csv::Reader::from_path(path).map_err(|e| input(path, format!("cannot read: {e}")))?;
-        let header: Vec<String> = reader
-            .headers()
-            .map_err(|e| input(path, format!("no header row: {e}")))?
-            .iter()
-            .map(str::to_string)
-            .collect();
+        let (mut reader, header) = csv_with_header(path, false)?;
         let mut rows = Vec::new();
         for (line, record) in reader.records().enumerate() {
             let record = record.map_err(|e| input(path, format!("row {}: {e}", line + 2)))?;

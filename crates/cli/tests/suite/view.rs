@@ -21,20 +21,25 @@ fn scenario(name: &str) -> String {
     format!("{}/../../scenarios/{name}", env!("CARGO_MANIFEST_DIR"))
 }
 
+/// `simulate` of scenarios/`name` for `duration` seconds into `out`, quietly.
+fn simulate_quiet(name: &str, out: &Path, duration: &str) {
+    stdout(&bucklebot(&[
+        "simulate",
+        &scenario(name),
+        "--out",
+        out.to_str().unwrap(),
+        "--duration",
+        duration,
+        "--quiet",
+    ]));
+}
+
 /// `simulate` of the disc room for 1 s, then `view --out`.
 fn disc_room_page(name: &str) -> (PathBuf, PathBuf) {
     let dir = temp(name);
     let out = dir.join("D");
     let page = dir.join("v.html");
-    stdout(&bucklebot(&[
-        "simulate",
-        &scenario("bucklebot-discs.toml"),
-        "--out",
-        out.to_str().unwrap(),
-        "--duration",
-        "1",
-        "--quiet",
-    ]));
+    simulate_quiet("bucklebot-discs.toml", &out, "1");
     let printed = stdout(&bucklebot(&["view", out.to_str().unwrap(), "--out", page.to_str().unwrap()]));
     assert_eq!(printed.trim(), page.to_str().unwrap());
     (dir, page)
@@ -64,15 +69,7 @@ fn the_page_is_self_contained_and_holds_the_scene() {
 fn view_without_out_writes_view_html_into_the_folder_and_bad_folders_are_usage_errors() {
     let dir = temp("default-out");
     let out = dir.join("D");
-    stdout(&bucklebot(&[
-        "simulate",
-        &scenario("single-microbot.toml"),
-        "--out",
-        out.to_str().unwrap(),
-        "--duration",
-        "0.5",
-        "--quiet",
-    ]));
+    simulate_quiet("single-microbot.toml", &out, "0.5");
     let printed = stdout(&bucklebot(&["view", out.to_str().unwrap()]));
     assert_eq!(Path::new(printed.trim()), out.join("view.html"));
     assert!(out.join("view.html").exists());
@@ -166,15 +163,7 @@ fn a_headless_browser_renders_runs_side_by_side() {
     let Some(browser) = browser_or_skip() else { return };
     let dir = temp("side-by-side");
     let out = dir.join("D");
-    stdout(&bucklebot(&[
-        "simulate",
-        &scenario("bucklebot-noisy.toml"),
-        "--out",
-        out.to_str().unwrap(),
-        "--duration",
-        "0.5",
-        "--quiet",
-    ]));
+    simulate_quiet("bucklebot-noisy.toml", &out, "0.5");
     stdout(&bucklebot(&["view", out.to_str().unwrap()]));
     let url = format!("file://{}#side-by-side", out.join("view.html").display());
     let dom = ready_dom(&browser, &url);
