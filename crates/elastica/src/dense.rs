@@ -1,9 +1,30 @@
-//! A reusable dense LU with partial pivoting on faer's in-place kernels.
+//! A reusable dense LU with partial pivoting.
 //!
-//! The Newton loops here solve many small systems of one size. faer's high-level
-//! `Mat::partial_piv_lu` allocates on each call; this wrapper keeps the matrix, the permutation
-//! and the scratch memory and reuses them, and checks the factor for a zero or non-finite pivot
-//! (faer's partial-pivoting LU does not report singularity).
+//! The Newton loops here solve many small systems of one size (20 unknowns for the steady
+//! solver, 23–45 for a bucklebot's step). This workspace keeps the matrix, the permutation and
+//! the scratch memory and reuses them, and checks the factor for a zero or non-finite pivot.
+//!
+//! **Small systems** (below [`SPARSE_MIN`]) are factored by the crate's own kernel: the
+//! unblocked right-looking LU with partial pivoting (the algorithm of LAPACK's `getf2`: the
+//! pivot is the first entry of largest magnitude on or below the diagonal; whole rows are
+//! swapped; the column below the pivot is multiplied by the pivot's reciprocal; the trailing
+//! matrix takes a rank-one update). It takes two pivots per pass over the trailing matrix and
+//! four columns at a time, in the one-pivot order, so its bits are those of the textbook loops
+//! (test `the_kernel_gives_the_bits_of_the_textbook_algorithm`). At 20–45 unknowns it is 1.5–2×
+//! faster than faer's recursive, blocked LU, whose set-up dominates at these sizes
+//! (docs/PERFORMANCE.md, "The cold solve against issue 12's 3 µs").
+//!
+//! Its loops are compiled for the widest vector instructions the processor has, chosen when the
+//! program runs (pulp's `Arch::dispatch`, the dispatcher faer itself uses). **The bits do not
+//! depend on that choice:** each entry is updated by a multiplication and a subtraction, never
+//! fused (Rust does not contract `a − b·c` into a fused multiply-add), and no sum is split
+//! across vector lanes, so a factorization gives the same bits with AVX2 as with plain SSE2
+//! (test `the_factors_are_the_same_bits_at_every_vector_width`). faer's matrix products (on which its
+//! LU's updates run) use fused multiply-adds where the processor has them, so the dense LU's
+//! rounding depended on the machine before. The factors are
+//! stored as faer's were (L below the diagonal, its unit diagonal implied, U on and above it;
+//! `perm[i]` the row of A that is row i of PA), so [`LuFactors`] saved by earlier versions
+//! still solve (test `factors_saved_by_faer_still_solve`).
 //!
 //! **Large systems.** From [`SPARSE_MIN`] unknowns up, [`DenseLu::factor`] factors the matrix
 //! by a sparse LU instead (the crate's `sparse::SparseLu`: COLAMD ordering, the symbolic analysis
@@ -21,10 +42,6 @@
 //! docs/PERFORMANCE.md, "Scaling"). The pattern and the values are the same as a full scan's, so
 //! the factors are bit for bit those of filling through [`DenseLu::data_mut`].
 
-use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
-use faer::linalg::lu::partial_pivoting::{factor, solve};
-use faer::{MatMut, MatRef, Par};
-
 /// Order from which [`DenseLu`] factors sparsely: below it, dense LU is as fast (a bucklebot has
 /// 40–45 unknowns, a chain of three 43), and every system of the paper stays on the dense path.
 pub const SPARSE_MIN: usize = 128;
@@ -35,7 +52,10 @@ pub struct DenseLu {
     data: Vec<f64>,
     perm: Vec<usize>,
     perm_inv: Vec<usize>,
-    buffer: MemBuffer,
+    /// The permuted right-hand side of a dense solve.
+    scratch: Vec<f64>,
+    /// The vector instructions the dense kernels run with (detected once).
+    arch: pulp::Arch,
     n: usize,
     /// From [`SPARSE_MIN`] up: the sparse factorization of `data` and its pattern (the
     /// column-major positions of the nonzeros).
@@ -149,15 +169,12 @@ impl DenseLu {
 
     /// Workspace for `n × n` systems.
     pub fn new(n: usize) -> Self {
-        let req = StackReq::any_of(&[
-            factor::lu_in_place_scratch::<usize, f64>(n, n, Par::Seq, Default::default()),
-            solve::solve_in_place_scratch::<usize, f64>(n, 1, Par::Seq),
-        ]);
         Self {
             data: vec![0.0; n * n],
             perm: vec![0; n],
             perm_inv: vec![0; n],
-            buffer: MemBuffer::new(req),
+            scratch: vec![0.0; n],
+            arch: pulp::Arch::new(),
             n,
             sparse: None,
             written: None,
@@ -203,16 +220,11 @@ impl DenseLu {
         if self.is_sparse() {
             return self.factor_sparse();
         }
-        let stack = MemStack::new(&mut self.buffer);
         let n = self.n;
-        factor::lu_in_place(
-            MatMut::from_column_major_slice_mut(&mut self.data, n, n),
-            &mut self.perm,
-            &mut self.perm_inv,
-            Par::Seq,
-            stack,
-            Default::default(),
-        );
+        self.arch.dispatch(kernel::Factor { a: &mut self.data, n, perm: &mut self.perm });
+        for (i, &p) in self.perm.iter().enumerate() {
+            self.perm_inv[p] = i;
+        }
         let max_pivot = (0..n).map(|i| self.data[i * (n + 1)].abs()).fold(0.0, f64::max);
         (0..n).all(|i| {
             let p = self.data[i * (n + 1)];
@@ -263,11 +275,14 @@ impl DenseLu {
             return self.sparse.as_mut().is_some_and(|(_, lu)| lu.solve(rhs));
         }
         let n = self.n;
-        let perm = perm_ref(&self.perm, &self.perm_inv);
-        let mut rhs_mat = faer::MatMut::from_column_major_slice_mut(rhs, n, 1);
-        let stack = MemStack::new(&mut self.buffer);
-        let lu = MatRef::from_column_major_slice(&self.data, n, n);
-        solve::solve_in_place(lu, lu, perm, rhs_mat.as_mut(), Par::Seq, stack);
+        assert_eq!(rhs.len(), n, "a right-hand side of {n} entries");
+        self.arch.dispatch(kernel::Solve {
+            lu: &self.data,
+            n,
+            perm: &self.perm,
+            rhs,
+            scratch: &mut self.scratch,
+        });
         rhs.iter().all(|v| v.is_finite())
     }
 }
@@ -282,8 +297,156 @@ fn nonzero_positions<'a>(data: &'a [f64], written: Option<&'a [usize]>) -> impl 
     listed.into_iter().flatten().chain(all.into_iter().flatten()).filter(move |&k| data[k] != 0.0)
 }
 
-fn perm_ref<'a>(perm: &'a [usize], perm_inv: &'a [usize]) -> faer::perm::PermRef<'a, usize> {
-    faer::perm::PermRef::new_checked(perm, perm_inv, perm.len())
+/// The dense kernels: LU with partial pivoting and its two triangular solves, column-major,
+/// written as plain loops over contiguous columns for the compiler to vectorize (each run
+/// through [`pulp::Arch::dispatch`], which compiles it for the processor's vector width; the
+/// bits are the same at every width: see the module's documentation).
+mod kernel {
+    /// Factors the column-major `n × n` matrix `a` in place: PA = LU, `perm[i]` the row of A
+    /// that is row i of PA. A zero pivot leaves its column unscaled (the caller checks the
+    /// pivots).
+    pub(super) struct Factor<'a> {
+        pub a: &'a mut [f64],
+        pub n: usize,
+        pub perm: &'a mut [usize],
+    }
+
+    impl pulp::WithSimd for Factor<'_> {
+        type Output = ();
+        #[inline(always)]
+        fn with_simd<S: pulp::Simd>(self, _simd: S) {
+            let Self { a, n, perm } = self;
+            for (i, p) in perm.iter_mut().enumerate() {
+                *p = i;
+            }
+            // Two pivots at a time: the trailing matrix takes both rank-one updates in one pass
+            // (each entry loaded and stored once for two updates), in the order of the one-pivot
+            // algorithm, so the bits are those of LAPACK's `getf2`.
+            let mut k = 0;
+            while k + 1 < n {
+                pivot(a, n, perm, k);
+                let (done, rest) = a.split_at_mut((k + 1) * n);
+                let next = &mut rest[..n];
+                let u = next[k];
+                for (t, &l) in next[k + 1..].iter_mut().zip(&done[k * n + k + 1..]) {
+                    *t -= l * u;
+                }
+                pivot(a, n, perm, k + 1);
+                let (done, trailing) = a.split_at_mut((k + 2) * n);
+                let (first, second) = done[k * n..].split_at(n);
+                rank_two_update(trailing, n, k, first, second);
+                k += 2;
+            }
+            if k < n {
+                pivot(a, n, perm, k);
+            }
+        }
+    }
+
+    /// Column `k`'s pivot: the first entry of largest magnitude on or below the diagonal, its row
+    /// swapped with row `k` across the whole matrix, the column below it divided by it
+    /// (multiplied by its reciprocal; left as it is if the pivot is 0).
+    #[inline(always)]
+    fn pivot(a: &mut [f64], n: usize, perm: &mut [usize], k: usize) {
+        let column = &a[k * n..(k + 1) * n];
+        let mut pivot_row = k;
+        let mut largest = column[k].abs();
+        for (i, v) in column.iter().enumerate().skip(k + 1) {
+            if v.abs() > largest {
+                largest = v.abs();
+                pivot_row = i;
+            }
+        }
+        if pivot_row != k {
+            perm.swap(k, pivot_row);
+            for j in 0..n {
+                a.swap(k + j * n, pivot_row + j * n);
+            }
+        }
+        let pivot = a[k + k * n];
+        if pivot != 0.0 {
+            let reciprocal = 1.0 / pivot;
+            for v in &mut a[k * n + k + 1..(k + 1) * n] {
+                *v *= reciprocal;
+            }
+        }
+    }
+
+    /// The columns after `k + 1` (`trailing`, whole columns of `n`) less the two rank-one terms
+    /// of pivots `k` and `k + 1` (`first`, `second`: those two columns of the factors): row
+    /// `k + 1` of U first, then every entry below as `(a − l₀ u₀) − l₁ u₁`, four columns at a
+    /// time (one load of each multiplier for four columns).
+    #[inline(always)]
+    fn rank_two_update(trailing: &mut [f64], n: usize, k: usize, first: &[f64], second: &[f64]) {
+        let l10 = first[k + 1];
+        // Slices of one length, so that the loops run without bounds checks.
+        let (l0, l1) = (&first[k + 2..n], &second[k + 2..n]);
+        let m = l0.len();
+        let top = |column: &mut [f64]| {
+            let u0 = column[k];
+            column[k + 1] -= l10 * u0;
+            (u0, column[k + 1])
+        };
+        let mut quads = trailing.chunks_exact_mut(4 * n);
+        for quad in &mut quads {
+            let (c0, rest) = quad.split_at_mut(n);
+            let (c1, rest) = rest.split_at_mut(n);
+            let (c2, c3) = rest.split_at_mut(n);
+            let ((a0, b0), (a1, b1), (a2, b2), (a3, b3)) = (top(c0), top(c1), top(c2), top(c3));
+            let (c0, c1) = (&mut c0[k + 2..k + 2 + m], &mut c1[k + 2..k + 2 + m]);
+            let (c2, c3) = (&mut c2[k + 2..k + 2 + m], &mut c3[k + 2..k + 2 + m]);
+            for i in 0..m {
+                let (p, q) = (l0[i], l1[i]);
+                c0[i] = (c0[i] - p * a0) - q * b0;
+                c1[i] = (c1[i] - p * a1) - q * b1;
+                c2[i] = (c2[i] - p * a2) - q * b2;
+                c3[i] = (c3[i] - p * a3) - q * b3;
+            }
+        }
+        for column in quads.into_remainder().chunks_exact_mut(n) {
+            let (u0, u1) = top(column);
+            for (t, (&p, &q)) in column[k + 2..k + 2 + m].iter_mut().zip(l0.iter().zip(l1)) {
+                *t = (*t - p * u0) - q * u1;
+            }
+        }
+    }
+
+    /// Solves LU x = P b in place of `rhs` with the factors of [`Factor`].
+    pub(super) struct Solve<'a> {
+        pub lu: &'a [f64],
+        pub n: usize,
+        pub perm: &'a [usize],
+        pub rhs: &'a mut [f64],
+        pub scratch: &'a mut [f64],
+    }
+
+    impl pulp::WithSimd for Solve<'_> {
+        type Output = ();
+        #[inline(always)]
+        fn with_simd<S: pulp::Simd>(self, _simd: S) {
+            let Self { lu, n, perm, rhs, scratch } = self;
+            for (x, &p) in scratch.iter_mut().zip(perm) {
+                *x = rhs[p];
+            }
+            // L (unit diagonal), column by column.
+            for j in 0..n {
+                let x = scratch[j];
+                let (_, below) = scratch.split_at_mut(j + 1);
+                for (t, &l) in below.iter_mut().zip(&lu[j * n + j + 1..(j + 1) * n]) {
+                    *t -= l * x;
+                }
+            }
+            // U, column by column from the last.
+            for j in (0..n).rev() {
+                let x = scratch[j] / lu[j + j * n];
+                scratch[j] = x;
+                for (t, &u) in scratch[..j].iter_mut().zip(&lu[j * n..j * n + j]) {
+                    *t -= u * x;
+                }
+            }
+            rhs.copy_from_slice(scratch);
+        }
+    }
 }
 
 #[cfg(test)]
@@ -426,6 +589,163 @@ mod tests {
         small.data_mut().fill(4.0);
         small.fill().add(0, 0, 2.0);
         assert_eq!(small.data, [2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    }
+
+    /// A dense, well-conditioned matrix of order `n` (its diagonal raised), column-major.
+    fn dense(n: usize, seed: u64) -> Vec<f64> {
+        let mut a = blocky(n, seed);
+        let mut state = seed ^ 0x9e37_79b9;
+        for v in a.iter_mut() {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            *v += ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5;
+        }
+        a
+    }
+
+    /// faer's partial-pivoting LU of `a` (what [`DenseLu`] used below [`SPARSE_MIN`] until
+    /// 2026-12-25), as [`LuFactors`].
+    fn faer_factors(a: &[f64], n: usize) -> LuFactors {
+        use faer::dyn_stack::{MemBuffer, MemStack};
+        use faer::linalg::lu::partial_pivoting::factor;
+        let mut data = a.to_vec();
+        let (mut perm, mut perm_inv) = (vec![0; n], vec![0; n]);
+        let scratch = factor::lu_in_place_scratch::<usize, f64>(n, n, faer::Par::Seq, Default::default());
+        let mut buffer = MemBuffer::new(scratch);
+        factor::lu_in_place(
+            faer::MatMut::from_column_major_slice_mut(&mut data, n, n),
+            &mut perm,
+            &mut perm_inv,
+            faer::Par::Seq,
+            MemStack::new(&mut buffer),
+            Default::default(),
+        );
+        LuFactors { n, data, perm, perm_inv }
+    }
+
+    #[test]
+    fn small_systems_solve_to_round_off_and_match_faers_pivots() {
+        for n in [1, 2, 5, 20, 23, 45, 77, SPARSE_MIN - 1] {
+            let a = dense(n, n as u64);
+            let x_true: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin() + 0.5).collect();
+            let b: Vec<f64> = (0..n).map(|i| (0..n).map(|j| a[i + j * n] * x_true[j]).sum()).collect();
+            let mut lu = DenseLu::new(n);
+            lu.data_mut().copy_from_slice(&a);
+            assert!(lu.factor(), "n = {n}");
+            let mut x = b.clone();
+            assert!(lu.solve(&mut x));
+            let err = x.iter().zip(&x_true).map(|(u, v)| (u - v).abs()).fold(0.0, f64::max);
+            assert!(err < 1e-12, "n = {n}: error {err}");
+            // The same pivots as faer's partial pivoting (the largest entry of each column),
+            // and factors equal to faer's to round-off.
+            let faer = faer_factors(&a, n);
+            let ours = lu.factors();
+            assert_eq!(ours.perm, faer.perm, "n = {n}");
+            assert_eq!(ours.perm_inv, faer.perm_inv, "n = {n}");
+            let diff = ours.data.iter().zip(&faer.data).map(|(u, v)| (u - v).abs()).fold(0.0, f64::max);
+            assert!(diff < 1e-12, "n = {n}: factors differ by {diff}");
+            // P A = L U, entry by entry.
+            for i in 0..n {
+                for j in 0..n {
+                    let lu_ij: f64 = (0..=i.min(j))
+                        .map(|k| {
+                            let l = if k == i { 1.0 } else { ours.data[i + k * n] };
+                            l * ours.data[k + j * n]
+                        })
+                        .sum();
+                    let pa = a[ours.perm[i] + j * n];
+                    assert!((lu_ij - pa).abs() < 1e-12, "n = {n}: (PA − LU)[{i}, {j}] = {}", lu_ij - pa);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_factors_are_the_same_bits_at_every_vector_width() {
+        // The dispatched kernels (AVX2 where the processor has it) against the same kernels
+        // compiled without any vector extension (pulp's scalar fallback).
+        use pulp::WithSimd;
+        for n in [3, 20, 23, 45, 100] {
+            let a = dense(n, 7 * n as u64);
+            let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.41).sin()).collect();
+            let mut lu = DenseLu::new(n);
+            lu.data_mut().copy_from_slice(&a);
+            assert!(lu.factor());
+            let mut x = b.clone();
+            assert!(lu.solve(&mut x));
+            let (mut data, mut perm) = (a.clone(), vec![0; n]);
+            kernel::Factor { a: &mut data, n, perm: &mut perm }.with_simd(pulp::Scalar::new());
+            let mut y = b.clone();
+            let mut scratch = vec![0.0; n];
+            kernel::Solve { lu: &data, n, perm: &perm, rhs: &mut y, scratch: &mut scratch }
+                .with_simd(pulp::Scalar::new());
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&lu.data), bits(&data), "n = {n}: factors");
+            assert_eq!(lu.perm, perm, "n = {n}");
+            assert_eq!(bits(&x), bits(&y), "n = {n}: solution");
+        }
+    }
+
+    /// The textbook right-looking LU with partial pivoting, one pivot at a time, as plain loops
+    /// over the whole matrix: the reference for the kernel's bits.
+    fn textbook_lu(a: &mut [f64], n: usize) -> Vec<usize> {
+        let mut perm: Vec<usize> = (0..n).collect();
+        for k in 0..n {
+            let mut p = k;
+            for i in k + 1..n {
+                if a[i + k * n].abs() > a[p + k * n].abs() {
+                    p = i;
+                }
+            }
+            perm.swap(k, p);
+            for j in 0..n {
+                a.swap(k + j * n, p + j * n);
+            }
+            let pivot = a[k + k * n];
+            if pivot != 0.0 {
+                let r = 1.0 / pivot;
+                for i in k + 1..n {
+                    a[i + k * n] *= r;
+                }
+            }
+            for j in k + 1..n {
+                for i in k + 1..n {
+                    a[i + j * n] -= a[i + k * n] * a[k + j * n];
+                }
+            }
+        }
+        perm
+    }
+
+    #[test]
+    fn the_kernel_gives_the_bits_of_the_textbook_algorithm() {
+        for n in [1, 2, 3, 4, 5, 8, 9, 20, 23, 31, 45, SPARSE_MIN - 1] {
+            let a = dense(n, 3 * n as u64 + 1);
+            let mut lu = DenseLu::new(n);
+            lu.data_mut().copy_from_slice(&a);
+            assert!(lu.factor());
+            let mut reference = a.clone();
+            let perm = textbook_lu(&mut reference, n);
+            assert_eq!(lu.perm, perm, "n = {n}");
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&lu.data), bits(&reference), "n = {n}");
+        }
+    }
+
+    #[test]
+    fn factors_saved_by_faer_still_solve() {
+        // A checkpoint written before the crate's own kernel holds faer's factors: restored,
+        // they solve the system to round-off.
+        let n = 31;
+        let a = dense(n, 11);
+        let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.23).cos()).collect();
+        let mut lu = DenseLu::new(n);
+        assert!(lu.set_factors(&faer_factors(&a, n)));
+        let mut x = b.clone();
+        assert!(lu.solve(&mut x));
+        let residual = (0..n)
+            .map(|i| ((0..n).map(|j| a[i + j * n] * x[j]).sum::<f64>() - b[i]).abs())
+            .fold(0.0, f64::max);
+        assert!(residual < 1e-12, "residual {residual}");
     }
 
     #[test]

@@ -127,11 +127,12 @@ fn crushed_hard_in_a_wider_dead_end_nothing_crosses() {
 /// held-friction path, 2 of the 48 failed a step at every split on the polar-method noise
 /// streams (width 0.4, seeds 16 and 19: the full step refused by the guard or a filter, the
 /// splits failing down to Δt·2⁻²⁰, where the Jacobian is singular to the pivot test); each then
-/// took one step on that path. On `rand_distr`'s streams one run takes one such step (width 0.3,
-/// seed 19; docs/CONTACT.md, "Known failures"). The test runs all 48 and names the ones that
-/// failed.
+/// took one step on that path. On `rand_distr`'s streams one run took one such step (width 0.3,
+/// seed 19), and since the dense LU is the crate's own kernel (its round-off differs from
+/// faer's) two do: width 0.3, seed 20 (step 1033) and width 0.4, seed 3 (step 386);
+/// docs/CONTACT.md, "Known failures". The test runs all 48 and names the ones that failed.
 #[test]
-#[ignore = "long (about 11 min): 48 folded bucklebots at 𝓕 = 1000; the regular tests run width 0.3, seed 19"]
+#[ignore = "long (about 11 min): 48 folded bucklebots at 𝓕 = 1000; the regular tests run width 0.4, seed 3"]
 fn long_folded_in_a_slit_at_high_force() {
     let (mut failed, mut runs) = (Vec::new(), 0);
     for width in [0.3, 0.4] {
@@ -145,13 +146,13 @@ fn long_folded_in_a_slit_at_high_force() {
     assert!(failed.is_empty(), "{} of {runs} failed: {}", failed.len(), failed.join("; "));
 }
 
-/// The fold whose step only the last resort's held-friction path takes on the noise streams of
-/// `rand_distr` (width 0.3, 𝓕 = 1000, seed 19, step 1060; docs/CONTACT.md, "Known failures"):
-/// its first 1100 steps pass, nothing crosses, it presses on the slit, and the held-friction
-/// path is what took a step (see [`long_folded_in_a_slit_at_high_force`]).
+/// A fold whose step only the last resort's held-friction path takes (width 0.4, 𝓕 = 1000,
+/// seed 3, step 386; docs/CONTACT.md, "Known failures"): its first 400 steps pass, nothing
+/// crosses, it presses on the slit, and the held-friction path is what took a step (see
+/// [`long_folded_in_a_slit_at_high_force`]).
 #[test]
 fn folded_in_the_narrow_slit_at_high_force_takes_every_step() {
-    let held = crush(0.3, 1000.0, 19..20, -0.5, 1, 1100);
+    let held = crush(0.4, 1000.0, 3..4, -0.5, 1, 400);
     assert!(held >= 1, "no step took the held-friction path: this run no longer tests it");
 }
 
