@@ -1466,7 +1466,7 @@ fn correlated_rotation(rate: &mut Option<f64>, stream: &mut NoiseStream, d: f64,
     let a = 1.0 - e1;
     let var_w = var * e1 * (2.0 - e1);
     let cov = var * tau * e1 * e1;
-    let var_i = var * tau * tau * (2.0 * x - 2.0 * e1 - e1 * e1);
+    let var_i = var * tau * tau * integral_variance_factor(x);
     let (z1, z2) = (stream.standard_normal(), stream.standard_normal());
     let sw = var_w.sqrt();
     let end = a * start + sw * z1;
@@ -1474,6 +1474,30 @@ fn correlated_rotation(rate: &mut Option<f64>, stream: &mut NoiseStream, d: f64,
     let rest = (var_i - along * along).max(0.0).sqrt();
     *rate = Some(end);
     tau * e1 * start + along * z1 + rest * z2
+}
+
+/// 2x − 2(1 − e^{−x}) − (1 − e^{−x})² = 2x − 3 + 4e^{−x} − e^{−2x}, the variance of an
+/// Ornstein–Uhlenbeck step's integral over σ²τ² at x = Δt/τ, to full relative precision at any
+/// x ≥ 0. The closed form cancels its terms of order x down to (2/3)x³, losing about ε/x² of
+/// relative precision (all of it below x ≈ 10⁻⁸), so below x = ½ the series
+/// Σ_{k≥3} (−x)^k (4 − 2^k)/k! is summed instead (each term at most x/2 of the one before).
+fn integral_variance_factor(x: f64) -> f64 {
+    if x >= 0.5 {
+        let e1 = -(-x).exp_m1();
+        return 2.0 * x - 2.0 * e1 - e1 * e1;
+    }
+    // (−x)^k/k! and 2^k, from k = 3 on.
+    let (mut power, mut two_k, mut sum) = (-x * x * x / 6.0, 8.0, 0.0);
+    for k in 3..60 {
+        let term = power * (4.0 - two_k);
+        sum += term;
+        if term.abs() <= 1e-17 * sum.abs() {
+            break;
+        }
+        power *= -x / (k + 1) as f64;
+        two_k *= 2.0;
+    }
+    sum
 }
 
 /// What a [`Stepper`] carries between steps ([`Stepper::checkpoint`]), serializable.
@@ -2263,6 +2287,33 @@ impl NewtonSystem for StepSystem<'_> {
 mod tests {
     use super::*;
     use crate::system::{BeamLink, BodyParams};
+
+    /// The variance of a correlated-noise step's rotation, 2x − 3 + 4e^{−x} − e^{−2x} (x = Δt/τ),
+    /// to full precision where the closed form cancels: against its Taylor series at small x,
+    /// continuous where the code switches from series to closed form, and the conditional
+    /// variance left after the end rate is known (≈ x³/6, a difference of two terms ≈ x³) still
+    /// accurate at Δt/τ = 10⁻⁶, where the closed form alone has lost about 10⁻⁴ of it.
+    #[test]
+    fn the_correlated_rotation_variance_is_exact_at_tiny_steps() {
+        for x in [1e-9, 1e-6, 1e-3, 1e-2] {
+            let taylor = x * x * x * (2.0 / 3.0 - x / 2.0 + 7.0 * x * x / 30.0 - x * x * x / 12.0);
+            let f = integral_variance_factor(x);
+            assert!((f / taylor - 1.0).abs() < 1e-13 + 0.1 * x.powi(4), "x = {x}: {f} against {taylor}");
+        }
+        let closed = |x: f64| {
+            let e1 = -(-x).exp_m1();
+            2.0 * x - 2.0 * e1 - e1 * e1
+        };
+        for x in [0.3, 0.4999999, 0.5, 1.0, 10.0] {
+            let f = integral_variance_factor(x);
+            assert!((f / closed(x) - 1.0).abs() < 1e-13, "x = {x}: {f} against {}", closed(x));
+        }
+        for x in [1e-6f64, 1e-5, 1e-4] {
+            let e1 = -(-x).exp_m1();
+            let rest = integral_variance_factor(x) - e1 * e1 * e1 / (2.0 - e1);
+            assert!((rest / (x * x * x / 6.0) - 1.0).abs() < 1e-7, "x = {x}: {rest}");
+        }
+    }
 
     /// The sweep finds the pair an all-pairs scan finds first, with its depth, on random fields
     /// of discs (some overlapping), for allowed depths of both signs.
