@@ -84,6 +84,9 @@ struct SteadyOutput {
     axial_force: f64,
     iterations: usize,
     residual: f64,
+    /// 1 if Newton stopped at the rounding floor rather than at its tolerance
+    /// (`SolverStats::round_off_stops`).
+    round_off_stops: usize,
 }
 
 impl From<&SteadyState> for SteadyOutput {
@@ -100,6 +103,7 @@ impl From<&SteadyState> for SteadyOutput {
             axial_force: s.axial_force,
             iterations: s.stats.iterations,
             residual: s.stats.residual,
+            round_off_stops: s.stats.round_off_stops,
         }
     }
 }
@@ -128,7 +132,9 @@ fn steady(args: &SteadyArgs) -> Result<String, Error> {
     let _ = writeln!(text, "tilt       ψ = {:.12} rad ({:.6}°)", out.psi, out.psi.to_degrees());
     let _ = writeln!(text, "speed  V/V_f = {:.12}", out.v_over_vf);
     let _ = writeln!(text, "width    w/ℓ = {:.12}", out.width);
-    let _ = writeln!(text, "Newton: {} iterations, residual {:.1e}", out.iterations, out.residual);
+    let floor =
+        if out.round_off_stops > 0 { ", stopped at its rounding floor above the tolerance" } else { "" };
+    let _ = writeln!(text, "Newton: {} iterations, residual {:.1e}{floor}", out.iterations, out.residual);
     Ok(text)
 }
 

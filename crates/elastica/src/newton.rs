@@ -206,6 +206,7 @@ pub fn newton_with<S: NewtonSystem>(
         if converged || stalled {
             system.residual(x, &mut scratch.r);
             stats.residual = max_norm(&scratch.r);
+            stats.round_off_stops = usize::from(!converged);
             return Ok(stats);
         }
         // A stale Jacobian is kept while it contracts the update by at least 4.

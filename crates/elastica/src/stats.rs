@@ -13,6 +13,13 @@ pub struct SolverStats {
     pub factorizations: usize,
     /// Symbolic factorizations (sparse solvers only; reused across iterations and solves).
     pub symbolic_factorizations: usize,
+    /// Solves that stopped at the rounding floor of their residual
+    /// ([`crate::newton::NewtonOptions::round_off_floor`]: two full updates in a row below it, the
+    /// second at least half the first) instead of at the tolerance: their last update is at
+    /// most the floor, not below `tol`. Only the steady solver sets a floor (absent in older
+    /// outputs and checkpoints: 0).
+    #[serde(default)]
+    pub round_off_stops: usize,
 }
 
 fn nan_for_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
@@ -25,6 +32,7 @@ impl SolverStats {
         self.iterations += other.iterations;
         self.factorizations += other.factorizations;
         self.symbolic_factorizations += other.symbolic_factorizations;
+        self.round_off_stops += other.round_off_stops;
         self.residual = other.residual;
     }
 }

@@ -13,7 +13,8 @@
 //! `bucklebot 0.5 0.2 0.3 120 5` it repeats the figure's bucklebot curve. Prints one line per run
 //! and one for the ensemble mean of the runs that finished (a failed run's line is over the samples
 //! it reached, and its error follows it): the coagulation fit N₀/(1 + t/τ_c) over the whole run and the
-//! stored fraction 1 − N∞/N(0), N∞ the mean of N over the last quarter (as fig4cd). WORLD (a
+//! stored fraction 1 − N∞/N(0), N∞ the mean of N over the last quarter (as fig4cd), then the
+//! mean N at ten even times and over each tenth of the run (whether it levels off). WORLD (a
 //! world file in mm, default the shipped room) tries another room. With `STEP_DIVISOR=k` in the
 //! environment the runs take steps of Δt/k, sampled at the same times (a convergence check in
 //! the step; their noise is drawn per step, so the runs are other draws).
@@ -124,6 +125,14 @@ fn main() -> Result<(), Failure> {
             (0..m).map(|k| series.iter().map(|(_, n)| n[k]).sum::<f64>() / series.len() as f64).collect();
         let (stored, tau) = summary(&t, &n)?;
         println!("mean\t{stored:.3}\t{tau:.1}\t{:.1}", n[m - 1]);
+        // Whether N levels off: the mean at ten even times, and over each tenth of the run.
+        println!("# t_s\tmean_n\tmean_n_over_the_tenth_before");
+        for k in 1..=10 {
+            let end = (k * (m - 1)) / 10;
+            let start = ((k - 1) * (m - 1)) / 10;
+            let tenth = n[start..=end].iter().sum::<f64>() / (end - start + 1) as f64;
+            println!("# {:.0}\t{:.2}\t{tenth:.2}", t[end], n[end]);
+        }
     }
     Ok(())
 }

@@ -27,6 +27,7 @@ fn steady_json_matches_the_pinned_elastica() {
             "buckled",
             "end_moment",
             "residual",
+            "round_off_stops",
         ] {
             assert!(v.get(key).is_some(), "missing {key} in {v}");
         }

@@ -173,6 +173,9 @@ fn a_high_degree_stops_at_its_rounding_floor() {
             .expect("degree 48");
     assert!(fine.stats.iterations < 10, "{:?}", fine.stats);
     assert!((fine.psi - coarse.psi).abs() < 1e-10, "{} vs {}", fine.psi, coarse.psi);
+    // The fine solve says that it stopped at its floor; the default one reached the tolerance.
+    assert_eq!(fine.stats.round_off_stops, 1, "{:?}", fine.stats);
+    assert_eq!(coarse.stats.round_off_stops, 0, "{:?}", coarse.stats);
 }
 
 proptest! {
