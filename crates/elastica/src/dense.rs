@@ -5,12 +5,14 @@
 //! the scratch memory and reuses them, and checks the factor for a zero or non-finite pivot.
 //!
 //! **Small systems** (below [`SPARSE_MIN`]) are factored by the crate's own kernel: the
-//! unblocked right-looking LU with partial pivoting (the algorithm of LAPACK's `getf2`: the
+//! unblocked right-looking LU with partial pivoting (the algorithm of LAPACK's `getf2`). The
 //! pivot is the first entry of largest magnitude on or below the diagonal; whole rows are
-//! swapped; the column below the pivot is multiplied by the pivot's reciprocal; the trailing
-//! matrix takes a rank-one update). It takes two pivots per pass over the trailing matrix and
-//! four columns at a time, in the one-pivot order, so its bits are those of the textbook loops
-//! (test `the_kernel_gives_the_bits_of_the_textbook_algorithm`). At 20–45 unknowns it is 1.5–2×
+//! swapped; the column below the pivot is multiplied by the pivot's reciprocal (`getf2` divides
+//! instead below the smallest normal number, where the reciprocal overflows; such a pivot fails
+//! [`DenseLu::factor`]'s pivot test anyway); the trailing matrix takes a rank-one update. The
+//! kernel takes two pivots per pass over the trailing matrix and four columns at a time, in the
+//! one-pivot order, so its bits are those of the textbook loops (test
+//! `the_kernel_gives_the_bits_of_the_textbook_algorithm`). At 20–45 unknowns it is 1.5–2×
 //! faster than faer's recursive, blocked LU, whose set-up dominates at these sizes
 //! (docs/PERFORMANCE.md, "The cold solve against issue 12's 3 µs").
 //!
@@ -18,13 +20,17 @@
 //! program runs (pulp's `Arch::dispatch`, the dispatcher faer itself uses). **The bits do not
 //! depend on that choice:** each entry is updated by a multiplication and a subtraction, never
 //! fused (Rust does not contract `a − b·c` into a fused multiply-add), and no sum is split
-//! across vector lanes, so a factorization gives the same bits with AVX2 as with plain SSE2
-//! (test `the_factors_are_the_same_bits_at_every_vector_width`). faer's matrix products (on which its
-//! LU's updates run) use fused multiply-adds where the processor has them, so the dense LU's
-//! rounding depended on the machine before. The factors are
-//! stored as faer's were (L below the diagonal, its unit diagonal implied, U on and above it;
-//! `perm[i]` the row of A that is row i of PA), so [`LuFactors`] saved by earlier versions
-//! still solve (test `factors_saved_by_faer_still_solve`).
+//! across vector lanes, so a factorization gives the same bits with AVX2 as with the baseline
+//! SSE2 (test `the_factors_are_the_same_bits_at_every_vector_width`). faer's matrix products,
+//! on which its LU's updates run, use fused multiply-adds where the processor has them, so the
+//! dense LU's rounding depended on the machine before. That holds for the dense LU only: the
+//! sparse path, faer's eigensolvers and the C library's `sin` and `cos` (glibc picks fused
+//! variants at run time) can still round differently on another processor, and whole runs are
+//! not shown to match across machines.
+//!
+//! The factors are stored as faer's were (L below the diagonal, its unit diagonal implied, U on
+//! and above it; `perm[i]` the row of A that is row i of PA), so [`LuFactors`] saved by earlier
+//! versions still solve (test `factors_saved_by_faer_still_solve`).
 //!
 //! **Large systems.** From [`SPARSE_MIN`] unknowns up, [`DenseLu::factor`] factors the matrix
 //! by a sparse LU instead (the crate's `sparse::SparseLu`: COLAMD ordering, the symbolic analysis
@@ -145,14 +151,18 @@ impl DenseLu {
     }
 
     /// Puts `factors` back (from a workspace of the same order); `false`, and nothing changed, if
-    /// the order or a length differs or a permutation index is out of range.
+    /// the order or a length differs, or (below [`SPARSE_MIN`], where the solve uses it) `perm`
+    /// is not a permutation with inverse `perm_inv`. A large system's factors hold the matrix
+    /// itself and an unused permutation.
     pub fn set_factors(&mut self, factors: &LuFactors) -> bool {
         let n = self.n;
+        let permutation = || factors.perm.iter().enumerate().all(|(i, &p)| p < n && factors.perm_inv[p] == i);
         let ok = factors.n == n
             && factors.data.len() == n * n
             && factors.perm.len() == n
             && factors.perm_inv.len() == n
-            && factors.perm.iter().chain(&factors.perm_inv).all(|&i| i < n);
+            && factors.perm.iter().chain(&factors.perm_inv).all(|&i| i < n)
+            && (self.is_sparse() || permutation());
         if ok {
             self.written = None;
             self.data.copy_from_slice(&factors.data);
@@ -591,15 +601,33 @@ mod tests {
         assert_eq!(small.data, [2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     }
 
-    /// A dense, well-conditioned matrix of order `n` (its diagonal raised), column-major.
+    /// A dense random matrix of order `n`, entries uniform in (−½, ½), column-major: no
+    /// diagonal dominance, so partial pivoting swaps rows at most columns (the tests assert it).
     fn dense(n: usize, seed: u64) -> Vec<f64> {
-        let mut a = blocky(n, seed);
         let mut state = seed ^ 0x9e37_79b9;
-        for v in a.iter_mut() {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            *v += ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5;
-        }
-        a
+        (0..n * n)
+            .map(|_| {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+            })
+            .collect()
+    }
+
+    /// How many of the pivots took a row other than their own (`perm[k] ≠ k` counts each row
+    /// that ended up elsewhere).
+    fn moved_rows(perm: &[usize]) -> usize {
+        perm.iter().enumerate().filter(|(i, p)| *i != **p).count()
+    }
+
+    /// ‖A x − b‖∞ / (‖A‖∞ ‖x‖∞): the backward error of a solve, about n ε for partial pivoting
+    /// on a matrix without element growth.
+    fn backward_error(a: &[f64], x: &[f64], b: &[f64], n: usize) -> f64 {
+        let norm_a = (0..n).map(|i| (0..n).map(|j| a[i + j * n].abs()).sum::<f64>()).fold(0.0, f64::max);
+        let norm_x = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let r = (0..n)
+            .map(|i| ((0..n).map(|j| a[i + j * n] * x[j]).sum::<f64>() - b[i]).abs())
+            .fold(0.0, f64::max);
+        r / (norm_a * norm_x)
     }
 
     /// faer's partial-pivoting LU of `a` (what [`DenseLu`] used below [`SPARSE_MIN`] until
@@ -626,19 +654,19 @@ mod tests {
     fn small_systems_solve_to_round_off_and_match_faers_pivots() {
         for n in [1, 2, 5, 20, 23, 45, 77, SPARSE_MIN - 1] {
             let a = dense(n, n as u64);
-            let x_true: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin() + 0.5).collect();
-            let b: Vec<f64> = (0..n).map(|i| (0..n).map(|j| a[i + j * n] * x_true[j]).sum()).collect();
+            let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin() + 0.5).collect();
             let mut lu = DenseLu::new(n);
             lu.data_mut().copy_from_slice(&a);
             assert!(lu.factor(), "n = {n}");
             let mut x = b.clone();
             assert!(lu.solve(&mut x));
-            let err = x.iter().zip(&x_true).map(|(u, v)| (u - v).abs()).fold(0.0, f64::max);
-            assert!(err < 1e-12, "n = {n}: error {err}");
+            let backward = backward_error(&a, &x, &b, n);
+            assert!(backward < 1e-14, "n = {n}: backward error {backward}");
             // The same pivots as faer's partial pivoting (the largest entry of each column),
-            // and factors equal to faer's to round-off.
+            // rows moved at most columns, and factors equal to faer's to round-off.
             let faer = faer_factors(&a, n);
             let ours = lu.factors();
+            assert!(n < 5 || moved_rows(&ours.perm) > n / 2, "n = {n}: perm {:?}", ours.perm);
             assert_eq!(ours.perm, faer.perm, "n = {n}");
             assert_eq!(ours.perm_inv, faer.perm_inv, "n = {n}");
             let diff = ours.data.iter().zip(&faer.data).map(|(u, v)| (u - v).abs()).fold(0.0, f64::max);
@@ -653,17 +681,31 @@ mod tests {
                         })
                         .sum();
                     let pa = a[ours.perm[i] + j * n];
-                    assert!((lu_ij - pa).abs() < 1e-12, "n = {n}: (PA − LU)[{i}, {j}] = {}", lu_ij - pa);
+                    assert!((lu_ij - pa).abs() < 1e-13, "n = {n}: (PA − LU)[{i}, {j}] = {}", lu_ij - pa);
                 }
             }
         }
+        // A NaN anywhere is refused, by the factorization or by the solve.
+        let n = 20;
+        let mut a = dense(n, 3);
+        a[7 + 11 * n] = f64::NAN;
+        let mut lu = DenseLu::new(n);
+        lu.data_mut().copy_from_slice(&a);
+        let mut x = vec![1.0; n];
+        assert!(!lu.factor() || !lu.solve(&mut x));
     }
 
     #[test]
     fn the_factors_are_the_same_bits_at_every_vector_width() {
-        // The dispatched kernels (AVX2 where the processor has it) against the same kernels
-        // compiled without any vector extension (pulp's scalar fallback).
-        use pulp::WithSimd;
+        // `DenseLu`'s dispatched kernels against the same kernels run through pulp's scalar path
+        // (the baseline instruction set: SSE2 on x86-64) and, where the processor has them,
+        // through AVX2 explicitly, so that the comparison is between two widths.
+        #[cfg(target_arch = "x86_64")]
+        let v3 = pulp::x86::V3::try_new();
+        #[cfg(target_arch = "x86_64")]
+        if v3.is_none() {
+            eprintln!("no AVX2/FMA here: the vector-width test compares the scalar path with itself");
+        }
         for n in [3, 20, 23, 45, 100] {
             let a = dense(n, 7 * n as u64);
             let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.41).sin()).collect();
@@ -672,16 +714,32 @@ mod tests {
             assert!(lu.factor());
             let mut x = b.clone();
             assert!(lu.solve(&mut x));
-            let (mut data, mut perm) = (a.clone(), vec![0; n]);
-            kernel::Factor { a: &mut data, n, perm: &mut perm }.with_simd(pulp::Scalar::new());
-            let mut y = b.clone();
-            let mut scratch = vec![0.0; n];
-            kernel::Solve { lu: &data, n, perm: &perm, rhs: &mut y, scratch: &mut scratch }
-                .with_simd(pulp::Scalar::new());
+            assert!(n < 5 || moved_rows(&lu.perm) > n / 2, "n = {n}: perm {:?}", lu.perm);
             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            assert_eq!(bits(&lu.data), bits(&data), "n = {n}: factors");
-            assert_eq!(lu.perm, perm, "n = {n}");
-            assert_eq!(bits(&x), bits(&y), "n = {n}: solution");
+            // Factors, permutation and solution of the kernels run on `arch`.
+            let on = |arch: pulp::Arch| {
+                let (mut data, mut perm, mut y, mut scratch) =
+                    (a.clone(), vec![0; n], b.clone(), vec![0.0; n]);
+                arch.dispatch(kernel::Factor { a: &mut data, n, perm: &mut perm });
+                arch.dispatch(kernel::Solve {
+                    lu: &data,
+                    n,
+                    perm: &perm,
+                    rhs: &mut y,
+                    scratch: &mut scratch,
+                });
+                (data, perm, y)
+            };
+            let mut widths = vec![("scalar", on(pulp::Arch::Scalar))];
+            #[cfg(target_arch = "x86_64")]
+            if let Some(v3) = v3 {
+                widths.push(("AVX2", on(pulp::Arch::V3(v3))));
+            }
+            for (name, (data, perm, y)) in &widths {
+                assert_eq!(bits(&lu.data), bits(data), "n = {n}: factors, {name}");
+                assert_eq!(&lu.perm, perm, "n = {n}: {name}");
+                assert_eq!(bits(&x), bits(y), "n = {n}: solution, {name}");
+            }
         }
     }
 
@@ -725,6 +783,7 @@ mod tests {
             assert!(lu.factor());
             let mut reference = a.clone();
             let perm = textbook_lu(&mut reference, n);
+            assert!(n < 5 || moved_rows(&perm) > n / 2, "n = {n}: perm {perm:?}");
             assert_eq!(lu.perm, perm, "n = {n}");
             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&lu.data), bits(&reference), "n = {n}");
@@ -739,7 +798,15 @@ mod tests {
         let a = dense(n, 11);
         let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.23).cos()).collect();
         let mut lu = DenseLu::new(n);
-        assert!(lu.set_factors(&faer_factors(&a, n)));
+        let saved = faer_factors(&a, n);
+        assert!(moved_rows(&saved.perm) > n / 2, "perm {:?}", saved.perm);
+        // A permutation that repeats a row, or whose inverse does not match, is refused.
+        let mut repeated = saved.clone();
+        repeated.perm[1] = repeated.perm[0];
+        let mut mismatched = saved.clone();
+        mismatched.perm_inv.swap(0, 1);
+        assert!(!lu.set_factors(&repeated) && !lu.set_factors(&mismatched));
+        assert!(lu.set_factors(&saved));
         let mut x = b.clone();
         assert!(lu.solve(&mut x));
         let residual = (0..n)

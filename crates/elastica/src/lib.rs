@@ -1,5 +1,6 @@
 //! The planar Kirchhoff elastica of the bucklebot model, discretized in the tangent angle θ(s)
-//! and solved by Newton's method with faer.
+//! and solved by Newton's method (the crate's own dense LU for small systems, faer's sparse LU
+//! for large ones).
 //!
 //! Dimensionless throughout: arc length $s$ from 0 to 1 in units of the beam length ℓ, forces in
 //! $B/\ell^2$, moments in $B/\ell$ (bending stiffness 1). The tangent is
@@ -16,7 +17,7 @@
 //! | [`sweep`], [`Continuation`] | continuation in 𝓕 along one branch, across the onset |
 //! | [`ClampedSolver`], [`ClampedProblem`] → [`ClampedSolution`] | both ends clamped (positions and angles given), optional [`NodalLoad`]s: θ(s), r(s), n, m(0), m(1) |
 //! | [`BeamSpec`] | SI beam data (E, b, t, ℓ) → B and 𝓕 = Fℓ²/B |
-//! | [`cheb`], [`dense`], [`newton`] | the building blocks, public for coupled solvers built on this crate: Chebyshev collocation, a reusable dense LU on faer, Newton with backtracking |
+//! | [`cheb`], [`dense`], [`newton`] | the building blocks, public for coupled solvers built on this crate: Chebyshev collocation, a reusable dense LU (the crate's own kernel; faer's sparse LU from 128 unknowns), Newton with backtracking |
 //!
 //! Errors are values ([`ElasticaError`]); each result carries [`SolverStats`]. The numerical
 //! methods and their measured accuracy are described in `docs/NUMERICS.md`.

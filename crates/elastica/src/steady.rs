@@ -20,7 +20,7 @@
 //!   transversally at the onset force, $q < 0$ below it (the straight beam is returned) and
 //!   $q > 0$ above. Newton cannot "fall back" onto the straight beam above onset.
 //! * **Chebyshev collocation** on $N+1$ Gauss–Lobatto nodes of $[0, \tfrac12]$, dense Newton
-//!   (faer LU). The solution is analytic, so the error falls geometrically with $N$.
+//!   (the crate's dense LU, [`crate::dense`]). The solution is analytic, so the error falls geometrically with $N$.
 //! * **Mode check.** Mode $j$ has $2j-1$ half-waves of θ on the full beam, i.e. $j - 1$ sign
 //!   changes of $\varphi$ in $(0, \tfrac12)$; the solver counts them and refuses another mode.
 

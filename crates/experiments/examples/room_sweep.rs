@@ -129,7 +129,8 @@ fn main() -> Result<(), Failure> {
         println!("# t_s\tmean_n\tmean_n_over_the_tenth_before");
         for k in 1..=10 {
             let end = (k * (m - 1)) / 10;
-            let start = ((k - 1) * (m - 1)) / 10;
+            // Disjoint tenths: the first starts at t = 0, each later one after the last's end.
+            let start = if k == 1 { 0 } else { ((k - 1) * (m - 1)) / 10 + 1 };
             let tenth = n[start..=end].iter().sum::<f64>() / (end - start + 1) as f64;
             println!("# {:.0}\t{:.2}\t{tenth:.2}", t[end], n[end]);
         }

@@ -12,7 +12,7 @@
 //! |---|---|
 //! | [`System`], [`BodyParams`], [`BeamLink`], [`Anchor`] | single microbot, bucklebot, tail, chains |
 //! | [`State`], [`BeamState`] | poses, velocities, beam shapes |
-//! | [`Stepper`], [`StepperConfig`] | backward-Euler step (monolithic Newton, dense faer LU), adaptive advance |
+//! | [`Stepper`], [`StepperConfig`] | backward-Euler step (monolithic Newton, dense LU; sparse from 128 unknowns), adaptive advance |
 //! | [`observables`] | center of mass, orientation, speed, bending angle, beam shape |
 //! | [`release`] | the noise-free release of a bucklebot from a straight beam (Fig. 2a) |
 //! | [`clusters`] | clusters of movable discs (union–find over a grid), the coagulation fit N₀/(1 + t/τ_c) |

@@ -1,7 +1,7 @@
 //! The implicit (backward Euler) time step of a coupled system, overdamped or inertial.
 //!
 //! Unknowns at the new time: for each beam θ on the Chebyshev nodes and n; for each body its
-//! position x and angle ψ. One monolithic Newton solve per step (dense LU from faer) of
+//! position x and angle ψ. One monolithic Newton solve per step (dense LU, `bucklebot_elastica::dense`) of
 //!
 //! ```text
 //! ζ⁻²(x − x_old − Δt v_old)/Δt + x − x_old = Δt (𝓕 e_∥ + Σ R) + Δξ
@@ -376,7 +376,9 @@ impl Stepper {
         }
         if let Some((_, factors)) = &checkpoint.factorization {
             if !self.lu.set_factors(factors) {
-                return Err(misfit("its factorization is not of the stepper's order"));
+                return Err(misfit(
+                    "its factorization is not of the stepper's order, or its permutation is not one",
+                ));
             }
         }
         if let (Some(streams), Some(positions)) = (&mut self.noise, &checkpoint.noise) {
@@ -1477,10 +1479,11 @@ fn correlated_rotation(rate: &mut Option<f64>, stream: &mut NoiseStream, d: f64,
 }
 
 /// 2x − 2(1 − e^{−x}) − (1 − e^{−x})² = 2x − 3 + 4e^{−x} − e^{−2x}, the variance of an
-/// Ornstein–Uhlenbeck step's integral over σ²τ² at x = Δt/τ, to full relative precision at any
-/// x ≥ 0. The closed form cancels its terms of order x down to (2/3)x³, losing about ε/x² of
-/// relative precision (all of it below x ≈ 10⁻⁸), so below x = ½ the series
-/// Σ_{k≥3} (−x)^k (4 − 2^k)/k! is summed instead (each term at most x/2 of the one before).
+/// Ornstein–Uhlenbeck step's integral over σ²τ² at x = Δt/τ, to a few units of the last place at
+/// any x ≥ 0. The closed form cancels its terms of order x down to (2/3)x³, losing about ε/x²
+/// of relative precision (all of it below x ≈ 10⁻⁸), so below x = ½ the series
+/// Σ_{k≥3} (−x)^k (4 − 2^k)/k! is summed instead (alternating, each term under 3x/4 of the one
+/// before in magnitude). Just above the switch the closed form is good to about 25 ε.
 fn integral_variance_factor(x: f64) -> f64 {
     if x >= 0.5 {
         let e1 = -(-x).exp_m1();
@@ -2292,7 +2295,7 @@ mod tests {
     /// to full precision where the closed form cancels: against its Taylor series at small x,
     /// continuous where the code switches from series to closed form, and the conditional
     /// variance left after the end rate is known (≈ x³/6, a difference of two terms ≈ x³) still
-    /// accurate at Δt/τ = 10⁻⁶, where the closed form alone has lost about 10⁻⁴ of it.
+    /// accurate at Δt/τ = 10⁻⁶, where the closed form alone has lost about 10⁻³ of it.
     #[test]
     fn the_correlated_rotation_variance_is_exact_at_tiny_steps() {
         for x in [1e-9, 1e-6, 1e-3, 1e-2] {

@@ -130,7 +130,8 @@ fn crushed_hard_in_a_wider_dead_end_nothing_crosses() {
 /// took one step on that path. On `rand_distr`'s streams one run took one such step (width 0.3,
 /// seed 19), and since the dense LU is the crate's own kernel (its round-off differs from
 /// faer's) two do: width 0.3, seed 20 (step 1033) and width 0.4, seed 3 (step 386);
-/// docs/CONTACT.md, "Known failures". The test runs all 48 and names the ones that failed.
+/// docs/CONTACT.md, "Known failures". The test runs all 48, names the ones that failed and
+/// prints (with `--nocapture`) the ones that took a held-friction step.
 #[test]
 #[ignore = "long (about 11 min): 48 folded bucklebots at 𝓕 = 1000; the regular tests run width 0.4, seed 3"]
 fn long_folded_in_a_slit_at_high_force() {
@@ -138,8 +139,11 @@ fn long_folded_in_a_slit_at_high_force() {
     for width in [0.3, 0.4] {
         for seed in 0..24 {
             runs += 1;
-            if std::panic::catch_unwind(|| crush(width, 1000.0, seed..seed + 1, -0.5, 0, 1500)).is_err() {
-                failed.push(format!("width {width}, seed {seed}"));
+            match std::panic::catch_unwind(|| crush(width, 1000.0, seed..seed + 1, -0.5, 0, 1500)) {
+                // The runs that reached the held-friction path (docs/CONTACT.md, "Known failures").
+                Ok(held) if held > 0 => eprintln!("width {width}, seed {seed}: {held} held-friction step(s)"),
+                Ok(_) => {}
+                Err(_) => failed.push(format!("width {width}, seed {seed}")),
             }
         }
     }
@@ -151,7 +155,7 @@ fn long_folded_in_a_slit_at_high_force() {
 /// crosses, it presses on the slit, and the held-friction path is what took a step (see
 /// [`long_folded_in_a_slit_at_high_force`]).
 #[test]
-fn folded_in_the_narrow_slit_at_high_force_takes_every_step() {
+fn folded_in_a_slit_at_high_force_takes_every_step() {
     let held = crush(0.4, 1000.0, 3..4, -0.5, 1, 400);
     assert!(held >= 1, "no step took the held-friction path: this run no longer tests it");
 }
