@@ -602,7 +602,7 @@ mod tests {
     }
 
     /// A dense random matrix of order `n`, entries uniform in (−½, ½), column-major: no
-    /// diagonal dominance, so partial pivoting swaps rows at most columns (the tests assert it).
+    /// diagonal dominance, so partial pivoting swaps rows in most columns (the tests assert it).
     fn dense(n: usize, seed: u64) -> Vec<f64> {
         let mut state = seed ^ 0x9e37_79b9;
         (0..n * n)
@@ -663,7 +663,7 @@ mod tests {
             let backward = backward_error(&a, &x, &b, n);
             assert!(backward < 1e-14, "n = {n}: backward error {backward}");
             // The same pivots as faer's partial pivoting (the largest entry of each column),
-            // rows moved at most columns, and factors equal to faer's to round-off.
+            // rows moved in most columns, and factors equal to faer's to round-off.
             let faer = faer_factors(&a, n);
             let ours = lu.factors();
             assert!(n < 5 || moved_rows(&ours.perm) > n / 2, "n = {n}: perm {:?}", ours.perm);
