@@ -1,8 +1,9 @@
 //! Where a cold steady solve's time goes: the cold start's guess (the λ-dependent onset and the
-//! λ = 0 elliptic amplitude), the whole solve with its Newton counts, and the dense LU of the
-//! solver's size (the crate's own kernel, `DenseLu`) against faer's and nalgebra's on the same
-//! matrix (docs/PERFORMANCE.md, "The cold solve's
-//! floor"). `cargo run --release -p bucklebot-elastica --example cold_solve_parts`
+//! λ = 0 elliptic amplitude), the whole solve with its Newton counts, and the dense LU (the
+//! crate's own kernel, `DenseLu`) against faer's and nalgebra's on the same matrix, at the steady
+//! solver's 20 unknowns and at 23, 31 and 45, a bucklebot step's sizes (docs/PERFORMANCE.md, "The
+//! cold solve against issue 12's 3 µs"). `cargo run --release -p bucklebot-elastica --example
+//! cold_solve_parts`
 use bucklebot_analytic::{onset, pinned};
 use bucklebot_elastica::dense::DenseLu;
 use bucklebot_elastica::{ElasticaError, SteadyConfig, SteadyProblem, SteadySolver};

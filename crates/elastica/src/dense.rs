@@ -280,6 +280,10 @@ impl DenseLu {
     }
 
     /// Solves in place with the last factorization; returns `false` if the result is not finite.
+    ///
+    /// # Panics
+    /// Below [`SPARSE_MIN`], if `rhs` does not hold n entries (a caller's error, as it was in
+    /// faer's solve).
     pub fn solve(&mut self, rhs: &mut [f64]) -> bool {
         if self.is_sparse() {
             return self.sparse.as_mut().is_some_and(|(_, lu)| lu.solve(rhs));
